@@ -81,7 +81,9 @@ void HostInterface::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_t
   }
   const std::int64_t cycles = access_cycles(static_cast<std::int64_t>(n));
   busy_cycles_ += cycles;
-  if (mode_ == TimingMode::at) {
+  if (mode_ == TimingMode::at && banks() > 1) {
+    delay = arbitrate(bank, cycles, delay);
+  } else if (mode_ == TimingMode::at) {
     // One bus for every unit's bank: an access starts when the previous one ends.
     const sc_core::sc_time now = sc_core::sc_time_stamp();
     const sc_core::sc_time start = std::max(now + delay, bus_free_);
@@ -91,6 +93,33 @@ void HostInterface::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_t
     delay += clock_period_ * static_cast<double>(cycles);
   }
   trans.set_response_status(::tlm::TLM_OK_RESPONSE);
+}
+
+sc_core::sc_time HostInterface::arbitrate(std::uint64_t bank, std::int64_t cycles,
+                                          sc_core::sc_time delay) {
+  // Arrive on the bus at the request's own time, post the request, and let every other
+  // unit of this evaluation phase post theirs (one delta) before anyone is granted.
+  if (delay > sc_core::SC_ZERO_TIME) sc_core::wait(delay);
+  BusRequest request{sc_core::sc_delta_count(), bank, cycles, sc_core::SC_ZERO_TIME};
+  pending_.push_back(&request);
+  sc_core::wait(sc_core::SC_ZERO_TIME);
+  if (!request.granted) {
+    // The first of the woken requesters grants everything posted before this delta, by
+    // bank; requests posted in this delta wait for the next round.
+    const std::uint64_t now_delta = sc_core::sc_delta_count();
+    std::vector<BusRequest*> round, later;
+    for (BusRequest* r : pending_) (r->delta < now_delta ? round : later).push_back(r);
+    std::stable_sort(round.begin(), round.end(),
+                     [](const BusRequest* a, const BusRequest* b) { return a->bank < b->bank; });
+    const sc_core::sc_time now = sc_core::sc_time_stamp();
+    for (BusRequest* r : round) {
+      bus_free_ = std::max(now, bus_free_) + clock_period_ * static_cast<double>(r->cycles);
+      r->end = bus_free_;
+      r->granted = true;
+    }
+    pending_ = std::move(later);
+  }
+  return request.end - sc_core::sc_time_stamp();
 }
 
 RationalPatch HostInterface::patch(int bank) const {

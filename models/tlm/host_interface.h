@@ -79,6 +79,19 @@ class HostInterface : public sc_core::sc_module {
   std::vector<char> start_;
   TimingMode mode_ = TimingMode::lt;
   sc_core::sc_time bus_free_;  // AT: when the bus finishes its last access
+  // AT, several banks: the bus is granted to the requests of one evaluation phase in bank
+  // order, not in the order SystemC happens to run the units' threads (which follows the
+  // kernel's event-queue history, so a frame's cycles would depend on earlier batches and
+  // --jobs N would differ from --jobs 1).
+  struct BusRequest {
+    std::uint64_t delta;   // sc_delta_count() when posted
+    std::uint64_t bank;
+    std::int64_t cycles;
+    sc_core::sc_time end;  // set when granted
+    bool granted = false;
+  };
+  sc_core::sc_time arbitrate(std::uint64_t bank, std::int64_t cycles, sc_core::sc_time delay);
+  std::vector<BusRequest*> pending_;
 
   stats::Group stats_;
   stats::Scalar reads_{stats_, "reads", "count", "host read transactions"};

@@ -328,12 +328,20 @@ TEST_F(RunCli, MissingPlottingToolsSkipTheHtmlWithOneWarning) {
 
 TEST_F(RunCli, JobsGiveTheSameOutputsAsOneProcess) {
   // Tiles of 8 rows: 6 tile rows, so 4 workers get uneven shares (2, 2, 1, 1).
-  for (const char* model : {"golden", "lt"}) {
+  // at with several intersection units shares the host bus between them: its arbitration
+  // must not depend on what earlier batches left in the SystemC kernel's event queue.
+  struct Case {
+    const char* model;
+    const char* extra;
+  };
+  for (const Case& c : {Case{"golden", ""}, Case{"lt", ""},
+                        Case{"at", " --set arch.intersection_units=4"}}) {
+  const std::string model = c.model;
   const std::string args = std::string(kSmall) + " --set render.tile_size=8 --no-html" +
-                           " --set render.model=" + model;
+                           " --set render.model=" + model + c.extra;
   ASSERT_EQ(run(args + " --jobs 1 --out one --force").code, 0);
   for (const char* jobs : {"2", "4"}) {
-    if (std::string(model) == "lt" && std::string(jobs) == "4") continue;  // keep it short
+    if (model != "golden" && std::string(jobs) == "4") continue;  // keep it short
     const std::string name = std::string("jobs") + jobs + model;
     const Result r = run(args + " --jobs " + jobs + " --out " + name);
     ASSERT_EQ(r.code, 0) << r.err;
@@ -357,7 +365,7 @@ TEST_F(RunCli, JobsGiveTheSameOutputsAsOneProcess) {
     const std::string sa = without_wall_line(slurp(a / "stats.txt"));
     const std::string sb = without_wall_line(slurp(b / "stats.txt"));
     EXPECT_EQ(sa, sb) << jobs;
-    if (std::string(model) == "lt") {
+    if (model != "golden") {
       EXPECT_NE(sb.find("top.control_point_stack.max_depth"), std::string::npos);
       EXPECT_NE(sb.find("top.subdivision.bisect_u.utilization"), std::string::npos);
     }
