@@ -11,12 +11,10 @@
 namespace rbsim::datapath {
 namespace {
 
-constexpr int kCoords = 4;  // homogeneous (x, y, z, w)
-
 class DagBuilder {
  public:
   DagBuilder(const DatapathParams& p, int order, long points)
-      : p_(p), k_(order), groups_((kCoords + p.lanes - 1) / p.lanes) {
+      : p_(p), k_(order), groups_((p.coords + p.lanes - 1) / p.lanes) {
     dag_.order = order;
     dag_.points = points;
     dag_.lane_groups = groups_;
@@ -52,7 +50,7 @@ class DagBuilder {
  private:
   int f_reg(int slot) const { return (field_ * k_ + slot) * (1 + groups_); }
   int r_reg(int slot, int g) const { return f_reg(slot) + 1 + g; }
-  int coords(int g) const { return std::min(p_.lanes, kCoords - g * p_.lanes); }
+  int coords(int g) const { return std::min(p_.lanes, p_.coords - g * p_.lanes); }
   std::string lane(int g) const { return groups_ == 1 ? "" : ".g" + std::to_string(g); }
 
   void begin_unit_op(int slot) {
@@ -74,7 +72,7 @@ class DagBuilder {
     update_ = static_cast<int>(dag_.updates.size());
     dag_.updates.push_back(u);
     if (r == 0 && p_.load_path == LoadPath::direct) {
-      const int id = emit(OpKind::load, "P", Phase::r, kCoords, {cmp_}, {});
+      const int id = emit(OpKind::load, "P", Phase::r, p_.coords, {cmp_}, {});
       for (int g = 0; g < groups_; ++g) write(r_reg(s, g), id);
       if (p_.unit != UnitKind::classic) write(f_reg(s), id);
     } else if (p_.unit == UnitKind::classic) {

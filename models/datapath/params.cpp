@@ -44,6 +44,8 @@ void validate(const DatapathParams& p, int order) {
               std::to_string(p.move_cycles));
   require(p.lanes >= 1 && p.lanes <= 4,
           "lanes must be 1..4 coordinates per pass, got " + std::to_string(p.lanes));
+  require(p.coords == 3 || p.coords == 4,
+          "coords must be 3 (polynomial: no w lane) or 4, got " + std::to_string(p.coords));
   require(p.register_fields >= 1 && p.register_fields <= 4,
           "register_fields must be 1..4, got " + std::to_string(p.register_fields));
   require(std::isfinite(p.clock_mhz) && p.clock_mhz > 0.0,

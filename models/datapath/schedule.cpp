@@ -485,6 +485,14 @@ BisectionTiming time_bisection(const DatapathParams& p, int order, long new_poin
 BisectionTimer::BisectionTimer(const DatapathParams& p, int order)
     : params_(resolve(p, order)), order_(order) {}
 
+const BisectionTiming& BisectionTimer::casteljau(long curves, long copied_points) {
+  const auto key = std::make_pair(curves, copied_points);
+  auto it = casteljau_cache_.find(key);
+  if (it == casteljau_cache_.end())
+    it = casteljau_cache_.emplace(key, time_casteljau(params_, order_, curves, copied_points)).first;
+  return it->second;
+}
+
 const BisectionTiming& BisectionTimer::timing(long new_points, long copied_points) {
   const auto key = std::make_pair(new_points, copied_points);
   auto it = cache_.find(key);

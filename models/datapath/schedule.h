@@ -45,6 +45,10 @@ struct DatapathParams {
   bool pipelined = true;  // initiation interval 1 (else the unit is busy for its latency)
   double clock_mhz = 20.0;
   int lanes = 4;  // coordinates of R = (x, y, z, w) one unit processes per pass, 1..4
+  // Coordinates of R the unit computes: 4 = (w·x, w·y, w·z, w); 3 = skip.polynomial (all
+  // weights equal: the w lane is known and not computed). With lanes >= coords both take
+  // one pass per op; with fewer lanes the 3-coordinate point needs fewer passes.
+  int coords = 4;
   // Fig. 6 (*): skip d_j = R_mu / f_mu and carry f_mu into the next subdivision.
   bool postponed_division = true;
   // A bisection inserts a fixed midpoint, so a, b, c come from a small table; false means
@@ -228,12 +232,26 @@ struct BisectionTiming {
 BisectionTiming time_bisection(const DatapathParams& p, int order, long new_points,
                                long copied_points);
 
+// skip.bezier: a midpoint de Casteljau bisection of `curves` curves of order k (Bézier,
+// single span) on the unit's adders. A curve's triangle is k(k-1)/2 midpoints in k - 1
+// rows; each midpoint is one add of ceil(coords / lanes) lane passes, followed by the
+// halving, an exponent decrement (fixed point: a wired shift) that costs no cycle. Row r's
+// midpoint i needs midpoints i and i + 1 of row r - 1. They are list-scheduled on all
+// adders of the unit's CUs (2 per CU, cu_wiring), add_latency each (pipelined: one issue
+// per adder per cycle); the curves are independent and interleave. The `copied_points`
+// (each curve's two end points, one per half computed) are register moves after the
+// computation, as for the Oslo path. paper_steps: the same schedule with one step per add.
+BisectionTiming time_casteljau(const DatapathParams& p, int order, long curves,
+                               long copied_points);
+
 // Memoizes time_bisection for one configuration: the timed BisectingUnit asks the same
 // few (new, copied) pairs millions of times.
 class BisectionTimer {
  public:
   BisectionTimer(const DatapathParams& p, int order);
   const BisectionTiming& timing(long new_points, long copied_points);
+  // time_casteljau, memoized by (curves, copied_points).
+  const BisectionTiming& casteljau(long curves, long copied_points);
   const DatapathParams& params() const { return params_; }
   int order() const { return order_; }
 
@@ -241,6 +259,7 @@ class BisectionTimer {
   DatapathParams params_;
   int order_;
   std::map<std::pair<long, long>, BisectionTiming> cache_;
+  std::map<std::pair<long, long>, BisectionTiming> casteljau_cache_;
 };
 
 }  // namespace rbsim::datapath

@@ -32,6 +32,64 @@ Box box_of(const RationalPatch& patch) {
   return box;
 }
 
+bool box_divides(const RationalPatch& patch, bool polynomial) {
+  if (!polynomial || !patch.factors.empty()) return true;
+  for (const HPoint& p : patch.points) {
+    if (p.w != 1.0) return true;
+  }
+  return false;
+}
+
+namespace {
+
+// Outward rounding of one quotient bound (fp32/fixed): the exact quotient lies within one
+// unit roundoff of the rounded one.
+double widen_down(const ArithFormat& f, double q) {
+  return round_down(f, q - unit_roundoff(f, std::fabs(q)));
+}
+double widen_up(const ArithFormat& f, double q) {
+  return round_up(f, q + unit_roundoff(f, std::fabs(q)));
+}
+
+template <class T>
+Box box_in(const RationalPatch& patch, const ArithFormat& format) {
+  Box box;
+  const std::size_t n = patch.points.size();
+  if (n == 0) return box;
+  const auto quotient = [](double x, double w) { return store(load<T>(x) / load<T>(w)); };
+  const HPoint& p0 = patch.points[0];
+  box.lo = box.hi = Vec3(quotient(p0.x, p0.w), quotient(p0.y, p0.w), quotient(p0.z, p0.w));
+  for (std::size_t i = 1; i < n; ++i) {
+    const HPoint& p = patch.points[i];
+    const Vec3 c(quotient(p.x, p.w), quotient(p.y, p.w), quotient(p.z, p.w));
+    box.lo = glm::min(box.lo, c);
+    box.hi = glm::max(box.hi, c);
+  }
+  for (int a = 0; a < 3; ++a) {
+    box.lo[a] = widen_down(format, box.lo[a]);
+    box.hi[a] = widen_up(format, box.hi[a]);
+  }
+  return box;
+}
+
+}  // namespace
+
+Box box_of(const RationalPatch& patch, const ArithFormat& format, bool polynomial) {
+  if (!box_divides(patch, polynomial)) {
+    Box box;
+    if (patch.points.empty()) return box;
+    const HPoint& p0 = patch.points[0];
+    box.lo = box.hi = Vec3(p0.x, p0.y, p0.z);
+    for (const HPoint& p : patch.points) {
+      box.lo = glm::min(box.lo, Vec3(p.x, p.y, p.z));
+      box.hi = glm::max(box.hi, Vec3(p.x, p.y, p.z));
+    }
+    return box;
+  }
+  if (format.format == NumberFormat::fp64) return box_of(patch);
+  return with_number_type(format, [&](auto zero) { return box_in<decltype(zero)>(patch, format); });
+}
+
 RayBoxTester::RayBoxTester(const Ray& r) : ray(r) {
   // 1/0 = ±inf is harmless: test() never multiplies it, zero components take the
   // parallel-slab branch instead (which avoids 0 · inf = NaN for origins on a slab plane).

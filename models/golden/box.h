@@ -19,6 +19,19 @@ struct Box {
 // Box of the Cartesian control points P_ij = p_ij.xyz / p_ij.w.
 Box box_of(const RationalPatch& patch);
 
+// The box unit in the datapath's number format (issue 5): each x / w is divided in the
+// format's number type and, in fp32 and fixed point, every bound is widened outward by the
+// quotient's rounding (one unit roundoff, then rounded onto the grid), so the box contains
+// the exact quotients' box; fp64 is box_of(patch) bit for bit. With `polynomial`
+// (skip.polynomial) a patch without factors whose weights are all exactly 1 needs no
+// division (x / 1 = x exactly, so the box is the same bit for bit). Another constant
+// weight c is divided per point as before: dividing only the six bounds would also be exact
+// (division by c > 0 rounds monotonically) but costs the unit more cycles than its
+// pipelined per-point divider for the patch sizes of the paper (16 points).
+Box box_of(const RationalPatch& patch, const ArithFormat& format, bool polynomial);
+// Whether the box unit divides for `patch` (false: polynomial with all weights 1).
+bool box_divides(const RationalPatch& patch, bool polynomial);
+
 struct RayBoxHit {
   bool hit = false;
   double t_near = 0.0;  // entry, clamped to ray.t_min

@@ -40,7 +40,20 @@ RayCounters& RayCounters::operator+=(const RayCounters& other) {
   arith_underflows += other.arith_underflows;
   arith_invalid += other.arith_invalid;
   stage_divisions += other.stage_divisions;
+  polynomial_bisections += other.polynomial_bisections;
+  bezier_bisections += other.bezier_bisections;
+  adaptive_stops += other.adaptive_stops;
+  adaptive_levels_skipped += other.adaptive_levels_skipped;
+  adaptive_declined += other.adaptive_declined;
+  early_exits += other.early_exits;
+  early_exit_entries += other.early_exit_entries;
   return *this;
+}
+
+void count_kernel_paths(const RationalPatch& patch, const SubdivisionOptions& options,
+                        int bisections, RayCounters& counters) {
+  if (takes_polynomial_path(patch, options)) counters.polynomial_bisections += bisections;
+  if (takes_bezier_path(patch, options)) counters.bezier_bisections += bisections;
 }
 
 void Datapath::subdivide(const RationalPatch& patch, Quad& out, RayCounters& counters) {
@@ -62,7 +75,8 @@ void Datapath::divide(const RationalPatch& patch, RationalPatch& out, RayCounter
 RayBoxHit Datapath::box_test(const RationalPatch& patch, const RayBoxTester& tester,
                              RayCounters& counters) {
   ++counters.box_tests;
-  return tester.test(box_of(patch));
+  // The box unit's x / w in the datapath's format (box.h; fp64: box_of(patch) bit for bit).
+  return tester.test(box_of(patch, options.arith, options.polynomial_fast_path));
 }
 
 namespace {
@@ -206,8 +220,10 @@ void visit_recursive(Search& s, std::vector<Quad>& levels, const RationalPatch& 
     RationalPatch& divided = (*s.divided_levels)[static_cast<std::size_t>(depth)];
     s.dp.divide(patch, divided, s.counters);
     s.dp.subdivide(divided, quad, s.counters);
+    count_kernel_paths(divided, s.dp.options, 3, s.counters);
   } else {
     s.dp.subdivide(patch, quad, s.counters);
+    count_kernel_paths(patch, s.dp.options, 3, s.counters);
   }
   std::array<Child, 4> children;
   int n = 0;
@@ -282,6 +298,8 @@ void run_staged(Search& s, double root_t_near) {
       ++c.nodes;
       Quad& out = w.regs[1 - active];
       dp.subdivide(*current, out, c);
+      // Counted here, not in Datapath: every datapath (the chip's too) runs these kernels.
+      count_kernel_paths(*current, dp.options, 3, c);
       active = 1 - active;
       std::array<Child, 4> children;
       int n = 0;
@@ -332,6 +350,7 @@ void run_staged(Search& s, double root_t_near) {
         const int digit = static_cast<int>((e.digits >> (2 * k)) & 3u);
         RationalPatch& dest = w.restored[k & 1];
         dp.restore(*source, digit, dest, c);
+        count_kernel_paths(*source, dp.options, 2, c);
         ++c.resubdivisions;
         source = &dest;
       }

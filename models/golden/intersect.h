@@ -70,6 +70,18 @@ struct RayCounters {
   // postponed divisions done at stage boundaries (FactorRemedy::stage_division).
   std::int64_t arith_overflows = 0, arith_underflows = 0, arith_invalid = 0;
   std::int64_t stage_divisions = 0;
+  // skip.polynomial / skip.bezier (subdivide.h): bisections that took the 3-lane polynomial
+  // path resp. the midpoint de Casteljau path (count_kernel_paths).
+  std::int64_t polynomial_bisections = 0, bezier_bisections = 0;
+  // skip.adaptive_depth: leaves taken above max_depth (also counted in `leaves`), the
+  // depth levels they skipped (sum of max_depth - depth; what the full traversal below
+  // each would have cost is not known in the same run, and the exact hit found there can
+  // change later pruning, so this is a count of levels, not of nodes saved), and stops
+  // declined because Newton did not converge at the coarse node.
+  std::int64_t adaptive_stops = 0, adaptive_levels_skipped = 0, adaptive_declined = 0;
+  // first/any: traversals that ended at their first leaf with path-stack entries left
+  // pending (abandoned work; a skip.any_hit saving), and those entries.
+  std::int64_t early_exits = 0, early_exit_entries = 0;
 
   RayCounters& operator+=(const RayCounters& other);
 };
@@ -128,6 +140,12 @@ class Datapath {
  protected:
   RationalPatch scratch_;
 };
+
+// Adds `bisections` bisections of `patch` to the fast-path counters of `counters`
+// (polynomial_bisections, bezier_bisections) when they take those paths; every bisection of
+// one subdivision or restore takes the path of its input (halves inherit the property).
+void count_kernel_paths(const RationalPatch& patch, const SubdivisionOptions& options,
+                        int bisections, RayCounters& counters);
 
 // Conservative box margin of a format (box.h RayBoxTester::margin): a bound on how far
 // the control points of a subpatch at `max_depth`, subdivided in options.arith's format,

@@ -80,6 +80,9 @@ struct Curve {
   const HPoint* points;
   const double* factors;  // null = all ones
   int stride;
+  // Polynomial path (W = false): the true weight R_w / f of every point, the output w of a
+  // computed point that is divided (a postponed one gets w = f: takes_polynomial_path).
+  double weight = 1.0;
 };
 
 struct Sink {
@@ -97,28 +100,49 @@ struct Knots {
 };
 
 // Four lanes (w·x, w·y, w·z, w) in the format T. Lane by lane, exactly the operations glm
-// performs on a dvec4, so T = double is bit-identical to the untemplated kernels.
-template <class T>
+// performs on a dvec4, so T = double is bit-identical to the untemplated kernels. W = false
+// is the polynomial path (skip.polynomial): the w lane is neither loaded nor computed (it
+// stays T{}; the caller writes the known weight with to_hpoint(w)), and x, y, z run the
+// very same operations, so they are bit-identical to the 4-lane path's.
+template <class T, bool W = true>
 struct Lanes {
   T x, y, z, w;
   static Lanes from(const HPoint& p) {
-    return Lanes{load<T>(p.x), load<T>(p.y), load<T>(p.z), load<T>(p.w)};
+    if constexpr (W) {
+      return Lanes{load<T>(p.x), load<T>(p.y), load<T>(p.z), load<T>(p.w)};
+    } else {
+      return Lanes{load<T>(p.x), load<T>(p.y), load<T>(p.z), T{}};
+    }
   }
   HPoint to_hpoint() const { return HPoint(store(x), store(y), store(z), store(w)); }
-  Lanes divided(T d) const { return Lanes{x / d, y / d, z / d, w / d}; }
+  HPoint to_hpoint(double weight) const {
+    return HPoint(store(x), store(y), store(z), W ? store(w) : weight);
+  }
+  Lanes divided(T d) const {
+    if constexpr (W) {
+      return Lanes{x / d, y / d, z / d, w / d};
+    } else {
+      return Lanes{x / d, y / d, z / d, T{}};
+    }
+  }
   // (a · p + b · q) / d, the affine step of Fig. 5.
   static Lanes affine(T a, const Lanes& p, T b, const Lanes& q, T d) {
-    return Lanes{(a * p.x + b * q.x) / d, (a * p.y + b * q.y) / d, (a * p.z + b * q.z) / d,
-                 (a * p.w + b * q.w) / d};
+    Lanes r{(a * p.x + b * q.x) / d, (a * p.y + b * q.y) / d, (a * p.z + b * q.z) / d, T{}};
+    if constexpr (W) r.w = (a * p.w + b * q.w) / d;
+    return r;
   }
   // a · p + b · q, the division-free step of Fig. 6.
   static Lanes combine(T a, const Lanes& p, T b, const Lanes& q) {
-    return Lanes{a * p.x + b * q.x, a * p.y + b * q.y, a * p.z + b * q.z, a * p.w + b * q.w};
+    Lanes r{a * p.x + b * q.x, a * p.y + b * q.y, a * p.z + b * q.z, T{}};
+    if constexpr (W) r.w = a * p.w + b * q.w;
+    return r;
   }
   static Lanes midpoint(const Lanes& p, const Lanes& q, T half) {
-    return Lanes{(p.x + q.x) * half, (p.y + q.y) * half, (p.z + q.z) * half,
-                 (p.w + q.w) * half};
+    Lanes r{(p.x + q.x) * half, (p.y + q.y) * half, (p.z + q.z) * half, T{}};
+    if constexpr (W) r.w = (p.w + q.w) * half;
+    return r;
   }
+  static constexpr long kLanes = W ? 4 : 3;
 };
 
 void track_factor(double f, SubdivisionWork& w) {
@@ -132,16 +156,17 @@ void track_factor(double f, SubdivisionWork& w) {
 }
 
 // Fig. 5, one array of length k updated in place for descending i.
-template <class T>
+template <class T, bool W>
 HPoint classic_point(int k, const Knots& kn, const Curve& c, int j, int mu,
                      SubdivisionWork& w) {
-  Lanes<T> p[kMaxOrder];
+  using L = Lanes<T, W>;
+  L p[kMaxOrder];
   const int base = mu - k + 1;
   for (int a = 0; a < k; ++a) {
-    p[a] = Lanes<T>::from(c.points[(base + a) * c.stride]);
+    p[a] = L::from(c.points[(base + a) * c.stride]);
     if (c.factors) {
       p[a] = p[a].divided(load<T>(c.factors[(base + a) * c.stride]));
-      w.divides += 4;
+      w.divides += L::kLanes;
     }
   }
   for (int r = 1; r < k; ++r) {
@@ -150,28 +175,29 @@ HPoint classic_point(int k, const Knots& kn, const Curve& c, int j, int mu,
       const int li = i - base;
       const T ti = load<T>(kn.tau[i]);
       const T tk = load<T>(kn.tau[i + k - r]);
-      p[li] = Lanes<T>::affine(x - ti, p[li], tk - x, p[li - 1], tk - ti);
+      p[li] = L::affine(x - ti, p[li], tk - x, p[li - 1], tk - ti);
     }
     const long steps = k - r;
-    w.adds += steps * 7;  // 3 knot differences + 4 lanes
-    w.multiplies += steps * 8;
-    w.divides += steps * 4;
+    w.adds += steps * (3 + L::kLanes);  // 3 knot differences + the lanes
+    w.multiplies += steps * 2 * L::kLanes;
+    w.divides += steps * L::kLanes;
   }
-  return p[k - 1].to_hpoint();
+  return p[k - 1].to_hpoint(c.weight);
 }
 
 // Fig. 6 exactly: T1 = (t - tau_i) f_{i-1}, T2 = (tau' - t) f_i, R_i = T1 R_i + T2 R_{i-1},
 // f_i = (tau' - tau_i) f_{i-1} f_i. R_i/f_i equals the classic P_i^[r+1]:
 // (a f_{i-1} R_i + b f_i R_{i-1}) / (c f_{i-1} f_i) = (a R_i/f_i + b R_{i-1}/f_{i-1}) / c.
-template <class T>
+template <class T, bool W>
 void modified_point(int k, const Knots& kn, const Curve& c, int j, int mu, bool postpone,
                     HPoint& out, double* out_f, SubdivisionWork& w) {
-  Lanes<T> R[kMaxOrder];
+  using L = Lanes<T, W>;
+  L R[kMaxOrder];
   T f[kMaxOrder];
   const int base = mu - k + 1;
   const bool track = w.track_factors;  // read once: stores to R and f may alias w
   for (int a = 0; a < k; ++a) {
-    R[a] = Lanes<T>::from(c.points[(base + a) * c.stride]);
+    R[a] = L::from(c.points[(base + a) * c.stride]);
     f[a] = load<T>(c.factors ? c.factors[(base + a) * c.stride] : 1.0);
   }
   for (int r = 1; r < k; ++r) {
@@ -182,35 +208,35 @@ void modified_point(int k, const Knots& kn, const Curve& c, int j, int mu, bool 
       const T tk = load<T>(kn.tau[i + k - r]);
       const T T1 = (x - ti) * f[li - 1];
       const T T2 = (tk - x) * f[li];
-      R[li] = Lanes<T>::combine(T1, R[li], T2, R[li - 1]);
+      R[li] = L::combine(T1, R[li], T2, R[li - 1]);
       f[li] = (tk - ti) * f[li - 1] * f[li];
       if constexpr (std::is_same_v<T, double>) {
         // The fp64 reference's exponent adjustment (file comment); fp32 and fixed have none.
         if (!(f[li] >= kFactorLow && f[li] <= kFactorHigh)) {
           const int e = std::ilogb(f[li]);
           f[li] = std::ldexp(f[li], -e);
-          R[li] = Lanes<T>{std::ldexp(R[li].x, -e), std::ldexp(R[li].y, -e),
-                           std::ldexp(R[li].z, -e), std::ldexp(R[li].w, -e)};
+          R[li] = L{std::ldexp(R[li].x, -e), std::ldexp(R[li].y, -e),
+                    std::ldexp(R[li].z, -e), W ? std::ldexp(R[li].w, -e) : 0.0};
           ++w.rescales;
         }
       }
       if (track) track_factor(store(f[li]), w);
     }
     const long steps = k - r;
-    w.adds += steps * 7;         // 3 knot differences + 4 lanes
-    w.multiplies += steps * 12;  // T1, T2, 8 for the lanes, 2 for f
+    w.adds += steps * (3 + L::kLanes);              // 3 knot differences + the lanes
+    w.multiplies += steps * (4 + 2 * L::kLanes);    // T1, T2, 2 per lane, 2 for f
   }
   if (postpone) {
-    out = R[k - 1].to_hpoint();
     *out_f = store(f[k - 1]);
+    out = R[k - 1].to_hpoint(*out_f);  // polynomial: R_w = 1 · f exactly
   } else {
-    out = R[k - 1].divided(f[k - 1]).to_hpoint();  // (*)
-    w.divides += 4;
+    out = R[k - 1].divided(f[k - 1]).to_hpoint(c.weight);  // (*)
+    w.divides += L::kLanes;
   }
 }
 
 // Runs the plan on one curve: d_{j0 + n} for every step n, written to sink[n].
-template <class T>
+template <class T, bool W>
 void refine_curve(int k, const Knots& kn, const Curve& c, int j0, const std::vector<Step>& plan,
                   const SubdivisionOptions& options, const Sink& sink, SubdivisionWork& w) {
   const bool modified = options.oslo == OsloVariant::modified;
@@ -239,19 +265,29 @@ void refine_curve(int k, const Knots& kn, const Curve& c, int j0, const std::vec
     }
     ++w.new_points;
     if (modified) {
-      modified_point<T>(k, kn, c, j, s.mu, postpone, out, out_f, w);
+      modified_point<T, W>(k, kn, c, j, s.mu, postpone, out, out_f, w);
     } else {
-      out = classic_point<T>(k, kn, c, j, s.mu, w);
+      out = classic_point<T, W>(k, kn, c, j, s.mu, w);
     }
   }
 }
 
 void refine_curve_in(const ArithFormat& format, int k, const Knots& kn, const Curve& c,
                      int j0, const std::vector<Step>& plan, const SubdivisionOptions& options,
-                     const Sink& sink, SubdivisionWork& w) {
+                     const Sink& sink, SubdivisionWork& w, bool polynomial = false) {
   with_number_type(format, [&](auto zero) {
-    refine_curve<decltype(zero)>(k, kn, c, j0, plan, options, sink, w);
+    if (polynomial) {
+      refine_curve<decltype(zero), false>(k, kn, c, j0, plan, options, sink, w);
+    } else {
+      refine_curve<decltype(zero), true>(k, kn, c, j0, plan, options, sink, w);
+    }
   });
+}
+
+// The true weight of a polynomial patch (takes_polynomial_path): the common w, or 1 for a
+// carried-factor patch whose w equal its factors.
+double polynomial_weight(const RationalPatch& p) {
+  return p.factors.empty() ? p.points[0].w : 1.0;
 }
 
 // Scratch of the hot path, reused across calls (no allocation in steady state).
@@ -278,10 +314,21 @@ void unit_interval(const std::vector<double>& knots, double a, double b,
   for (std::size_t i = 0; i < knots.size(); ++i) out[i] = (knots[i] - a) / width;
 }
 
+void bezier_bisect(const RationalPatch& in, bool along_u, RationalPatch* low,
+                   RationalPatch* high, const ArithFormat& format, bool polynomial,
+                   SubdivisionWork& w);
+
 // One bisecting unit along u (curves are the columns) or v (the rows).
 void bisect(const RationalPatch& in, bool along_u, Half half, RationalPatch& out,
             const SubdivisionOptions& options, SubdivisionWork* work) {
   if (&in == &out) throw std::invalid_argument("bisect: input and output must differ");
+  if (takes_bezier_path(in, options)) {
+    SubdivisionWork local;
+    bezier_bisect(in, along_u, half == Half::low ? &out : nullptr,
+                  half == Half::high ? &out : nullptr, options.arith,
+                  takes_polynomial_path(in, options), work ? *work : local);
+    return;
+  }
   Scratch& sc = scratch();
   const int k = along_u ? in.order_u : in.order_v;
   const int count = along_u ? in.count_u : in.count_v;
@@ -326,35 +373,40 @@ void bisect(const RationalPatch& in, bool along_u, Half half, RationalPatch& out
   SubdivisionWork local;
   SubdivisionWork& w = work ? *work : local;
   const int curves = along_u ? in.count_v : in.count_u;
+  const bool polynomial = takes_polynomial_path(in, options);
+  const double weight = polynomial ? polynomial_weight(in) : 1.0;
   for (int c = 0; c < curves; ++c) {
     const int in_start = along_u ? c : c * in.count_v;
     const int out_start = along_u ? c : c * out.count_v;
     const Curve curve{&in.points[static_cast<std::size_t>(in_start)],
                       in.factors.empty() ? nullptr : &in.factors[static_cast<std::size_t>(in_start)],
-                      along_u ? in.count_v : 1};
+                      along_u ? in.count_v : 1, weight};
     const Sink sink{&out.points[static_cast<std::size_t>(out_start)],
                     postpone ? &out.factors[static_cast<std::size_t>(out_start)] : nullptr,
                     along_u ? out.count_v : 1};
-    refine_curve_in(options.arith, k, kn, curve, j0, sc.plan, options, sink, w);
+    refine_curve_in(options.arith, k, kn, curve, j0, sc.plan, options, sink, w, polynomial);
   }
 }
 
 // Midpoint de Casteljau on one curve of k points: the triangle's left edge is the low
 // half, its right edge the high half; both come from the same triangle.
-template <class T>
+// W = false (polynomial, weight c): (c + c) / 2 = c exactly, so the skipped w lane would
+// have held c and the 3-lane result is bit-identical to the 4-lane one.
+template <class T, bool W>
 void casteljau_curve(int k, const HPoint* in, int in_stride, HPoint* low, HPoint* high,
-                     int out_stride, SubdivisionWork& w) {
-  Lanes<T> q[kMaxOrder];
+                     int out_stride, double weight, SubdivisionWork& w) {
+  using L = Lanes<T, W>;
+  L q[kMaxOrder];
   const T half = load<T>(0.5);
-  for (int a = 0; a < k; ++a) q[a] = Lanes<T>::from(in[a * in_stride]);
-  if (low) low[0] = q[0].to_hpoint();
-  if (high) high[(k - 1) * out_stride] = q[k - 1].to_hpoint();
+  for (int a = 0; a < k; ++a) q[a] = L::from(in[a * in_stride]);
+  if (low) low[0] = q[0].to_hpoint(weight);
+  if (high) high[(k - 1) * out_stride] = q[k - 1].to_hpoint(weight);
   for (int r = 1; r < k; ++r) {
-    for (int i = 0; i < k - r; ++i) q[i] = Lanes<T>::midpoint(q[i], q[i + 1], half);
-    if (low) low[r * out_stride] = q[0].to_hpoint();
-    if (high) high[(k - 1 - r) * out_stride] = q[k - 1 - r].to_hpoint();
-    w.adds += 4L * (k - r);
-    w.halvings += 4L * (k - r);
+    for (int i = 0; i < k - r; ++i) q[i] = L::midpoint(q[i], q[i + 1], half);
+    if (low) low[r * out_stride] = q[0].to_hpoint(weight);
+    if (high) high[(k - 1 - r) * out_stride] = q[k - 1 - r].to_hpoint(weight);
+    w.adds += L::kLanes * (k - r);
+    w.halvings += L::kLanes * (k - r);
   }
   const long written = (low ? 1 : 0) + (high ? 1 : 0);
   w.copied_points += written;
@@ -379,40 +431,70 @@ void bezier_half_shape(const RationalPatch& in, bool along_u, Half half, Rationa
 
 // Bisects a Bézier patch along one axis into `low` and/or `high` (either may be null).
 void bezier_bisect(const RationalPatch& in, bool along_u, RationalPatch* low,
-                   RationalPatch* high, const ArithFormat& format, SubdivisionWork& w) {
+                   RationalPatch* high, const ArithFormat& format, bool polynomial,
+                   SubdivisionWork& w) {
   if (!in.factors.empty()) {
     throw std::invalid_argument("bezier_subpatches_of: patch carries postponed factors");
+  }
+  if (&in == low || &in == high) {
+    throw std::invalid_argument("bisect: input and output must differ");
   }
   if (low) bezier_half_shape(in, along_u, Half::low, *low);
   if (high) bezier_half_shape(in, along_u, Half::high, *high);
   const int k = along_u ? in.order_u : in.order_v;
   const int curves = along_u ? in.count_v : in.count_u;
   const int stride = along_u ? in.count_v : 1;
+  const double weight = polynomial ? in.points[0].w : 1.0;
   with_number_type(format, [&](auto zero) {
+    using T = decltype(zero);
     for (int c = 0; c < curves; ++c) {
       const std::size_t start = static_cast<std::size_t>(along_u ? c : c * in.count_v);
-      casteljau_curve<decltype(zero)>(k, &in.points[start], stride,
-                                      low ? &low->points[start] : nullptr,
-                                      high ? &high->points[start] : nullptr, stride, w);
+      HPoint* lo = low ? &low->points[start] : nullptr;
+      HPoint* hi = high ? &high->points[start] : nullptr;
+      if (polynomial) {
+        casteljau_curve<T, false>(k, &in.points[start], stride, lo, hi, stride, weight, w);
+      } else {
+        casteljau_curve<T, true>(k, &in.points[start], stride, lo, hi, stride, weight, w);
+      }
     }
   });
 }
 
-void bezier_quadrants(const RationalPatch& patch, Quad& out, const ArithFormat& format,
+void bezier_quadrants(const RationalPatch& patch, Quad& out, const SubdivisionOptions& options,
                       SubdivisionWork* work) {
   SubdivisionWork local;
   SubdivisionWork& w = work ? *work : local;
   Scratch& sc = scratch();
-  bezier_bisect(patch, true, &sc.low_u, &sc.high_u, format, w);
-  bezier_bisect(sc.low_u, false, &out[0], &out[1], format, w);
-  bezier_bisect(sc.high_u, false, &out[2], &out[3], format, w);
-}
-
-bool takes_fast_path(const RationalPatch& patch, const SubdivisionOptions& options) {
-  return options.bezier_fast_path && patch.factors.empty() && patch.is_bezier();
+  // Halves of a polynomial patch are polynomial (same weight): one check for all three.
+  const bool poly = takes_polynomial_path(patch, options);
+  bezier_bisect(patch, true, &sc.low_u, &sc.high_u, options.arith, poly, w);
+  bezier_bisect(sc.low_u, false, &out[0], &out[1], options.arith, poly, w);
+  bezier_bisect(sc.high_u, false, &out[2], &out[3], options.arith, poly, w);
 }
 
 }  // namespace
+
+bool takes_bezier_path(const RationalPatch& patch, const SubdivisionOptions& options) {
+  return options.bezier_fast_path && patch.factors.empty() && patch.is_bezier();
+}
+
+bool takes_polynomial_path(const RationalPatch& patch, const SubdivisionOptions& options) {
+  if (!options.polynomial_fast_path || patch.points.empty()) return false;
+  if (patch.factors.empty()) {
+    const double c = patch.points[0].w;
+    const bool postpone = options.oslo == OsloVariant::modified && options.postpone_division;
+    // Postponed, the w lane would hold c·f: exact (and recognisable next level) for c = 1.
+    if (postpone && c != 1.0 && !takes_bezier_path(patch, options)) return false;
+    for (const HPoint& p : patch.points) {
+      if (p.w != c) return false;
+    }
+    return true;
+  }
+  for (std::size_t i = 0; i < patch.points.size(); ++i) {
+    if (patch.points[i].w != patch.factors[i]) return false;
+  }
+  return true;
+}
 
 void oslo_refine(int order, const std::vector<double>& tau, const HPoint* points,
                  const double* factors, int stride, const std::vector<double>& t,
@@ -475,8 +557,8 @@ void bisect_v(const RationalPatch& in, Half half, RationalPatch& out,
 
 void subpatches_of(const RationalPatch& patch, Quad& out, const SubdivisionOptions& options,
                    SubdivisionWork* work) {
-  if (takes_fast_path(patch, options)) {
-    bezier_quadrants(patch, out, options.arith, work);
+  if (takes_bezier_path(patch, options)) {
+    bezier_quadrants(patch, out, options, work);
     return;
   }
   Scratch& sc = scratch();
@@ -494,21 +576,27 @@ void subpatch_of(const RationalPatch& patch, int digit, RationalPatch& out,
   if (digit < 0 || digit > 3) throw std::invalid_argument("subpatch_of: digit outside 0..3");
   const Half hu = (digit & 2) ? Half::high : Half::low;
   const Half hv = (digit & 1) ? Half::high : Half::low;
-  if (takes_fast_path(patch, options)) {
-    SubdivisionWork local;
-    SubdivisionWork& w = work ? *work : local;
-    bezier_bisect(patch, true, hu == Half::low ? &scratch_patch : nullptr,
-                  hu == Half::high ? &scratch_patch : nullptr, options.arith, w);
-    bezier_bisect(scratch_patch, false, hv == Half::low ? &out : nullptr,
-                  hv == Half::high ? &out : nullptr, options.arith, w);
-    return;
-  }
   bisect_u(patch, hu, scratch_patch, options, work);
   bisect_v(scratch_patch, hv, out, options, work);
 }
 
 void bezier_subpatches_of(const RationalPatch& patch, Quad& out, SubdivisionWork* work) {
-  bezier_quadrants(patch, out, ArithFormat{}, work);
+  SubdivisionOptions options;
+  options.polynomial_fast_path = false;  // the 4-lane reference of the fast path
+  bezier_quadrants(patch, out, options, work);
+}
+
+void bisect_halves(const RationalPatch& in, bool along_u, RationalPatch* low,
+                   RationalPatch* high, const SubdivisionOptions& options,
+                   SubdivisionWork* work) {
+  if (takes_bezier_path(in, options)) {
+    SubdivisionWork local;
+    bezier_bisect(in, along_u, low, high, options.arith, takes_polynomial_path(in, options),
+                  work ? *work : local);
+    return;
+  }
+  if (low) bisect(in, along_u, Half::low, *low, options, work);
+  if (high) bisect(in, along_u, Half::high, *high, options, work);
 }
 
 void divide_factors(const RationalPatch& in, RationalPatch& out,

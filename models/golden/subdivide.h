@@ -23,9 +23,15 @@ struct SubdivisionOptions {
   // Fig. 6 note: do not perform d_j = R_mu / f_mu; carry f_mu into the next subdivision
   // (stored in RationalPatch::factors). Only meaningful with OsloVariant::modified.
   bool postpone_division = false;
-  // Bézier patches (one span, clamped) take the midpoint de Casteljau path: adds and
-  // halvings only. Off means every patch goes through the Oslo path.
-  bool bezier_fast_path = false;
+  // skip.bezier: Bézier patches (one span, clamped, no carried factors) take the midpoint
+  // de Casteljau path: adds and halvings only. Off means every patch goes through the Oslo
+  // path. Either half of bisect_u/bisect_v takes it too, so the chip's bisecting units
+  // compute the golden model's points bit for bit.
+  bool bezier_fast_path = true;
+  // skip.polynomial: a patch whose weights are all equal (takes_polynomial_path) skips the
+  // w lane: x, y, z are the 4-lane path's bit for bit; w is the exact constant instead of
+  // the w lane's rounded R_w / f (docs/numerics.md states the resulting tolerance).
+  bool polynomial_fast_path = true;
   // Number format of the bisecting units and the factor remedy (number.h, arith.* keys).
   // fp64 with remedy none is the reference; the Fig. 6 exponent rescaling below is part of
   // fp64 only (an fp32 or fixed datapath has no such adjustment: docs/numerics.md).
@@ -95,6 +101,22 @@ void subpatch_of(const RationalPatch& patch, int digit, RationalPatch& out,
 // without factors is copied.
 void divide_factors(const RationalPatch& in, RationalPatch& out,
                     const SubdivisionOptions& options, SubdivisionWork* work = nullptr);
+
+// True when a bisection of `patch` under `options` takes the Bézier fast path (midpoint de
+// Casteljau) resp. the 3-lane polynomial path. Polynomial means every weight is one value c
+// and no factors are carried, or (a carried-factor patch of the 3-lane path itself) every
+// w equals its factor, i.e. R_w = f exactly with c = 1. Postponing the division needs
+// c == 1 (R_w = c·f would not be exact), so other constant weights take it unpostponed
+// only. The property is inherited: both halves of a polynomial patch are polynomial.
+bool takes_bezier_path(const RationalPatch& patch, const SubdivisionOptions& options);
+bool takes_polynomial_path(const RationalPatch& patch, const SubdivisionOptions& options);
+
+// One bisecting unit computing both halves (either may be null) in one pass: the Bézier
+// path's single triangle per curve, or the Oslo triangles of each half; bit-identical to
+// bisect_u/bisect_v of each half.
+void bisect_halves(const RationalPatch& in, bool along_u, RationalPatch* low,
+                   RationalPatch* high, const SubdivisionOptions& options,
+                   SubdivisionWork* work = nullptr);
 
 // Midpoint de Casteljau split of a Bézier patch (is_bezier(), no factors) into quadrants.
 void bezier_subpatches_of(const RationalPatch& patch, Quad& out,

@@ -12,7 +12,8 @@ namespace rbsim {
 const char* const kRaysOutputHeader =
     "hit,t,u,v,patch,px,py,pz,nx,ny,nz,nodes,leaves,box_tests,bisections,resubdivisions,"
     "cp_pushes,cp_pops,path_pushes,path_pops,cp_max_depth,path_max_depth,newton_fallbacks,"
-    "patches_tested";
+    "patches_tested,arith_overflows,arith_underflows,arith_invalid,stage_divisions,"
+    "polynomial_bisections,bezier_bisections";
 
 namespace {
 
@@ -97,10 +98,13 @@ void append_ray_row(std::string& out, const SceneHit& h, const RayCounters& c) {
                  "{:.17g}",
                  h.hit ? 1 : 0, h.t, h.u, h.v, h.patch, h.point.x, h.point.y, h.point.z,
                  h.normal.x, h.normal.y, h.normal.z);
-  fmt::format_to(std::back_inserter(out), ",{},{},{},{},{},{},{},{},{},{},{},{},{}\n", c.nodes,
+  fmt::format_to(std::back_inserter(out), ",{},{},{},{},{},{},{},{},{},{},{},{},{}", c.nodes,
                  c.leaves, c.box_tests, c.bisections, c.resubdivisions, c.cp_pushes, c.cp_pops,
                  c.path_pushes, c.path_pops, c.cp_max_depth, c.path_max_depth,
                  c.newton_fallbacks, c.patches_tested);
+  fmt::format_to(std::back_inserter(out), ",{},{},{},{},{},{}\n", c.arith_overflows,
+                 c.arith_underflows, c.arith_invalid, c.stage_divisions,
+                 c.polynomial_bisections, c.bezier_bisections);
 }
 
 }  // namespace rbsim

@@ -242,9 +242,6 @@ SettingRegistry make_registry() {
   r.add(bool_setting("intersect.postpone_division",
                      "Fig. 6: carry R_mu / f_mu into the next subdivision (modified only)",
                      [](Settings& s) -> bool& { return s.intersect.subdivision.postpone_division; }));
-  r.add(bool_setting("intersect.bezier_fast_path",
-                     "midpoint de Casteljau for single-span (Bezier) patches",
-                     [](Settings& s) -> bool& { return s.intersect.subdivision.bezier_fast_path; }));
   // Number formats of the bisecting, box and ray-box units (docs/numerics.md).
   r.add(choice_setting<NumberFormat>(
       "arith.format", "datapath number format: fp64 (reference), fp32 or fixed point",
@@ -262,6 +259,15 @@ SettingRegistry make_registry() {
        {"unit_knots", FactorRemedy::unit_knots},
        {"both", FactorRemedy::both}},
       [](Settings& s) -> FactorRemedy& { return s.intersect.subdivision.arith.remedy; }));
+  // Arithmetic skips of the bisecting and box units (issue 5 item 4, subdivide.h).
+  r.add(bool_setting("skip.polynomial",
+                     "all weights equal: no w lane in the bisecting units, no per-point x/w "
+                     "division in the box unit (false: 4 lanes everywhere)",
+                     [](Settings& s) -> bool& { return s.intersect.subdivision.polynomial_fast_path; }));
+  r.add(bool_setting("skip.bezier",
+                     "single-span (Bezier) patches: midpoint de Casteljau, adds and halvings, "
+                     "no multiplies (false: the Oslo algorithm for every patch)",
+                     [](Settings& s) -> bool& { return s.intersect.subdivision.bezier_fast_path; }));
 
   // rbsim run: camera, renderer and host switches.
   r.add(vec3_setting("camera.position", "pinhole position", false,

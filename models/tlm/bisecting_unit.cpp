@@ -26,8 +26,6 @@ void BisectingUnit::check_options(const BisectingUnitParams& params,
         who + ": the " + datapath::to_string(params.datapath.unit) +
         " computational unit computes the " + (classic_cu ? "classic" : "modified") +
         " Oslo algorithm; set the subdivision's oslo variant to match");
-  if (options.bezier_fast_path)
-    throw std::invalid_argument(who + ": the Bézier fast path has no bisecting-unit model");
 }
 
 void BisectingUnit::configure(const SubdivisionOptions& options) {
@@ -40,31 +38,58 @@ void BisectingUnit::configure(const SubdivisionOptions& options) {
   }
 }
 
-std::int64_t BisectingUnit::cycles_for(int order, long new_points, long copied_points) {
-  auto it = timers_.find(order);
-  if (it == timers_.end()) it = timers_.emplace(order, datapath::BisectionTimer(params_.datapath, order)).first;
-  const datapath::BisectionTiming& t = it->second.timing(new_points, copied_points);
+datapath::BisectionTimer& BisectingUnit::timer(int order, int coords) {
+  const auto key = std::make_pair(order, coords);
+  auto it = timers_.find(key);
+  if (it == timers_.end()) {
+    datapath::DatapathParams p = params_.datapath;
+    p.coords = coords;
+    it = timers_.emplace(key, datapath::BisectionTimer(p, order)).first;
+  }
+  return it->second;
+}
+
+std::int64_t BisectingUnit::pick(const datapath::BisectionTiming& t) const {
   return params_.accounting == datapath::Accounting::cycles ? t.cycles
                                                             : t.paper_steps + t.copy_cycles;
+}
+
+std::int64_t BisectingUnit::cycles_for(int order, long new_points, long copied_points,
+                                       int coords) {
+  return pick(timer(order, coords).timing(new_points, copied_points));
+}
+
+std::int64_t BisectingUnit::casteljau_cycles(int order, long curves, long copied_points,
+                                             int coords) {
+  return pick(timer(order, coords).casteljau(curves, copied_points));
 }
 
 void BisectingUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {
   BisectRequest& r = request_of<BisectRequest>(trans);
   r.work = SubdivisionWork{};
-  // Both halves come from the same triangles (subdivide.h), so computing them in two
-  // kernel calls equals the unit's single pass, and the work adds up to that pass.
-  auto half = [&](Half h, RationalPatch* out) {
-    if (!out) return;
-    if (r.along_u) {
-      bisect_u(*r.in, h, *out, options_, &r.work);
-    } else {
-      bisect_v(*r.in, h, *out, options_, &r.work);
-    }
-  };
-  half(Half::low, r.low);
-  half(Half::high, r.high);
+  const bool bezier = takes_bezier_path(*r.in, options_);
+  const bool polynomial = takes_polynomial_path(*r.in, options_);
+  // One pass for both halves: the Oslo triangles of each, or one de Casteljau triangle
+  // per curve (subdivide.h); the work adds up to that pass.
+  arith_.begin();
+  bisect_halves(*r.in, r.along_u, r.low, r.high, options_, &r.work);
+  arith_.add();
   const int order = r.along_u ? r.in->order_u : r.in->order_v;
-  r.cycles = cycles_for(order, r.work.new_points, r.work.copied_points);
+  const int coords = polynomial ? 3 : 4;
+  const long n = r.work.new_points, copied = r.work.copied_points;
+  if (bezier) {
+    const long curves = r.along_u ? r.in->count_v : r.in->count_u;
+    r.cycles = casteljau_cycles(order, curves, copied, coords);
+    // The kernel reports the points the Oslo path would compute and copy (a Bézier
+    // bisection copies each curve's end point per half), so its schedule is comparable.
+    bezier_saved_ += cycles_for(order, n, copied, coords) - r.cycles;
+    ++bezier_;
+    if (polynomial) polynomial_saved_ += casteljau_cycles(order, curves, copied, 4) - r.cycles;
+  } else {
+    r.cycles = cycles_for(order, n, copied, coords);
+    if (polynomial) polynomial_saved_ += cycles_for(order, n, copied, 4) - r.cycles;
+  }
+  if (polynomial) ++polynomial_;
   account(r.cycles, delay);
   new_points_ += r.work.new_points;
   copied_points_ += r.work.copied_points;

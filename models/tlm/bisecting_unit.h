@@ -1,8 +1,10 @@
 // BisectingUnit (Figs. 8-12): one bisection of a patch along u or v by the Oslo algorithm
-// (Fig. 6 modified, or Fig. 5 classic). The arithmetic is the golden kernel (bisect_u /
-// bisect_v of subdivide.h); the latency is the datapath schedule of the configured
-// computational units (models/datapath time_bisection) for the new and copied control
-// points the kernel reports, so both halves' cost emerges from the operations done.
+// (Fig. 6 modified, or Fig. 5 classic), or, for a Bézier patch with skip.bezier, by
+// midpoint de Casteljau on the CUs' adders. The arithmetic is the golden kernel
+// (bisect_halves of subdivide.h); the latency is the datapath schedule of the configured
+// computational units (models/datapath time_bisection, time_casteljau) for the new and
+// copied control points the kernel reports, so both halves' cost emerges from the
+// operations done. skip.polynomial schedules 3 coordinates instead of 4 (coords).
 #pragma once
 
 #include <cstdint>
@@ -38,28 +40,43 @@ class BisectingUnit : public Unit {
   tlm_utils::simple_target_socket<BisectingUnit> target;
 
   // Arithmetic of the run. Throws std::invalid_argument when it does not match the
-  // hardware: a classic CU computes Fig. 5, the others Fig. 6; the Bézier fast path is a
-  // software shortcut with no unit behind it (subdivide.h exports no one-axis version).
+  // hardware: a classic CU computes Fig. 5, the others Fig. 6 (the Bézier fast path runs on
+  // any CU's adders).
   void configure(const SubdivisionOptions& options);
   // The check configure makes, usable before elaboration; `who` prefixes the message.
   static void check_options(const BisectingUnitParams& params, const SubdivisionOptions& options,
                             const std::string& who);
   const SubdivisionOptions& options() const { return options_; }
-  // Cycles of one bisection with these counts (the schedule, memoized per order).
-  std::int64_t cycles_for(int order, long new_points, long copied_points);
+  // Cycles of one bisection with these counts (the schedule, memoized per order and
+  // coordinate count: 4, or 3 on the polynomial path).
+  std::int64_t cycles_for(int order, long new_points, long copied_points, int coords = 4);
+  // Cycles of a de Casteljau bisection of `curves` curves (both halves or one).
+  std::int64_t casteljau_cycles(int order, long curves, long copied_points, int coords = 4);
 
  private:
   void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
 
   BisectingUnitParams params_;
   SubdivisionOptions options_;
-  std::map<int, datapath::BisectionTimer> timers_;  // by order
+  datapath::BisectionTimer& timer(int order, int coords);
+  std::int64_t pick(const datapath::BisectionTiming& t) const;
+
+  std::map<std::pair<int, int>, datapath::BisectionTimer> timers_;  // by (order, coords)
 
   stats::Scalar new_points_{stats_, "new_points", "count", "control points computed"};
   stats::Scalar copied_points_{stats_, "copied_points", "count", "control points copied"};
   stats::Scalar multiplies_{stats_, "multiplies", "count", "multiplications (kernel count)"};
   stats::Scalar adds_{stats_, "adds", "count", "additions and subtractions (kernel count)"};
   stats::Scalar divides_{stats_, "divides", "count", "divisions (kernel count)"};
+  stats::Scalar polynomial_{stats_, "polynomial_bisections", "count",
+                            "bisections on the 3-lane polynomial path (skip.polynomial)"};
+  stats::Scalar polynomial_saved_{stats_, "polynomial_cycles_saved", "cycle",
+                                  "cycles the 4-lane schedule would have taken more"};
+  stats::Scalar bezier_{stats_, "bezier_bisections", "count",
+                        "bisections by midpoint de Casteljau (skip.bezier)"};
+  stats::Scalar bezier_saved_{stats_, "bezier_cycles_saved", "cycle",
+                              "cycles the Oslo schedule would have taken more"};
+  stats::ArithCounts arith_{stats_};
 };
 
 }  // namespace rbsim::tlm

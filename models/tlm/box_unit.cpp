@@ -8,23 +8,35 @@ BoxUnit::BoxUnit(sc_core::sc_module_name name, const BoxUnitParams& params,
   target.register_b_transport(this, &BoxUnit::b_transport);
 }
 
-std::int64_t BoxUnit::cycles_for(std::int64_t points) const {
-  if (points <= 0) return 0;
-  const std::int64_t interval = params_.pipelined ? 1 : params_.divide_cycles;
-  return params_.divide_cycles + (points - 1) * interval + params_.compare_cycles;
+void BoxUnit::configure(const ArithFormat& format, bool polynomial) {
+  format_ = format;
+  polynomial_ = polynomial;
 }
 
-std::int64_t BoxUnit::row_cycles(std::int64_t points, bool first_row) const {
+std::int64_t BoxUnit::cycles_for(std::int64_t points, bool divides) const {
   if (points <= 0) return 0;
-  const std::int64_t interval = params_.pipelined ? 1 : params_.divide_cycles;
-  return first_row ? params_.divide_cycles + (points - 1) * interval : points * interval;
+  return row_cycles(points, true, divides) + params_.compare_cycles;
+}
+
+std::int64_t BoxUnit::row_cycles(std::int64_t points, bool first_row, bool divides) const {
+  if (points <= 0) return 0;
+  const std::int64_t interval = divides && !params_.pipelined ? params_.divide_cycles : 1;
+  const std::int64_t first = divides ? params_.divide_cycles : 1;
+  return first_row ? first + (points - 1) * interval : points * interval;
 }
 
 void BoxUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {
   BoxRequest& r = request_of<BoxRequest>(trans);
-  r.box = box_of(*r.patch);
+  arith_.begin();
+  r.box = box_of(*r.patch, format_, polynomial_);
+  arith_.add();
   const auto n = static_cast<std::int64_t>(r.patch->points.size());
-  r.cycles = cycles_for(n);
+  const bool divide = divides(*r.patch);
+  r.cycles = cycles_for(n, divide);
+  if (!divide) {
+    ++undivided_;
+    saved_ += cycles_for(n, true) - r.cycles;
+  }
   account(r.cycles, delay);
   points_ += n;
   trans.set_response_status(::tlm::TLM_OK_RESPONSE);

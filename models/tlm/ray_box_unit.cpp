@@ -10,7 +10,9 @@ RayBoxUnit::RayBoxUnit(sc_core::sc_module_name name, const RayBoxUnitParams& par
 
 void RayBoxUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {
   RayBoxRequest& r = request_of<RayBoxRequest>(trans);
+  arith_.begin();
   r.hit = r.tester->test(*r.box);
+  arith_.add();
   r.cycles = params_.cycles;
   account(r.cycles, delay);
   if (r.hit.hit) ++hits_;

@@ -32,6 +32,7 @@ class RayBoxUnit : public Unit {
   void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
   RayBoxUnitParams params_;
   stats::Scalar hits_{stats_, "hits", "count", "boxes the ray enters"};
+  stats::ArithCounts arith_{stats_};
 };
 
 }  // namespace rbsim::tlm

@@ -11,6 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "number.h"
+
 namespace rbsim::tlm::stats {
 
 namespace {
@@ -334,6 +336,28 @@ void Group::write_text(std::ostream& os) const {
 
 void Group::reset() {
   for (Stat* s : stats_) s->reset();
+}
+
+ArithCounts::ArithCounts(Group& group)
+    : overflows_(group, "arith_overflows", "count",
+                 "number-format overflows (fp32 inf, fixed saturation) in this unit's kernels"),
+      underflows_(group, "arith_underflows", "count",
+                  "number-format underflows (non-zero result became 0) in this unit's kernels"),
+      invalid_(group, "arith_invalid", "count",
+               "divisions by zero or NaN in this unit's kernels") {}
+
+void ArithCounts::begin() {
+  const ArithEvents& e = arith_events();
+  o_ = e.overflows;
+  u_ = e.underflows;
+  i_ = e.invalid;
+}
+
+void ArithCounts::add() {
+  const ArithEvents& e = arith_events();
+  overflows_ += e.overflows - o_;
+  underflows_ += e.underflows - u_;
+  invalid_ += e.invalid - i_;
 }
 
 }  // namespace rbsim::tlm::stats

@@ -174,4 +174,21 @@ class Group {
   std::vector<Stat*> stats_;
 };
 
+// The number format's range events (number.h ArithEvents: zero in fp64) that a unit's
+// kernel calls raise, as three counts of the unit's group. A kernel call never yields, so
+// the thread's events read around it are that call's alone (issue 5 item 1).
+class ArithCounts {
+ public:
+  explicit ArithCounts(Group& group);
+  // Reads the thread's events; call before the kernel, then add() after it.
+  void begin();
+  void add();
+
+ private:
+  Scalar overflows_;
+  Scalar underflows_;
+  Scalar invalid_;
+  std::int64_t o_ = 0, u_ = 0, i_ = 0;
+};
+
 }  // namespace rbsim::tlm::stats

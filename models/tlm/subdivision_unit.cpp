@@ -122,7 +122,7 @@ void SubdivisionUnit::box_process(int q) {
   for (;;) {
     const int i = to_box_rows_[qs].read();
     const int rows = job_.rows[qs / 2];  // a quadrant has the rows of its u half
-    std::int64_t cycles = unit.row_cycles(job_.row_points[qs], i == 0);
+    std::int64_t cycles = unit.row_cycles(job_.row_points[qs], i == 0, job_.divides[qs]);
     if (i + 1 == rows) cycles += unit.compare_cycles();
     busy_for(unit, cycles);
     if (i + 1 == rows) to_ray_box_[qs].write(q);
@@ -143,6 +143,8 @@ void SubdivisionUnit::configure(const SubdivisionOptions& options) {
   bisect_u.configure(options);
   bisect_v0.configure(options);
   bisect_v1.configure(options);
+  for (std::size_t i = 0; i < 4; ++i)
+    box_units[i].configure(options.arith, options.polynomial_fast_path);
 }
 
 void SubdivisionUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {
@@ -191,7 +193,10 @@ void SubdivisionUnit::subdivide(SubdivisionRequest& r, sc_core::sc_time& delay) 
   job_.rows = {low_u_.count_u, high_u_.count_u};
   job_.u_cycles = u.cycles;
   job_.v_cycles = {v0.cycles, v1.cycles};
-  for (std::size_t i = 0; i < 4; ++i) job_.row_points[i] = q[i].count_v;
+  for (std::size_t i = 0; i < 4; ++i) {
+    job_.row_points[i] = q[i].count_v;
+    job_.divides[i] = box_units[i].divides(q[i]);
+  }
   u_start_.write(0);
 }
 

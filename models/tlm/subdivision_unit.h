@@ -87,6 +87,7 @@ class SubdivisionUnit : public sc_core::sc_module {
     std::int64_t u_cycles = 0;                // bisect_u over all its rows
     std::array<std::int64_t, 2> v_cycles{};   // bisect_v0 / bisect_v1 over their rows
     std::array<int, 4> row_points{};          // control points per row of each quadrant
+    std::array<bool, 4> divides{};            // each quadrant's box passes the divider
   };
   void u_process();
   void v_process(int half);

@@ -29,7 +29,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kGoldenColumns = 24;  // hit .. patches_tested (rays_csv.h)
+constexpr int kGoldenColumns = 30;  // hit .. bezier_bisections (rays_csv.h)
 
 std::string slurp(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -174,6 +174,60 @@ TEST_F(ChipCli, StatsWritesGroupsAndResolvedConfig) {
   EXPECT_NE(resolved.find("clock_mhz: 40"), std::string::npos) << resolved;
   EXPECT_NE(resolved.find("name: small_stack"), std::string::npos) << resolved;
   EXPECT_NE(resolved.find("max_depth: 10"), std::string::npos) << resolved;
+}
+
+// skip.bezier and skip.polynomial (issue 5 item 4) on the teapot (Bézier, weights 1): each
+// switch on lowers the chip's cycles; hits stay the same; the stats show what was saved and
+// the arith range events of the units.
+TEST_F(ChipCli, ArithmeticSkipsLowerCyclesAndShowInStats) {
+  const double eye[3] = {0.0, -10.0, 2.0}, target[3] = {0.0, 0.0, 1.5};
+  const fs::path rays = grid("rays.csv", eye, target, 10);
+  const std::string common = "rays --scene '" + std::string(RBSIM_SOURCE_DIR) +
+                             "/scenes/teapot.yaml' --rays '" + rays.string() +
+                             "' --model lt --set intersect.max_depth=8";
+  ASSERT_EQ(rbsim(common + " --out on.csv --stats stats"), 0) << err_;
+  ASSERT_EQ(rbsim(common + " --out no_bezier.csv --set skip.bezier=false"), 0) << err_;
+  ASSERT_EQ(rbsim(common + " --out no_poly.csv --set skip.polynomial=false"), 0) << err_;
+  const auto on = read_csv(dir_ / "on.csv"), nb = read_csv(dir_ / "no_bezier.csv"),
+             np = read_csv(dir_ / "no_poly.csv");
+  ASSERT_EQ(on.size(), nb.size());
+  ASSERT_EQ(on.size(), np.size());
+  const auto column = [&](const char* name) {
+    const auto it = std::find(on[0].begin(), on[0].end(), name);
+    EXPECT_NE(it, on[0].end()) << name;
+    return static_cast<std::size_t>(it - on[0].begin());
+  };
+  const std::size_t cycles = column("cycles"), poly = column("polynomial_bisections"),
+                    bez = column("bezier_bisections"), bis = column("bisections");
+  column("arith_overflows");
+  column("stage_divisions");
+  long long c_on = 0, c_nb = 0, c_np = 0;
+  int hits = 0;
+  for (std::size_t r = 1; r < on.size(); ++r) {
+    ASSERT_EQ(on[r][0], nb[r][0]) << r;  // hit or miss
+    ASSERT_EQ(on[r][0], np[r][0]) << r;
+    hits += on[r][0] == "1";
+    c_on += std::stoll(on[r][cycles]);
+    c_nb += std::stoll(nb[r][cycles]);
+    c_np += std::stoll(np[r][cycles]);
+    EXPECT_EQ(on[r][bez], on[r][bis]);  // every teapot bisection is de Casteljau
+    EXPECT_EQ(on[r][poly], on[r][bis]);
+    EXPECT_EQ(nb[r][bez], "0");
+    EXPECT_EQ(np[r][poly], "0");
+  }
+  EXPECT_GT(hits, 10);  // measured: 14 of the 100 rays hit the teapot
+  EXPECT_LT(c_on, c_nb);
+  EXPECT_LT(c_on, c_np);
+  const nlohmann::json stats = nlohmann::json::parse(slurp(dir_ / "stats" / "stats.json"));
+  const auto& u = stats["top.subdivision.bisect_u"];
+  EXPECT_GT(u["bezier_bisections"]["value"].get<std::int64_t>(), 0);
+  EXPECT_GT(u["bezier_cycles_saved"]["value"].get<std::int64_t>(), 0);
+  EXPECT_GT(u["polynomial_bisections"]["value"].get<std::int64_t>(), 0);
+  EXPECT_EQ(u["arith_overflows"]["value"].get<std::int64_t>(), 0);  // fp64
+  const auto& box = stats["top.subdivision.box_unit_0"];
+  EXPECT_GT(box["division_cycles_saved"]["value"].get<std::int64_t>(), 0);
+  EXPECT_TRUE(box.contains("arith_underflows"));
+  EXPECT_TRUE(stats["top.subdivision.ray_box_unit_0"].contains("arith_invalid"));
 }
 
 TEST_F(ChipCli, BadArchFileIsOneFileLineErrorAndNoOutput) {

@@ -158,7 +158,7 @@ TEST_F(Cli, SetOverridesSceneSettings) {
   ASSERT_EQ(r.code, 0);
   for (const char* key : {"intersect.max_depth", "intersect.hit", "intersect.leaf",
                           "intersect.path_length", "intersect.algorithm", "intersect.oslo",
-                          "intersect.postpone_division", "intersect.bezier_fast_path",
+                          "intersect.postpone_division", "skip.bezier", "skip.polynomial",
                           "intersect.newton_iterations"}) {
     EXPECT_NE(r.out.find(key), std::string::npos) << key;
   }

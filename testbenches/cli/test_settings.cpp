@@ -22,7 +22,9 @@ TEST(Settings, RequiredKeysExistWithIntersectParamsDefaults) {
   EXPECT_EQ(reg().find("intersect.algorithm")->format(defaults), "staged");
   EXPECT_EQ(reg().find("intersect.oslo")->format(defaults), "modified");
   EXPECT_EQ(reg().find("intersect.postpone_division")->format(defaults), "false");
-  EXPECT_EQ(reg().find("intersect.bezier_fast_path")->format(defaults), "false");
+  EXPECT_EQ(reg().find("skip.bezier")->format(defaults), "true");
+  EXPECT_EQ(reg().find("skip.polynomial")->format(defaults), "true");
+  EXPECT_EQ(reg().find("intersect.bezier_fast_path"), nullptr);  // replaced by skip.bezier
   EXPECT_EQ(reg().find("intersect.newton_iterations")->format(defaults),
             std::to_string(p.newton_iterations));
   EXPECT_EQ(reg().find("intersect.nope"), nullptr);
@@ -37,7 +39,8 @@ TEST(Settings, SetsEveryTypeIntoItsField) {
   reg().set(s, "intersect.algorithm", "recursive");
   reg().set(s, "intersect.oslo", "classic");
   reg().set(s, "intersect.postpone_division", "true");
-  reg().set(s, "intersect.bezier_fast_path", "true");
+  reg().set(s, "skip.bezier", "false");
+  reg().set(s, "skip.polynomial", "false");
   reg().set(s, "intersect.newton_iterations", "3");
   reg().set(s, "intersect.newton_tolerance", "1e-8");
   EXPECT_EQ(s.intersect.max_depth, 40);
@@ -47,7 +50,8 @@ TEST(Settings, SetsEveryTypeIntoItsField) {
   EXPECT_EQ(s.intersect.algorithm, Algorithm::recursive);
   EXPECT_EQ(s.intersect.subdivision.oslo, OsloVariant::classic);
   EXPECT_TRUE(s.intersect.subdivision.postpone_division);
-  EXPECT_TRUE(s.intersect.subdivision.bezier_fast_path);
+  EXPECT_FALSE(s.intersect.subdivision.bezier_fast_path);
+  EXPECT_FALSE(s.intersect.subdivision.polynomial_fast_path);
   EXPECT_EQ(s.intersect.newton_iterations, 3);
   EXPECT_EQ(s.intersect.newton_tolerance, 1e-8);
 }

@@ -341,3 +341,48 @@ TEST(Params, BadValuesAreRejected) {
 
 }  // namespace
 }  // namespace rbsim::datapath
+
+namespace rbsim::datapath {
+namespace {
+
+// skip.bezier: a bicubic's de Casteljau bisection (4 curves, both halves) needs no
+// multiplier and beats the Oslo schedule of the same points; k(k-1)/2 adds per curve.
+TEST(Casteljau, BicubicBisectionIsAddsOnlyAndFasterThanOslo) {
+  DatapathParams p;
+  const BisectionTiming c = time_casteljau(p, 4, 4, 8);
+  const BisectionTiming o = time_bisection(p, 4, 4 * 2 * 3, 8);
+  EXPECT_GT(c.compute_cycles, 0);
+  EXPECT_LT(c.cycles, o.cycles);
+  EXPECT_EQ(c.copy_cycles, o.copy_cycles);
+  // 2 adders (one CU), 24 adds, 3 dependent rows: at least 12 issue cycles.
+  EXPECT_GE(c.compute_cycles, 12);
+  // More adders (the parallel algorithm: k CUs) shorten it; the row chain bounds it below.
+  DatapathParams par = p;
+  par.algorithm = Algorithm::parallel;
+  const BisectionTiming cp = time_casteljau(par, 4, 4, 8);
+  EXPECT_LT(cp.compute_cycles, c.compute_cycles);
+  EXPECT_GE(cp.compute_cycles, 3 * p.add_latency);
+  // A non-pipelined adder with latency 2 is busy for both cycles.
+  DatapathParams slow = p;
+  slow.add_latency = 2;
+  slow.pipelined = false;
+  EXPECT_GE(time_casteljau(slow, 4, 4, 0).compute_cycles, 24);
+}
+
+// skip.polynomial: 3 coordinates instead of 4. With one lane per pass the w lane's passes
+// disappear; with 4 lanes a point is one pass either way.
+TEST(Casteljau, ThreeCoordinatesNeedFewerPassesWhenLanesAreNarrow) {
+  DatapathParams p;
+  p.lanes = 1;
+  DatapathParams q = p;
+  q.coords = 3;
+  EXPECT_LT(time_bisection(q, 4, 6, 2).cycles, time_bisection(p, 4, 6, 2).cycles);
+  EXPECT_LT(time_casteljau(q, 4, 4, 8).cycles, time_casteljau(p, 4, 4, 8).cycles);
+  p.lanes = q.lanes = 4;
+  EXPECT_EQ(time_bisection(q, 4, 6, 2).cycles, time_bisection(p, 4, 6, 2).cycles);
+  q.coords = 5;
+  EXPECT_THROW(validate(q, 4), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace rbsim::datapath

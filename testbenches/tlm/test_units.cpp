@@ -61,6 +61,7 @@ std::int64_t bisection_cycles(const RationalPatch& in, bool along_u, bool low, b
   if (high) (along_u ? bisect_u : bisect_v)(in, Half::high, scratch, o, &w);
   datapath::DatapathParams d;
   d.postponed_division = o.postpone_division;
+  d.coords = takes_polynomial_path(in, o) ? 3 : 4;
   return datapath::time_bisection(d, along_u ? in.order_u : in.order_v, w.new_points,
                                   w.copied_points)
       .cycles;
@@ -70,6 +71,7 @@ TEST(SubdivisionUnit, QuadrantsAreTheGoldenSubpatchesAndTimedByTheSchedule) {
   auto bench = elaborate();
   SubdivisionOptions options;
   options.postpone_division = true;  // exercises the factors path of Fig. 6
+  options.bezier_fast_path = false;  // the Oslo schedule (the teapot is Bézier)
   bench->unit.configure(options);
   const RationalPatch patch = teapot()[5];
   Quad quad;
@@ -205,6 +207,10 @@ TEST(SubdivisionUnit, SerialComputationalUnitIsSlowerWithIdenticalResults) {
   SubdivisionUnitParams serial;
   serial.bisecting_unit.datapath.unit = datapath::UnitKind::serial;
   TwoUnitBench bench("bench", serial);
+  SubdivisionOptions oslo;
+  oslo.bezier_fast_path = false;  // the CUs' multipliers differ, not their adders
+  bench.parallel_cu.configure(oslo);
+  bench.serial_cu.configure(oslo);
   sc_core::sc_start(sc_core::SC_ZERO_TIME);
   const RationalPatch patch = teapot()[9];
   Quad qp, qs;
@@ -230,8 +236,8 @@ TEST(SubdivisionUnit, ArithmeticMustMatchTheComputationalUnit) {
   SubdivisionOptions classic;
   classic.oslo = OsloVariant::classic;
   EXPECT_NO_THROW(bench->unit.configure(classic));
-  classic.bezier_fast_path = true;
-  EXPECT_THROW(bench->unit.configure(classic), std::invalid_argument);
+  classic.bezier_fast_path = true;  // de Casteljau runs on any CU's adders
+  EXPECT_NO_THROW(bench->unit.configure(classic));
 }
 
 }  // namespace

@@ -96,6 +96,9 @@ IntersectParams params_for(NumberFormat format, FactorRemedy remedy) {
   params.max_depth = 10;
   params.subdivision.arith.format = format;
   params.subdivision.arith.remedy = remedy;
+  // The remedies act on the Oslo path's factors (the teapot is Bézier: skip.bezier would
+  // carry none); the fast path's holes are tested in the stress suite.
+  params.subdivision.bezier_fast_path = false;
   return params;
 }
 
