@@ -131,6 +131,10 @@ struct Search {
   PatchHit best;
   bool done = false;
   std::vector<RationalPatch>* divided_levels = nullptr;  // recursive stage_division buffers
+  std::int64_t abandoned = 0;  // path entries left pending by an early exit (first/any)
+  // skip.adaptive_depth: whether this ray has a cone, and |d| (t is in units of |d|).
+  bool cone = false;
+  double direction_length = 0.0;
 
   // `nearest`: a pending subpatch whose box starts at or beyond the best hit cannot hold a
   // nearer one (its surface lies inside its box).
@@ -138,9 +142,10 @@ struct Search {
     return params.hit == HitPolicy::nearest && best.hit && t_near >= best.t;
   }
 
-  void leaf(const RationalPatch& patch, double t_near) {
-    ++counters.leaves;
-    PatchHit h;
+  // The leaf estimate of `patch` (box entry t_near at `depth`); true when it stands: the
+  // box estimate, or Newton converged.
+  bool estimate(const RationalPatch& patch, double t_near, int depth, const Box& box,
+                PatchHit& h) const {
     h.hit = true;
     h.t = t_near;
     // The leaf's knots are in the root's parameters, so its domain centre is (u, v).
@@ -148,14 +153,41 @@ struct Search {
     const double v0 = patch.v_min(), v1 = patch.v_max();
     h.u = 0.5 * (u0 + u1);
     h.v = 0.5 * (v0 + v1);
-    h.depth = params.max_depth;
-    h.leaf_box = box_of(patch);
-    if (params.leaf == LeafEstimate::newton &&
-        !refine_newton(root, ray, params, u0, u1, v0, v1, h)) {
-      ++counters.newton_fallbacks;
-    }
+    h.depth = depth;
+    h.leaf_box = box;
+    return params.leaf != LeafEstimate::newton || refine_newton(root, ray, params, u0, u1, v0, v1, h);
+  }
+
+  void accept(const PatchHit& h) {
+    ++counters.leaves;
     if (!best.hit || h.t < best.t) best = h;
     if (params.hit != HitPolicy::nearest) done = true;
+  }
+
+  void leaf(const RationalPatch& patch, double t_near) {
+    PatchHit h;
+    if (!estimate(patch, t_near, params.max_depth, box_of(patch), h)) ++counters.newton_fallbacks;
+    accept(h);
+  }
+
+  // skip.adaptive_depth (intersect.h): true when the node at `depth` was taken as a leaf.
+  // `declined` is set when the stop was refused for want of a converged Newton, so the
+  // node's subtree tries no more stops.
+  bool stop_early(const RationalPatch& patch, int depth, double t_near, bool& declined) {
+    if (!cone || declined || !(t_near > ray.t_min)) return false;
+    const Box box = box_of(patch);
+    const double width = ray.cone_width + ray.cone_spread * t_near * direction_length;
+    if (!(box.diagonal() < params.footprint_scale * width)) return false;
+    PatchHit h;
+    if (!estimate(patch, t_near, depth, box, h)) {
+      ++counters.adaptive_declined;
+      declined = true;
+      return false;
+    }
+    ++counters.adaptive_stops;
+    counters.adaptive_levels_skipped += params.max_depth - depth;
+    accept(h);
+    return true;
   }
 
   // FactorRemedy::stage_division: the carried factors are divided out where Fig. 4 pushes
@@ -182,6 +214,7 @@ struct PathEntry {
   int depth;             // the paper's no_subdivisions is max_depth - depth
   int ndigits;
   int pl;                // Fig. 4 stage counter: levels left before the next push_cp
+  bool declined;         // skip.adaptive_depth: an ancestor declined a stop
 };
 
 struct CpEntry {
@@ -209,11 +242,12 @@ Workspace& workspace(int slot) {
 }
 
 void visit_recursive(Search& s, std::vector<Quad>& levels, const RationalPatch& patch,
-                     int depth, double t_near) {
+                     int depth, double t_near, bool declined) {
   if (depth == s.params.max_depth) {
     s.leaf(patch, t_near);
     return;
   }
+  if (s.stop_early(patch, depth, t_near, declined)) return;
   ++s.counters.nodes;
   Quad& quad = levels[static_cast<std::size_t>(depth)];
   if (s.divides_at(patch, depth)) {
@@ -230,8 +264,13 @@ void visit_recursive(Search& s, std::vector<Quad>& levels, const RationalPatch& 
   s.test_children(quad, children, n);
   for (int i = 0; i < n; ++i) {
     if (s.pruned(children[i].t_near)) continue;
-    visit_recursive(s, levels, quad[children[i].digit], depth + 1, children[i].t_near);
-    if (s.done) return;  // Fig. 3: "if ok then goto RETURN"
+    visit_recursive(s, levels, quad[children[i].digit], depth + 1, children[i].t_near,
+                    declined);
+    if (s.done) {  // Fig. 3: "if ok then goto RETURN"
+      // The siblings not yet visited: what the staged path stack holds at this exit.
+      s.abandoned += n - i - 1;
+      return;
+    }
   }
 }
 
@@ -244,7 +283,7 @@ void run_recursive(Search& s, double root_t_near) {
     w.divided.resize(static_cast<std::size_t>(s.params.max_depth));
   }
   s.divided_levels = &w.divided;
-  visit_recursive(s, w.levels, s.root, 0, root_t_near);
+  visit_recursive(s, w.levels, s.root, 0, root_t_near, false);
 }
 
 void run_staged(Search& s, double root_t_near) {
@@ -276,15 +315,19 @@ void run_staged(Search& s, double root_t_near) {
   std::uint64_t digits = 0;
   int ndigits = 0;
   double t_near = root_t_near;
+  bool declined = false;
   int active = 0;  // regs[active] holds the last subdivision's quadrants
   // Path-stack entries at index >= batch are children of the node subdivided last, whose
   // quadrants are still in regs[active]; popping below it leaves that batch behind.
   std::size_t batch = std::numeric_limits<std::size_t>::max();
 
   for (;;) {
-    if (depth == max_depth) {
-      s.leaf(*current, t_near);
-      if (s.done) return;  // stacks are abandoned (reset), not popped
+    if (depth == max_depth || s.stop_early(*current, depth, t_near, declined)) {
+      if (depth == max_depth) s.leaf(*current, t_near);
+      if (s.done) {  // stacks are abandoned (reset), not popped
+        s.abandoned = static_cast<std::int64_t>(w.path.size());
+        return;
+      }
     } else {
       if (depth % path_length == 0) {
         if (s.divides_at(*current, depth)) {
@@ -309,7 +352,7 @@ void run_staged(Search& s, double root_t_near) {
       for (int i = n - 1; i >= 0; --i) {
         w.path.push_back(PathEntry{(digits << 2) | static_cast<std::uint64_t>(children[i].digit),
                                    children[i].t_near, depth + 1, ndigits + 1,
-                                   path_length - (ndigits + 1)});
+                                   path_length - (ndigits + 1), declined});
         ++c.path_pushes;
         const PathEntry& pushed = w.path.back();
         dp.on_path_push_entry(pushed.digits, pushed.ndigits, pushed.depth, pushed.pl,
@@ -360,6 +403,7 @@ void run_staged(Search& s, double root_t_near) {
     digits = e.digits;
     ndigits = e.ndigits;
     t_near = e.t_near;
+    declined = e.declined;
   }
 }
 
@@ -431,12 +475,19 @@ namespace {
 PatchHit search_patch(const RationalPatch& patch, const Ray& ray, const IntersectParams& params,
                       RayCounters& counters, Datapath& dp, const RayBoxTester& tester) {
   Search s{patch, ray, params, counters, dp, tester, PatchHit{}, false};
+  s.direction_length = std::sqrt(glm::dot(ray.direction, ray.direction));
+  s.cone = params.adaptive_depth && (ray.cone_width > 0.0 || ray.cone_spread > 0.0) &&
+           std::isfinite(s.direction_length);
   const RayBoxHit root = dp.box_test(patch, s.tester, counters);
   if (!root.hit) return PatchHit{};
   if (params.algorithm == Algorithm::recursive) {
     run_recursive(s, root.t_near);
   } else {
     run_staged(s, root.t_near);
+  }
+  if (s.done && s.abandoned > 0) {
+    ++counters.early_exits;
+    counters.early_exit_entries += s.abandoned;
   }
   return s.best;
 }
@@ -482,6 +533,11 @@ PatchHit intersect_prescaled(const RationalPatch& patch, const Ray& ray,
   r.direction = d * lambda;
   r.t_min = 0.0;
   r.t_max = (ray.t_max - t_entry) / lambda;
+  // The cone in scaled units: widths scale with the scene, the spread angle does not; the
+  // width at the new origin includes the distance moved to the entry point.
+  r.cone_width = pre.scale * (ray.cone_width + ray.cone_spread * t_entry *
+                                                   std::sqrt(glm::dot(ray.direction, ray.direction)));
+  r.cone_spread = ray.cone_spread;
   PatchHit hit = search_patch(scaled, r, params, counters, dp, RayBoxTester(r, format, margin));
   if (hit.hit) {
     hit.t = t_entry + lambda * hit.t;

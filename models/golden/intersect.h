@@ -52,6 +52,14 @@ struct IntersectParams {
   // ulps of the coordinates, so deep leaves still converge).
   double newton_tolerance = 1e-10;
   NewtonDomain newton_domain = NewtonDomain::root;
+  // skip.adaptive_depth: a node whose box diagonal is below footprint_scale times the
+  // ray's cone width at the box's t_near (ray.h) is a leaf, above max_depth (still the
+  // cap). The box must not hold the ray's origin (t_near > t_min: a secondary ray's own
+  // surface), and with the `newton` estimate the stop is kept only when Newton converges
+  // there; otherwise the node is subdivided as usual and its subtree tries no more stops
+  // (bounds the extra Newton work of silhouette misses). Rays without a cone never stop.
+  bool adaptive_depth = true;
+  double footprint_scale = 1.0;
 };
 
 // Per-ray counters (summed over patches for scene queries).

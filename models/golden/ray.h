@@ -12,6 +12,13 @@ struct Ray {
   Vec3 direction{0.0, 0.0, 1.0};
   double t_min = 0.0;
   double t_max = std::numeric_limits<double>::infinity();
+  // Ray cone (skip.adaptive_depth, intersect.h): the width of the ray's footprint at
+  // distance s = t·|d| from the origin is cone_width + cone_spread · s (cone_spread: the
+  // spread angle in radians, small-angle). Both 0 (rays CSV, tests): no footprint, the
+  // traversal always goes to max_depth. Not part of the chip's ray registers: the host
+  // keeps it, the Controller's traversal reads it from the host's Ray.
+  double cone_width = 0.0;
+  double cone_spread = 0.0;
 
   Vec3 at(double t) const { return origin + t * direction; }
 };

@@ -31,6 +31,7 @@ Ray Camera::primary(int x, int y) const {
   Ray ray;
   ray.origin = position_;
   ray.direction = glm::normalize(forward_ + sx * right_ + sy * up_);
+  ray.cone_spread = pixel_spread();
   return ray;
 }
 

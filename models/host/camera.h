@@ -14,7 +14,11 @@ class Camera {
   // view direction (no frame can be built).
   explicit Camera(const CameraSettings& settings);
 
+  // The primary ray through pixel (x, y), with its ray cone (ray.h): width 0 at the
+  // pinhole, spread pixel_spread().
   Ray primary(int x, int y) const;
+  // A pixel's footprint per unit distance along the view axis: 2·tan(fov/2) / height.
+  double pixel_spread() const { return 2.0 * half_height_ / static_cast<double>(height_); }
   int width() const { return width_; }
   int height() const { return height_; }
   const Vec3& forward() const { return forward_; }

@@ -6,6 +6,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "evaluate.h"
 #include "input_error.h"
 
 namespace rbsim {
@@ -24,6 +25,8 @@ void FrameStats::add(const FrameStats& o) {
   for (std::size_t k = 0; k < rays.size(); ++k) rays[k] += o.rays[k];
   primary_hits += o.primary_hits;
   shadowed += o.shadowed;
+  shadow_first_hit_exits += o.shadow_first_hit_exits;
+  for (std::size_t k = 0; k < nodes_by_kind.size(); ++k) nodes_by_kind[k] += o.nodes_by_kind[k];
   chip += o.chip;
   host += o.host;
   cycles += o.cycles;
@@ -71,6 +74,26 @@ std::uint32_t saturate_u32(std::uint64_t v) {
   return static_cast<std::uint32_t>(std::min<std::uint64_t>(v, 0xffffffffu));
 }
 
+// A bound on the surface's normal curvature at (u, v): the larger |Δn| / |ΔQ| of small
+// steps along u and along v (1e-4 of the domain, inward at its edge). Normals are not
+// oriented, but evaluate() gives one continuous field per patch, so the difference of two
+// nearby normals is the turn between them. 0 on a flat patch or a degenerate step.
+double curvature(const RationalPatch& patch, double u, double v) {
+  const SurfacePoint c = evaluate(patch, u, v);
+  double k = 0.0;
+  for (int axis = 0; axis < 2; ++axis) {
+    const double lo = axis == 0 ? patch.u_min() : patch.v_min();
+    const double hi = axis == 0 ? patch.u_max() : patch.v_max();
+    const double x = axis == 0 ? u : v;
+    const double h = 1e-4 * (hi - lo);
+    const double step = x + h <= hi ? h : -h;
+    const SurfacePoint q = axis == 0 ? evaluate(patch, u + step, v) : evaluate(patch, u, v + step);
+    const double moved = glm::length(q.position - c.position);
+    if (moved > 0.0) k = std::max(k, glm::length(q.normal - c.normal) / moved);
+  }
+  return k;
+}
+
 void add_radiance(PixelSample& p, const Vec3& c) {
   p.r += static_cast<float>(c.x);
   p.g += static_cast<float>(c.y);
@@ -107,9 +130,13 @@ TileResult Renderer::render_tile(const Tile& tile) {
     }
   }
 
+  // Shadow rays stop at their first hit unless skip.any_hit is off (same image: a shadow
+  // ray only asks whether something blocks the light).
+  const HitPolicy shadow_policy = config_.settings.skip.any_hit ? HitPolicy::any : HitPolicy::nearest;
   std::vector<TraceResult> results;
   auto account = [&](const RayQuery& q, const TraceResult& r, int pixel) {
     out.stats.rays[static_cast<std::size_t>(q.kind)] += 1;
+    out.stats.nodes_by_kind[static_cast<std::size_t>(q.kind)] += r.counters.nodes;
     out.stats.chip += r.counters;
     out.stats.host += r.host;
     out.stats.cycles += r.cycles;
@@ -162,10 +189,20 @@ TileResult Renderer::render_tile(const Tile& tile) {
       const double leaf = std::ldexp(
           patch_diagonal_[static_cast<std::size_t>(h.patch)], -config_.settings.intersect.max_depth);
       const Vec3 origin = h.point + (epsilon_ + rs.leaf_offset * leaf) * n;
+      // Ray cones (skip.adaptive_depth): the footprint at the hit is the spawned rays'
+      // start width. Shadow rays keep the spawning ray's spread; a mirror turns reflected
+      // directions by twice the normal's turn, and the normal turns by about curvature x
+      // width across the footprint, so a reflection's spread grows by 2·k·W (k·W capped
+      // at 1 rad: a pole's degenerate normal field must not make the cone unbounded).
+      const Ray& in = queries[i].ray;
+      const double footprint =
+          in.cone_width + in.cone_spread * h.t * glm::length(in.direction);
       radiance[p] += st.weight * rs.ambient * m.color;
       for (const Light& light : config_.lights) {
         Ray ray;
         ray.origin = origin;
+        ray.cone_width = footprint;
+        ray.cone_spread = in.cone_spread;
         if (light.kind == Light::Kind::point) {
           ray.direction = light.position - origin;
           ray.t_max = 1.0;  // the segment to the light: t in units of |d|
@@ -183,13 +220,20 @@ TileResult Renderer::render_tile(const Tile& tile) {
           const double rv = std::max(0.0, glm::dot(r, -d));
           f += Vec3(m.ks * std::pow(rv, m.shininess));
         }
-        shadow_queries.push_back(RayQuery{ray, HitPolicy::any, RayKind::shadow});
+        shadow_queries.push_back(RayQuery{ray, shadow_policy, RayKind::shadow});
         shadow_states.push_back(ShadowState{st.pixel, st.weight * light.color * light.intensity * f});
       }
       if (m.reflectance > 0.0 && st.depth < rs.max_depth) {
         Ray ray;
         ray.origin = origin;
         ray.direction = d - 2.0 * glm::dot(d, n) * n;
+        if (in.cone_width > 0.0 || in.cone_spread > 0.0) {
+          const double turn = std::min(
+              1.0, curvature(config_.scene.patches[static_cast<std::size_t>(h.patch)], h.u, h.v) *
+                       footprint);
+          ray.cone_width = footprint;
+          ray.cone_spread = in.cone_spread + 2.0 * turn;
+        }
         next_queries.push_back(RayQuery{ray, config_.settings.intersect.hit, RayKind::reflection});
         next_states.push_back(PathState{st.pixel, st.weight * m.reflectance, st.depth + 1});
       }
@@ -200,6 +244,9 @@ TileResult Renderer::render_tile(const Tile& tile) {
         account(shadow_queries[i], results[i], shadow_states[i].pixel);
         if (results[i].hit) {
           ++out.stats.shadowed;
+          // `any`: the query stopped at this first blocking patch, and its traversal at
+          // the first leaf (RayCounters::early_exits counts the pending work left).
+          if (shadow_queries[i].policy == HitPolicy::any) ++out.stats.shadow_first_hit_exits;
         } else {
           radiance[static_cast<std::size_t>(shadow_states[i].pixel)] += shadow_states[i].contribution;
         }

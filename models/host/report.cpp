@@ -1,8 +1,11 @@
 #include "report.h"
 
+#include <utility>
+
 #include <fmt/format.h>
 
 #include "image_io.h"
+#include "settings.h"
 
 namespace rbsim {
 namespace {
@@ -20,7 +23,33 @@ nlohmann::json counters_json(const RayCounters& c) {
           {"cp_max_depth", c.cp_max_depth},
           {"path_max_depth", c.path_max_depth},
           {"newton_fallbacks", c.newton_fallbacks},
-          {"patches_tested", c.patches_tested}};
+          {"patches_tested", c.patches_tested},
+          {"adaptive_stops", c.adaptive_stops},
+          {"adaptive_levels_skipped", c.adaptive_levels_skipped},
+          {"adaptive_declined", c.adaptive_declined},
+          {"early_exits", c.early_exits},
+          {"early_exit_entries", c.early_exit_entries}};
+}
+
+// Every skip.* key of the registry with its value and its rows of skip_savings().
+struct SkipReport {
+  std::string name;  // key without "skip."
+  std::string value;
+  std::vector<std::pair<const SkipSaving*, std::int64_t>> saved;
+};
+
+std::vector<SkipReport> skip_reports(const RunConfig& config, const FrameStats& stats,
+                                     const EngineReport& engine) {
+  std::vector<SkipReport> out;
+  for (const Setting& setting : settings_registry().all()) {
+    if (setting.group() != "skip") continue;
+    SkipReport r{setting.name(), setting.format(config.settings), {}};
+    for (const SkipSaving& row : skip_savings()) {
+      if (setting.key == row.key) r.saved.emplace_back(&row, row.value(config, stats, engine));
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
 }
 
 // Push/pop/depth from the per-ray counters (every model counts them); spills and traffic
@@ -49,6 +78,39 @@ double seconds_simulated(const Frame& frame, const EngineReport& engine) {
 }
 
 }  // namespace
+
+const std::vector<SkipSaving>& skip_savings() {
+  static const std::vector<SkipSaving> rows = {
+      {"skip.adaptive_depth", "leaves_stopped_early",
+       "leaves taken above intersect.max_depth (cone footprint reached)",
+       [](const RunConfig&, const FrameStats& s, const EngineReport&) {
+         return s.chip.adaptive_stops;
+       }},
+      {"skip.adaptive_depth", "depth_levels_skipped",
+       "sum of max_depth - depth over those leaves (levels not descended)",
+       [](const RunConfig&, const FrameStats& s, const EngineReport&) {
+         return s.chip.adaptive_levels_skipped;
+       }},
+      {"skip.any_hit", "shadow_first_hit_exits",
+       "blocked shadow rays that stopped at their first hit (policy any)",
+       [](const RunConfig&, const FrameStats& s, const EngineReport&) {
+         return s.shadow_first_hit_exits;
+       }},
+      {"skip.any_hit", "pending_entries_abandoned",
+       "path-stack entries left untraversed by first/any exits (all ray kinds)",
+       [](const RunConfig&, const FrameStats& s, const EngineReport&) {
+         return s.chip.early_exit_entries;
+       }},
+      {"skip.host_bvh", "pairs_culled",
+       "(ray, patch) pairs the host BVH never sent: rays x patches - candidates",
+       [](const RunConfig& c, const FrameStats& s, const EngineReport&) -> std::int64_t {
+         if (!c.settings.skip.host_bvh) return 0;
+         const std::int64_t rays = s.rays[0] + s.rays[1] + s.rays[2];
+         return rays * static_cast<std::int64_t>(c.scene.patches.size()) - s.host.candidates;
+       }},
+  };
+  return rows;
+}
 
 nlohmann::json make_report(const RunConfig& config, const Frame& frame,
                            const EngineReport& engine, const RunInfo& info) {
@@ -90,6 +152,16 @@ nlohmann::json make_report(const RunConfig& config, const Frame& frame,
        stack_json(s.chip.path_pushes, s.chip.path_pops, s.chip.path_max_depth, engine.path)}};
   j["host_interface"] = {{"bytes", engine.host_interface_bytes}};
   j["counters"] = counters_json(s.chip);
+  nlohmann::json skip = nlohmann::json::object();
+  for (const SkipReport& r : skip_reports(config, s, engine)) {
+    nlohmann::json saved = nlohmann::json::object();
+    for (const auto& [row, value] : r.saved) saved[row->counter] = value;
+    skip[r.name] = {{"value", r.value == "true" ? nlohmann::json(true)
+                              : r.value == "false" ? nlohmann::json(false)
+                                                   : nlohmann::json(r.value)},
+                    {"saved", saved}};
+  }
+  j["skip"] = skip;
   j["histograms"] = {
       {"bins", "log2: bin 0 counts zeros, bin b >= 1 counts values in [2^(b-1), 2^b)"},
       {"cycles_per_ray", histogram_json(s.cycles_per_ray)},
@@ -137,10 +209,20 @@ std::string make_stats_text(const RunConfig& config, const Frame& frame,
       {"cp pushes", c.cp_pushes},           {"cp pops", c.cp_pops},
       {"path pushes", c.path_pushes},       {"path pops", c.path_pops},
       {"cp max depth", c.cp_max_depth},     {"path max depth", c.path_max_depth},
-      {"newton fallbacks", c.newton_fallbacks}};
+      {"newton fallbacks", c.newton_fallbacks},
+      {"adaptive stops", c.adaptive_stops}, {"adaptive declined", c.adaptive_declined},
+      {"early exits", c.early_exits},       {"early exit entries", c.early_exit_entries}};
   for (const auto& [name, value] : rows) o += fmt::format("{:<21}{}\n", name, value);
   o += fmt::format("cycles               {}\n", s.cycles);
   o += fmt::format("seconds simulated    {}\n", seconds_simulated(frame, engine));
+  o += "\n[skip]  (each switch and what it saved in this run)\n";
+  for (const SkipReport& r : skip_reports(config, s, engine)) {
+    o += fmt::format("{:<21}{}\n", r.name, r.value);
+    for (const auto& [row, value] : r.saved) {
+      o += fmt::format("  {:<27}{:<12}{}{}\n", row->counter, value, row->meaning,
+                       row->chip_only && engine.model == "golden" ? " (chip models only)" : "");
+    }
+  }
   o += "\n[engine]\n" + engine.stats_text;
   return o;
 }

@@ -3,7 +3,9 @@
 // same tiles give the same report whatever the tile order or job count.
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -19,10 +21,27 @@ struct RunInfo {
   int jobs = 1;
 };
 
+// What a skip.* switch saved in one run: one row per counter (report.json
+// skip.<name>.saved.<counter>, stats.txt [skip], report.html). Adding a counter is one row
+// in skip_savings() (report.cpp); a new skip.* key appears in the reports with its value
+// even before it has a row. Only what one run can measure is listed: work the switch
+// avoided that the run still sees (leaves stopped early, exits, culled pairs), not the
+// unknown cost the run would have had with the switch off.
+struct SkipSaving {
+  const char* key;      // "skip.adaptive_depth"
+  const char* counter;  // "leaves_stopped_early"
+  const char* meaning;
+  std::int64_t (*value)(const RunConfig& config, const FrameStats& stats,
+                        const EngineReport& engine);
+  bool chip_only = false;  // counted only by a chip engine (lt/at); 0 in golden
+};
+const std::vector<SkipSaving>& skip_savings();
+
 // Keys: frame {width, height, rays {primary, shadow, reflection}, cycles,
 // seconds_simulated, primary_hits, ...}, host {wall_seconds, bvh_nodes, bvh_box_tests,
 // candidates, ...}, units, stacks {cp, path}, host_interface {bytes}, partial, model,
-// model_requested, arch, counters (chip RayCounters totals).
+// model_requested, arch, counters (chip RayCounters totals), skip {name: {value, saved
+// {counter: n}}} for every skip.* key of the settings registry.
 nlohmann::json make_report(const RunConfig& config, const Frame& frame,
                            const EngineReport& engine, const RunInfo& info);
 

@@ -114,6 +114,7 @@ EngineReport merge_engine_reports(const std::vector<EngineReport>& parts,
     m.cp += p.cp;
     m.path += p.path;
     m.host_interface_bytes += p.host_interface_bytes;
+    for (const auto& [name, n] : p.counters) m.counters[name] += n;
     m.elapsed_cycles += elapsed_of(p, i < ray_cycles.size() ? ray_cycles[i] : 0);
     same_text = same_text && p.stats_text == parts.front().stats_text;
   }

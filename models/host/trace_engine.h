@@ -64,6 +64,9 @@ struct EngineReport {
   std::map<std::string, UnitUsage> units;  // keyed by module path; empty for golden
   StackTraffic cp, path;
   std::int64_t host_interface_bytes = 0;
+  // Named event counts of the engine's own model (e.g. a chip unit's skipped operations)
+  // for the skip savings (report.h skip_savings); summed across --jobs workers.
+  std::map<std::string, std::int64_t> counters;
   // Simulated cycles the engine ran: the denominator of every unit's utilization. 0 means
   // "recover it from a unit's busy_cycles / utilization", or with no busy unit "the sum of
   // the traced rays' cycles" (an engine that runs one ray after another).

@@ -59,6 +59,9 @@ struct QueryOptions {
   // true: the host BVH culls and orders candidates; false: every patch is sent in scene
   // order (the chip's root box test rejects the misses). Both give the same nearest hit.
   bool host_bvh = true;
+  // Renderer (not the query): shadow rays use HitPolicy::any, stopping at their first hit;
+  // false: nearest. Same image (a shadow ray only asks whether anything blocks it).
+  bool any_hit = true;
 };
 
 // Host software work, counted apart from the chip's RayCounters.

@@ -192,14 +192,21 @@ std::string SettingRegistry::list_keys() const {
 }
 
 std::string SettingRegistry::to_yaml(const Settings& settings) const {
-  std::string out;
-  std::string group;
+  // Groups in order of first appearance, each with all its keys: a group's keys need not
+  // be registered next to each other (skip.* keys sit by the parameters they switch), and
+  // a YAML map must not repeat a group.
+  std::vector<std::string> groups;
   for (const Setting& s : settings_) {
-    if (s.group() != group) {
-      group = s.group();
-      out += group + ":\n";
+    if (std::find(groups.begin(), groups.end(), s.group()) == groups.end()) {
+      groups.push_back(s.group());
     }
-    out += fmt::format("  {}: {}\n", s.name(), s.format(settings));
+  }
+  std::string out;
+  for (const std::string& group : groups) {
+    out += group + ":\n";
+    for (const Setting& s : settings_) {
+      if (s.group() == group) out += fmt::format("  {}: {}\n", s.name(), s.format(settings));
+    }
   }
   return out;
 }
@@ -235,6 +242,9 @@ SettingRegistry make_registry() {
       "where a converged Newton hit is accepted: the root patch's domain, or only the leaf's",
       {{"root", NewtonDomain::root}, {"leaf", NewtonDomain::leaf}},
       [](Settings& s) -> NewtonDomain& { return s.intersect.newton_domain; }));
+  r.add(real_setting("intersect.footprint_scale",
+                     "skip.adaptive_depth: a box below this times the cone width is a leaf",
+                     1e-6, 1e3, [](Settings& s) -> double& { return s.intersect.footprint_scale; }));
   r.add(choice_setting<OsloVariant>(
       "intersect.oslo", "Oslo algorithm: classic (Fig. 5) or division-free (Fig. 6)",
       {{"classic", OsloVariant::classic}, {"modified", OsloVariant::modified}},
@@ -307,6 +317,15 @@ SettingRegistry make_registry() {
   r.add(bool_setting("skip.host_bvh",
                      "host BVH culls and orders candidate patches (false: send every patch)",
                      [](Settings& s) -> bool& { return s.skip.host_bvh; }));
+  // Renderer-side skips (issue 5 item 4): ray cones stop subdividing at the pixel
+  // footprint; shadow rays stop at their first hit.
+  r.add(bool_setting("skip.adaptive_depth",
+                     "stop subdividing where the box is below the ray cone's footprint "
+                     "(intersect.footprint_scale; false: always to max_depth)",
+                     [](Settings& s) -> bool& { return s.intersect.adaptive_depth; }));
+  r.add(bool_setting("skip.any_hit",
+                     "shadow rays stop at their first hit (any; false: nearest, same image)",
+                     [](Settings& s) -> bool& { return s.skip.any_hit; }));
   return r;
 }
 

@@ -59,7 +59,9 @@ struct Settings {
   IntersectParams intersect;
   CameraSettings camera;
   RenderSettings render;
-  QueryOptions skip;  // group `skip`: host-side culling switches
+  // Group `skip`: host culling and renderer switches (skip.adaptive_depth is
+  // intersect.adaptive_depth, a traversal parameter the chip's Controller sees too).
+  QueryOptions skip;
 };
 
 // A bad value or unknown key. The message is the problem only ("expected an integer in

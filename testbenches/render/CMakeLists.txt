@@ -1,7 +1,7 @@
 # Renderer, host BVH, run configs, multi-process merge pieces and the reference-image
 # regression (in-process).
 rbsim_add_gtest(test_render SOURCES test_camera_bvh.cpp test_shading.cpp test_run_config.cpp
-  test_frame_run.cpp test_reference.cpp
+  test_frame_run.cpp test_reference.cpp test_skips.cpp
   LIBS rbsim::host LABEL unit)
 # `rbsim run` end to end at 64x48 into a temporary folder; reads frame.exr and frame.png
 # back; --jobs identity and Ctrl-C (SIGINT) partial frames.
