@@ -101,6 +101,16 @@ const std::vector<SkipSaving>& skip_savings() {
        [](const RunConfig&, const FrameStats& s, const EngineReport&) {
          return s.chip.early_exit_entries;
        }},
+      {"skip.polynomial", "polynomial_bisections",
+       "bisections on the 3-lane path (no w lane, no division; all weights equal)",
+       [](const RunConfig&, const FrameStats& s, const EngineReport&) {
+         return s.chip.polynomial_bisections;
+       }},
+      {"skip.bezier", "bezier_bisections",
+       "bisections by midpoint de Casteljau (adds and halvings, no multiplies)",
+       [](const RunConfig&, const FrameStats& s, const EngineReport&) {
+         return s.chip.bezier_bisections;
+       }},
       {"skip.host_bvh", "pairs_culled",
        "(ray, patch) pairs the host BVH never sent: rays x patches - candidates",
        [](const RunConfig& c, const FrameStats& s, const EngineReport&) -> std::int64_t {

@@ -151,3 +151,26 @@ TEST(Skips, EverySwitchOffGivesTheSameImageAndMoreWork) {
 
 }  // namespace
 }  // namespace rbsim
+
+namespace rbsim {
+namespace {
+
+TEST(Skips, ReportJsonAndStatsListEverySwitchWithItsSavings) {
+  const Rendered r = render({"skip.any_hit=false"});
+  const RunInfo info;
+  const nlohmann::json j = make_report(r.config, r.frame, r.engine, info);
+  const std::string text = make_stats_text(r.config, r.frame, r.engine, info);
+  for (const std::string& key : skip_keys()) {
+    const std::string name = key.substr(5);
+    ASSERT_TRUE(j["skip"].contains(name)) << key;
+    EXPECT_EQ(j["skip"][name]["value"].get<bool>(), key != "skip.any_hit") << key;
+    EXPECT_NE(text.find("\n" + name + " "), std::string::npos) << key;
+  }
+  EXPECT_GT(j["skip"]["adaptive_depth"]["saved"]["leaves_stopped_early"].get<std::int64_t>(), 0);
+  EXPECT_EQ(j["skip"]["any_hit"]["saved"]["shadow_first_hit_exits"].get<std::int64_t>(), 0);
+  EXPECT_EQ(j["counters"]["adaptive_stops"].get<std::int64_t>(),
+            j["skip"]["adaptive_depth"]["saved"]["leaves_stopped_early"].get<std::int64_t>());
+}
+
+}  // namespace
+}  // namespace rbsim

@@ -135,6 +135,19 @@ def table(rows):
     return f"<table>{body}</table>"
 
 
+def skip_table(skip):
+    """One row per skip.* switch: its value and the counters of what it saved in this run
+    (report.json "skip"; the rows come from skip_savings() in models/host/report.cpp)."""
+    if not skip:
+        return note("no skip switches in this report")
+    rows = "".join(
+        f"<tr><th>skip.{html.escape(name)}</th><td>{html.escape(str(entry['value']).lower())}</td>"
+        f"<td>{html.escape(', '.join(f'{k} {v}' for k, v in entry['saved'].items()) or '-')}</td></tr>"
+        for name, entry in skip.items())
+    return ("<table><tr><th>switch</th><th>value</th><th>saved in this run</th></tr>"
+            f"{rows}</table>")
+
+
 def build(run_dir):
     with open(os.path.join(run_dir, "report.json"), encoding="utf-8") as f:
         rep = json.load(f)
@@ -201,6 +214,9 @@ def build(run_dir):
         parts.append(note(NO_CHIP + ": every ray costs 0 cycles; nodes per ray instead"))
         parts.append(img(histogram_chart(hist["nodes_per_ray"], "nodes"), "nodes histogram"))
     parts.append(note("bins: " + hist["bins"]))
+
+    parts.append("<h2>Skips: what each switch saved</h2>")
+    parts.append(skip_table(rep.get("skip", {})))
 
     parts.append("<h2>Chip counters</h2>")
     parts.append(table(sorted(rep["counters"].items())))
