@@ -62,6 +62,9 @@ struct QueryOptions {
   // Renderer (not the query): shadow rays use HitPolicy::any, stopping at their first hit;
   // false: nearest. Same image (a shadow ray only asks whether anything blocks it).
   bool any_hit = true;
+  // The chip's AT pipeline is timed from its schedule, so waiting or idle units cost no
+  // simulation events (models/tlm/subdivision_unit.h); false: one process per unit.
+  bool idle_units = true;
 };
 
 // Host software work, counted apart from the chip's RayCounters.

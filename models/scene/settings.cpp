@@ -326,6 +326,10 @@ SettingRegistry make_registry() {
   r.add(bool_setting("skip.any_hit",
                      "shadow rays stop at their first hit (any; false: nearest, same image)",
                      [](Settings& s) -> bool& { return s.skip.any_hit; }));
+  r.add(bool_setting("skip.idle_units",
+                     "at: units are timed from their schedule, so idle or waiting units cost no "
+                     "simulation events (false: one SystemC process per unit)",
+                     [](Settings& s) -> bool& { return s.skip.idle_units; }));
   return r;
 }
 

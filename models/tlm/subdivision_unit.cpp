@@ -38,7 +38,8 @@ SubdivisionUnit::SubdivisionUnit(sc_core::sc_module_name name,
       to_ray_box_("to_ray_box_fifo", 4,
                   [](const char* n, std::size_t) { return new sc_core::sc_fifo<int>(n, 1); }),
       lanes_done_("lanes_done", 4),
-      restore_done_("restore_done", 1) {
+      restore_done_("restore_done", 1),
+      stats_(this->name()) {
   target.register_b_transport(this, &SubdivisionUnit::b_transport);
   to_bisect_u.bind(bisect_u.target);
   to_bisect_v0.bind(bisect_v0.target);
@@ -79,6 +80,7 @@ void SubdivisionUnit::attach_trace(BusyTrace* trace, int pid, const bool* gate) 
 
 void SubdivisionUnit::busy_for(Unit& unit, std::int64_t cycles) {
   if (cycles <= 0) return;
+  ++pipeline_events_;
   const sc_core::sc_time d = clock_period_ * static_cast<double>(cycles);
   // Reported ahead, so the trace's busy signal rises now and falls when the wait ends.
   unit.trace_busy(sc_core::sc_time_stamp(), sc_core::sc_time_stamp() + d);
@@ -94,6 +96,7 @@ void SubdivisionUnit::u_process() {
       for (int i = 0; i < job_.rows[static_cast<std::size_t>(h)]; ++i) {
         busy_for(bisect_u, share(job_.u_cycles, done + 1, total) - share(job_.u_cycles, done, total));
         ++done;
+        ++pipeline_events_;
         to_v_[static_cast<std::size_t>(h)].write(i);
       }
   }
@@ -107,9 +110,13 @@ void SubdivisionUnit::v_process(int h) {
     const int rows = job_.rows[hs];
     busy_for(unit, share(job_.v_cycles[hs], i + 1, rows) - share(job_.v_cycles[hs], i, rows));
     if (job_.restore) {
-      if (i + 1 == rows) restore_done_.write(h);
+      if (i + 1 == rows) {
+        ++pipeline_events_;
+        restore_done_.write(h);
+      }
     } else {
       // Row i of both v halves: quadrants 2h (v low) and 2h + 1 (v high).
+      pipeline_events_ += 2;
       to_box_rows_[2 * hs].write(i);
       to_box_rows_[2 * hs + 1].write(i);
     }
@@ -125,7 +132,10 @@ void SubdivisionUnit::box_process(int q) {
     std::int64_t cycles = unit.row_cycles(job_.row_points[qs], i == 0, job_.divides[qs]);
     if (i + 1 == rows) cycles += unit.compare_cycles();
     busy_for(unit, cycles);
-    if (i + 1 == rows) to_ray_box_[qs].write(q);
+    if (i + 1 == rows) {
+      ++pipeline_events_;
+      to_ray_box_[qs].write(q);
+    }
   }
 }
 
@@ -135,8 +145,57 @@ void SubdivisionUnit::ray_box_process(int q) {
   for (;;) {
     to_ray_box_[qs].read();
     busy_for(unit, unit.cycles());
+    ++pipeline_events_;
     lanes_done_.write(q);
   }
+}
+
+std::int64_t SubdivisionUnit::schedule_job() {
+  // The processes above, replayed in cycles: each unit starts a row when the row has
+  // arrived and the unit has finished its previous row. Every job starts with the whole
+  // pipeline idle (the Controller waits for the previous job's end).
+  const sc_core::sc_time now = sc_core::sc_time_stamp();
+  auto busy = [&](Unit& unit, std::int64_t from, std::int64_t cycles) {
+    if (cycles > 0)
+      unit.trace_busy(now + clock_period_ * static_cast<double>(from),
+                      now + clock_period_ * static_cast<double>(from + cycles));
+    return from + cycles;
+  };
+  const int total = job_.rows[0] + job_.rows[1];
+  int done = 0;
+  std::int64_t t = 0;
+  for (std::size_t h = 0; h < 2; ++h)
+    for (int i = 0; i < job_.rows[h]; ++i, ++done)
+      u_row_end_[h][static_cast<std::size_t>(i)] = t =
+          busy(bisect_u, t, share(job_.u_cycles, done + 1, total) - share(job_.u_cycles, done, total));
+  std::int64_t end = 0;
+  for (std::size_t h = 0; h < 2; ++h) {
+    const int rows = job_.rows[h];
+    if (rows == 0) continue;
+    BisectingUnit& v_unit = h == 0 ? bisect_v0 : bisect_v1;
+    std::int64_t v = 0;
+    for (int i = 0; i < rows; ++i) {
+      const std::size_t is = static_cast<std::size_t>(i);
+      v = busy(v_unit, std::max(u_row_end_[h][is], v),
+               share(job_.v_cycles[h], i + 1, rows) - share(job_.v_cycles[h], i, rows));
+      v_row_end_[is] = v;
+    }
+    if (job_.restore) {
+      end = std::max(end, v);
+      continue;
+    }
+    for (std::size_t q = 2 * h; q < 2 * h + 2; ++q) {
+      BoxUnit& box = box_units[q];
+      std::int64_t b = 0;
+      for (int i = 0; i < rows; ++i) {
+        std::int64_t cycles = box.row_cycles(job_.row_points[q], i == 0, job_.divides[q]);
+        if (i + 1 == rows) cycles += box.compare_cycles();
+        b = busy(box, std::max(v_row_end_[static_cast<std::size_t>(i)], b), cycles);
+      }
+      end = std::max(end, busy(ray_box_units[q], b, ray_box_units[q].cycles()));
+    }
+  }
+  return end;
 }
 
 void SubdivisionUnit::configure(const SubdivisionOptions& options) {
@@ -160,7 +219,15 @@ void SubdivisionUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc
     case SubdivisionRequest::Kind::restore: restore(r, delay); break;
     case SubdivisionRequest::Kind::box_test: box_test(r, delay); break;
     case SubdivisionRequest::Kind::sort:
-      if (mode_ == TimingMode::at) {
+      if (mode_ == TimingMode::at && event_free_) {
+        const sc_core::sc_time now = sc_core::sc_time_stamp();
+        if (job_end_ > now) {
+          ++pipeline_events_;
+          sc_core::wait(job_end_ - now);
+        }
+        transport(to_sorter, *r.sort, delay);
+        sorter.trace_busy(sc_core::sc_time_stamp(), sc_core::sc_time_stamp() + delay);
+      } else if (mode_ == TimingMode::at) {
         for (int i = 0; i < 4; ++i) lanes_done_.read();
         transport(to_sorter, *r.sort, delay);
         sorter.trace_busy(sc_core::sc_time_stamp(), sc_core::sc_time_stamp() + delay);
@@ -197,6 +264,12 @@ void SubdivisionUnit::subdivide(SubdivisionRequest& r, sc_core::sc_time& delay) 
     job_.row_points[i] = q[i].count_v;
     job_.divides[i] = box_units[i].divides(q[i]);
   }
+  ++jobs_;
+  if (event_free_) {
+    job_end_ = sc_core::sc_time_stamp() + clock_period_ * static_cast<double>(schedule_job());
+    return;
+  }
+  ++pipeline_events_;
   u_start_.write(0);
 }
 
@@ -219,6 +292,16 @@ void SubdivisionUnit::restore(SubdivisionRequest& r, sc_core::sc_time& delay) {
   job_.u_cycles = u.cycles;
   job_.v_cycles = {0, 0};
   job_.v_cycles[h] = v.cycles;
+  ++jobs_;
+  if (event_free_) {
+    const std::int64_t end = schedule_job();
+    if (end > 0) {
+      ++pipeline_events_;
+      sc_core::wait(clock_period_ * static_cast<double>(end));
+    }
+    return;
+  }
+  ++pipeline_events_;
   u_start_.write(0);
   restore_done_.read();
 }

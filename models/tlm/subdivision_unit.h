@@ -24,6 +24,7 @@
 #include "box_unit.h"
 #include "ray_box_unit.h"
 #include "sorter.h"
+#include "stats.h"
 
 namespace rbsim::tlm {
 
@@ -64,6 +65,12 @@ class SubdivisionUnit : public sc_core::sc_module {
   void set_timing(TimingMode mode);
   // Every sub-unit gets a trace track (see Unit::attach_trace).
   void attach_trace(BusyTrace* trace, int pid, const bool* gate);
+  // AT, skip.idle_units (default): the pipeline below is timed from its schedule when a job
+  // starts, so a unit waiting for its rows, or idle, costs no kernel events (the caller
+  // waits once for the job's end). false: one SystemC process per unit linked by FIFOs of
+  // rows (the reference; the same cycles, tested side by side).
+  void set_event_free(bool on) { event_free_ = on; }
+  const stats::Group& stats() const { return stats_; }
 
  private:
   void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
@@ -89,6 +96,10 @@ class SubdivisionUnit : public sc_core::sc_module {
     std::array<int, 4> row_points{};          // control points per row of each quadrant
     std::array<bool, 4> divides{};            // each quadrant's box passes the divider
   };
+  // skip.idle_units: the processes' schedule for job_ starting now, in cycles from now;
+  // traces every unit's busy intervals and returns when the job ends (restore: its last
+  // v row; subdivide: the last ray-box test).
+  std::int64_t schedule_job();
   void u_process();
   void v_process(int half);
   void box_process(int quadrant);
@@ -103,12 +114,22 @@ class SubdivisionUnit : public sc_core::sc_module {
   TimingMode mode_ = TimingMode::lt;
   sc_core::sc_time clock_period_;
   Job job_;
+  bool event_free_ = true;
+  sc_core::sc_time job_end_;  // event-free AT: when the last subdivide's lanes are done
+  std::array<std::array<std::int64_t, 64>, 2> u_row_end_{};  // schedule_job's scratch
+  std::array<std::int64_t, 64> v_row_end_{};
   sc_core::sc_fifo<int> u_start_;
   sc_core::sc_vector<sc_core::sc_fifo<int>> to_v_;       // row indices per u half
   sc_core::sc_vector<sc_core::sc_fifo<int>> to_box_rows_;  // row indices per quadrant
   sc_core::sc_vector<sc_core::sc_fifo<int>> to_ray_box_;   // complete boxes
   sc_core::sc_fifo<int> lanes_done_;
   sc_core::sc_fifo<int> restore_done_;
+  stats::Group stats_;
+  // Kernel events the AT pipeline costs: process waits and FIFO writes (process
+  // pipeline), or the caller's one wait per job (event-free); 0 in LT.
+  stats::Scalar pipeline_events_{stats_, "pipeline_events", "count",
+                                 "AT pipeline kernel events (waits and FIFO writes)"};
+  stats::Scalar jobs_{stats_, "jobs", "count", "AT pipeline jobs (subdivisions, restores)"};
 };
 
 }  // namespace rbsim::tlm

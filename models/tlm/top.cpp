@@ -64,7 +64,10 @@ void Top::configure(const SubdivisionOptions& options) {
 }
 
 void Top::set_query_options(const QueryOptions& options) {
-  for (const UnitModules& u : units_) u.controller->set_query_options(options);
+  for (const UnitModules& u : units_) {
+    u.controller->set_query_options(options);
+    u.subdivision->set_event_free(options.idle_units);
+  }
 }
 
 void Top::enable_batches() {
