@@ -515,7 +515,7 @@ PatchHit intersect_prescaled(const RationalPatch& patch, const Ray& ray,
     p = HPoint((p.x - p.w * c.x) * pre.scale * ws, (p.y - p.w * c.y) * pre.scale * ws,
                (p.z - p.w * c.z) * pre.scale * ws, p.w * ws);
   }
-  const double margin = format_box_margin(scaled, dp.options, params.max_depth);
+  const double margin = format_box_margin(scaled, dp.options, params.max_depth, params.path_length);
   // Host entry test in double against the root box grown by the margin (unscaled units).
   Box grown = box;
   const double unscaled_margin = 2.0 * margin / pre.scale;
@@ -549,8 +549,34 @@ PatchHit intersect_prescaled(const RationalPatch& patch, const Ray& ray,
 
 }  // namespace
 
+namespace {
+
+// Smallest non-zero knot difference a bisection of `level` can meet in one direction:
+// bisections insert the dyadic midpoints of the root domain [a, b], so a subpatch's knots
+// are root knots and grid points of spacing (b - a) 2^-(level+1); the gap is the grid
+// spacing, a root span, or a root knot's distance to the grid. With unit knots the kernel
+// sees them relative to the subpatch's domain width (b - a) 2^-level.
+double min_knot_gap(const std::vector<double>& knots, int order, int count, int level,
+                    bool unit) {
+  const double a = knots[static_cast<std::size_t>(order - 1)];
+  const double b = knots[static_cast<std::size_t>(count)];
+  const double width = std::ldexp(b - a, -level);
+  const double grid = 0.5 * width;
+  double gap = grid;
+  for (std::size_t i = 0; i + 1 < knots.size(); ++i) {
+    const double span = knots[i + 1] - knots[i];
+    if (span > 0.0) gap = std::min(gap, span);
+    const double off = std::fmod(knots[i] - a, grid);
+    const double to_grid = std::min(std::fabs(off), grid - std::fabs(off));
+    if (to_grid > 0.0) gap = std::min(gap, to_grid);
+  }
+  return unit ? gap / width : gap;
+}
+
+}  // namespace
+
 double format_box_margin(const RationalPatch& root, const SubdivisionOptions& options,
-                         int max_depth) {
+                         int max_depth, int path_length) {
   if (options.arith.format == NumberFormat::fp64 || root.points.empty()) return 0.0;
   double m = 0.0, w_min = HUGE_VAL, w_max = 0.0;
   for (const HPoint& p : root.points) {
@@ -562,9 +588,45 @@ double format_box_margin(const RationalPatch& root, const SubdivisionOptions& op
   // docs/numerics.md: every level's affine steps round each lane by a few units of the
   // coordinates' magnitude m (k - 1 steps per bisection, 2 bisections per level); the
   // Cartesian division amplifies a lane error by up to the weight ratio.
-  const double per_level = kBoxErrorPerStep * (root.order_u + root.order_v) *
-                           unit_roundoff(options.arith, std::max(m, 1e-300));
-  return per_level * (max_depth + 1) * (w_max / w_min);
+  const double unit = unit_roundoff(options.arith, std::max(m, 1e-300));
+  if (options.arith.format != NumberFormat::fixed) {
+    const double per_level = kBoxErrorPerStep * (root.order_u + root.order_v) * unit;
+    return per_level * (max_depth + 1) * (w_max / w_min);
+  }
+  // Fixed point rounds to an absolute lsb, and a step's operands are scaled by knot
+  // differences before the division restores them: classic Oslo divides each step by a
+  // difference d (error lsb / d), modified Oslo divides once by the factor f, a product of
+  // k - 1 differences per bisection, accumulated over every bisection whose division is
+  // postponed (stage_division: to the next stage boundary). Small factors are what lost
+  // the sphere's seam leaf with remedy stage_division (knot gaps 2^-11 at depth 10).
+  const bool unit_knots = uses_unit_knots(options.arith.remedy);
+  const bool modified = options.oslo == OsloVariant::modified;
+  const bool postpone = modified && options.postpone_division;
+  const int period = !postpone ? 1
+                     : uses_stage_division(options.arith.remedy) ? std::max(1, path_length)
+                                                                 : max_depth + 1;
+  double sum = 0.0;
+  double log2_f = 0.0;  // log2 of the factor accumulated since the last division
+  for (int level = 0; level <= max_depth; ++level) {
+    if (level % period == 0) log2_f = 0.0;
+    double steps = 0.0;
+    for (int dir = 0; dir < 2; ++dir) {
+      const int k = dir == 0 ? root.order_u : root.order_v;
+      const double gap =
+          dir == 0 ? min_knot_gap(root.knots_u, root.order_u, root.count_u, level, unit_knots)
+                   : min_knot_gap(root.knots_v, root.order_v, root.count_v, level, unit_knots);
+      double amplify = 1.0;
+      if (!modified) {
+        amplify = 1.0 / gap;
+      } else {
+        log2_f += (k - 1) * std::log2(gap);
+        amplify = std::exp2(-log2_f);
+      }
+      steps += k * std::max(1.0, amplify);
+    }
+    sum += kBoxErrorPerStep * steps * unit;
+  }
+  return sum * (w_max / w_min);
 }
 
 PatchHit intersect_patch(const RationalPatch& patch, const Ray& ray,
@@ -592,7 +654,7 @@ PatchHit intersect_patch(const RationalPatch& patch, const Ray& ray,
   if (format.format == NumberFormat::fixed) {
     hit = intersect_prescaled(patch, ray, params, counters, *dp);
   } else {
-    const double margin = format_box_margin(patch, dp->options, params.max_depth);
+    const double margin = format_box_margin(patch, dp->options, params.max_depth, params.path_length);
     hit = search_patch(patch, ray, params, counters, *dp,
                        margin > 0.0 ? RayBoxTester(ray, format, margin) : RayBoxTester(ray));
   }

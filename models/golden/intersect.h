@@ -158,8 +158,10 @@ void count_kernel_paths(const RationalPatch& patch, const SubdivisionOptions& op
 // Conservative box margin of a format (box.h RayBoxTester::margin): a bound on how far
 // the control points of a subpatch at `max_depth`, subdivided in options.arith's format,
 // lie from the exact ones (docs/numerics.md). 0 in fp64.
+// In fixed point it also grows with 1/f, the knot-difference factors a step divides by
+// (path_length: the stage length over which stage_division postpones).
 double format_box_margin(const RationalPatch& root, const SubdivisionOptions& options,
-                         int max_depth);
+                         int max_depth, int path_length = 4);
 
 // Intersects one ray with one root patch. `datapath` may be null (golden kernels with
 // params.subdivision); a given datapath uses its own `options`. Throws

@@ -220,10 +220,10 @@ TEST_P(Holes, TeapotEdgesAndCornersHaveNoHoles) {
 // problems"): a ray through the sphere's u seam. fp64 reaches the leaf at u ~ 0.0005 with
 // t = 0.9999985; fixed 12.40 at depth 10 loses that leaf and answers t = 1.0000023 at
 // u ~ 0.9995 (depth 8 is still right).
-// Disabled while the bug is open (issue 5 note): fixed point with stage_division alone;
-// the parameterised suite runs fixed with remedy `both`, which is correct here. Run it
-// with --gtest_also_run_disabled_tests --gtest_filter='HoleRepro.*'.
-TEST(HoleRepro, DISABLED_FixedPointKeepsTheLeafAtTheSphereSeam) {
+// The cause: without unit knots the knot differences of a depth-10 subpatch are ~2^-11,
+// so Fig. 6's factors keep ~18 of the 40 fraction bits, and the box margin assumed an lsb
+// per step; format_box_margin now grows with 1/f in fixed point (docs/numerics.md).
+TEST(HoleRepro, FixedPointKeepsTheLeafAtTheSphereSeam) {
   Settings s = hole_settings();
   const SettingRegistry& registry = settings_registry();
   if (registry.find("arith.format") == nullptr) GTEST_SKIP() << "arith.format not registered";
@@ -238,6 +238,18 @@ TEST(HoleRepro, DISABLED_FixedPointKeepsTheLeafAtTheSphereSeam) {
   const SceneHit h = intersect_scene(scene, ray, s.intersect, counters);
   ASSERT_TRUE(h.hit);
   EXPECT_LE(h.t, 1.0 + 1e-9) << "u " << h.u << " v " << h.v;
+}
+
+// The repro's setting over the sphere's edges and corners (the parameterised suite runs
+// fixed point with remedy `both`): no holes with stage_division alone either.
+TEST(HoleRepro, FixedPointStageDivisionSphereEdgesHaveNoHoles) {
+  Settings s = hole_settings();
+  settings_registry().set(s, "arith.format", "fixed");
+  settings_registry().set(s, "arith.remedy", "stage_division");
+  const Vec3 c(0.3, -0.2, 0.1);
+  const double radius = 1.5;
+  run_hole_test(make_sphere(c, radius), ShapeKind::sphere, 20000, 29, s, true,
+                [&](const Vec3& p) { return std::fabs(glm::length(p - c) - radius); });
 }
 
 // fp32 with unit knots is left out here: it answers like fp32 with stage division on these
