@@ -119,6 +119,11 @@ void send_end(int fd, const EngineReport& r) {
   put(buf, r.cp);
   put(buf, r.path);
   put(buf, r.host_interface_bytes);
+  put(buf, static_cast<std::uint64_t>(r.counters.size()));
+  for (const auto& [name, n] : r.counters) {
+    put_string(buf, name);
+    put(buf, n);
+  }
   put(buf, r.elapsed_cycles);
   put_string(buf, r.stats_text);
   put_string(buf, r.state);
@@ -140,6 +145,11 @@ EngineReport receive_end(int fd) {
   r.cp = get<StackTraffic>(fd);
   r.path = get<StackTraffic>(fd);
   r.host_interface_bytes = get<std::int64_t>(fd);
+  const auto counters = get<std::uint64_t>(fd);
+  for (std::uint64_t i = 0; i < counters; ++i) {
+    const std::string name = get_string(fd);
+    r.counters[name] = get<std::int64_t>(fd);
+  }
   r.elapsed_cycles = get<std::uint64_t>(fd);
   r.stats_text = get_string(fd);
   r.state = get_string(fd);

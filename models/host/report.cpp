@@ -79,6 +79,13 @@ double seconds_simulated(const Frame& frame, const EngineReport& engine) {
 
 }  // namespace
 
+namespace {
+std::int64_t counter_or_zero(const EngineReport& engine, const char* name) {
+  const auto it = engine.counters.find(name);
+  return it == engine.counters.end() ? 0 : it->second;
+}
+}  // namespace
+
 const std::vector<SkipSaving>& skip_savings() {
   static const std::vector<SkipSaving> rows = {
       {"skip.adaptive_depth", "leaves_stopped_early",
@@ -111,6 +118,28 @@ const std::vector<SkipSaving>& skip_savings() {
        [](const RunConfig&, const FrameStats& s, const EngineReport&) {
          return s.chip.bezier_bisections;
        }},
+      {"skip.bezier", "bezier_cycles_saved",
+       "bisecting-unit cycles the Oslo schedule would have taken more (lt/at)",
+       [](const RunConfig&, const FrameStats&, const EngineReport& e) {
+         return counter_or_zero(e, "bezier_cycles_saved");
+       },
+       true},
+      {"skip.polynomial", "chip_cycles_saved",
+       "bisecting-unit cycles of the w lane plus box-unit divider cycles not spent (lt/at)",
+       [](const RunConfig&, const FrameStats&, const EngineReport& e) {
+         return counter_or_zero(e, "polynomial_cycles_saved") +
+                counter_or_zero(e, "division_cycles_saved");
+       },
+       true},
+      {"skip.idle_units", "pipeline_events_saved",
+       "kernel events the AT pipeline's per-unit processes would have cost more (at)",
+       [](const RunConfig&, const FrameStats&, const EngineReport& e) {
+         return counter_or_zero(e, "process_events_replayed") > 0
+                    ? counter_or_zero(e, "process_events_replayed") -
+                          counter_or_zero(e, "pipeline_events")
+                    : 0;
+       },
+       true},
       {"skip.host_bvh", "pairs_culled",
        "(ray, patch) pairs the host BVH never sent: rays x patches - candidates",
        [](const RunConfig& c, const FrameStats& s, const EngineReport&) -> std::int64_t {

@@ -343,6 +343,11 @@ EngineReport ChipEngine::report() const {
     if (ends_with(path, "path_stack")) add_stack(r.path, *g);
     if (ends_with(path, "host_interface"))
       r.host_interface_bytes += scalar_or_zero(*g, "bytes_read") + scalar_or_zero(*g, "bytes_written");
+    // The chip's own savings of the skip switches (report.h skip_savings), summed over units.
+    for (const char* name : {"pipeline_events", "process_events_replayed", "bezier_cycles_saved",
+                             "polynomial_cycles_saved", "division_cycles_saved"}) {
+      if (g->find(name) != nullptr) r.counters[name] += scalar_or_zero(*g, name);
+    }
   }
   r.stats_text = session_.stats_text();
   // For the --jobs merger (register_chip_engines): the statistics as data.

@@ -154,20 +154,27 @@ std::int64_t SubdivisionUnit::schedule_job() {
   // The processes above, replayed in cycles: each unit starts a row when the row has
   // arrived and the unit has finished its previous row. Every job starts with the whole
   // pipeline idle (the Controller waits for the previous job's end).
+  // `events` counts what the processes would have cost (their waits and FIFO writes, as
+  // pipeline_events counts them), for the skip savings.
   const sc_core::sc_time now = sc_core::sc_time_stamp();
+  std::int64_t events = 1;  // the u_start write
   auto busy = [&](Unit& unit, std::int64_t from, std::int64_t cycles) {
-    if (cycles > 0)
+    if (cycles > 0) {
+      ++events;
       unit.trace_busy(now + clock_period_ * static_cast<double>(from),
                       now + clock_period_ * static_cast<double>(from + cycles));
+    }
     return from + cycles;
   };
   const int total = job_.rows[0] + job_.rows[1];
   int done = 0;
   std::int64_t t = 0;
   for (std::size_t h = 0; h < 2; ++h)
-    for (int i = 0; i < job_.rows[h]; ++i, ++done)
-      u_row_end_[h][static_cast<std::size_t>(i)] = t =
-          busy(bisect_u, t, share(job_.u_cycles, done + 1, total) - share(job_.u_cycles, done, total));
+    for (int i = 0; i < job_.rows[h]; ++i, ++done) {
+      t = busy(bisect_u, t, share(job_.u_cycles, done + 1, total) - share(job_.u_cycles, done, total));
+      u_row_end_[h][static_cast<std::size_t>(i)] = t;
+      ++events;  // the row's FIFO write to its v unit
+    }
   std::int64_t end = 0;
   for (std::size_t h = 0; h < 2; ++h) {
     const int rows = job_.rows[h];
@@ -179,6 +186,7 @@ std::int64_t SubdivisionUnit::schedule_job() {
       v = busy(v_unit, std::max(u_row_end_[h][is], v),
                share(job_.v_cycles[h], i + 1, rows) - share(job_.v_cycles[h], i, rows));
       v_row_end_[is] = v;
+      events += job_.restore ? (i + 1 == rows ? 1 : 0) : 2;
     }
     if (job_.restore) {
       end = std::max(end, v);
@@ -193,8 +201,10 @@ std::int64_t SubdivisionUnit::schedule_job() {
         b = busy(box, std::max(v_row_end_[static_cast<std::size_t>(i)], b), cycles);
       }
       end = std::max(end, busy(ray_box_units[q], b, ray_box_units[q].cycles()));
+      events += 2;  // the box's and the ray-box test's FIFO writes
     }
   }
+  process_events_ += events;
   return end;
 }
 

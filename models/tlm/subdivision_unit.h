@@ -130,6 +130,8 @@ class SubdivisionUnit : public sc_core::sc_module {
   stats::Scalar pipeline_events_{stats_, "pipeline_events", "count",
                                  "AT pipeline kernel events (waits and FIFO writes)"};
   stats::Scalar jobs_{stats_, "jobs", "count", "AT pipeline jobs (subdivisions, restores)"};
+  stats::Scalar process_events_{stats_, "process_events_replayed", "count",
+                                "events the process pipeline would have cost (skip.idle_units)"};
 };
 
 }  // namespace rbsim::tlm

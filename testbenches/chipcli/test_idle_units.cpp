@@ -21,7 +21,9 @@ std::string comparable_stats(const std::string& text) {
     std::size_t end = text.find('\n', begin);
     if (end == std::string::npos) end = text.size();
     const std::string line = text.substr(begin, end - begin);
-    if (line.find("wall") == std::string::npos && line.find("pipeline_events") == std::string::npos)
+    if (line.find("wall") == std::string::npos && line.find("pipeline_events") == std::string::npos &&
+        line.find("process_events_replayed") == std::string::npos &&
+        line.rfind("idle_units", 0) != 0)
       out += line + "\n";
     begin = end + 1;
   }
@@ -73,6 +75,12 @@ TEST_F(IdleUnits, EventFreePipelineEqualsProcessPipeline) {
   ASSERT_GT(jobs, 100.0);
   EXPECT_LE(on_events, jobs);
   EXPECT_GT(off_events, 10.0 * on_events);
+  // The replayed count is exactly what the processes spent, so the report's saving is too.
+  EXPECT_EQ(scalar(on_stats, "top.subdivision.process_events_replayed"), off_events);
+  EXPECT_EQ(on_report["skip"]["idle_units"]["saved"]["pipeline_events_saved"].get<double>(),
+            off_events - on_events + scalar(on_stats, "top.unit1.subdivision.process_events_replayed") -
+                scalar(on_stats, "top.unit1.subdivision.pipeline_events"));
+  EXPECT_EQ(off_report["skip"]["idle_units"]["saved"]["pipeline_events_saved"].get<double>(), 0.0);
 }
 
 }  // namespace
