@@ -106,41 +106,32 @@ struct Knots {
 // very same operations, so they are bit-identical to the 4-lane path's.
 template <class T, bool W = true>
 struct Lanes {
+  // W = false (polynomial: all weights equal): the w lane is not part of the result, which
+  // takes the exact common weight instead, and the work counts 3 lanes (the chip's saving).
+  // The software still computes all four lanes: they are independent, so x, y, z are the
+  // same, and three lanes made the compiler store (z, w) half-packed so the next row's loads
+  // stalled on store forwarding (perf: teapot golden rays 2x slower than four lanes).
   T x, y, z, w;
   static Lanes from(const HPoint& p) {
-    if constexpr (W) {
-      return Lanes{load<T>(p.x), load<T>(p.y), load<T>(p.z), load<T>(p.w)};
-    } else {
-      return Lanes{load<T>(p.x), load<T>(p.y), load<T>(p.z), T{}};
-    }
+    return Lanes{load<T>(p.x), load<T>(p.y), load<T>(p.z), load<T>(p.w)};
   }
   HPoint to_hpoint() const { return HPoint(store(x), store(y), store(z), store(w)); }
   HPoint to_hpoint(double weight) const {
     return HPoint(store(x), store(y), store(z), W ? store(w) : weight);
   }
-  Lanes divided(T d) const {
-    if constexpr (W) {
-      return Lanes{x / d, y / d, z / d, w / d};
-    } else {
-      return Lanes{x / d, y / d, z / d, T{}};
-    }
-  }
+  Lanes divided(T d) const { return Lanes{x / d, y / d, z / d, w / d}; }
   // (a · p + b · q) / d, the affine step of Fig. 5.
   static Lanes affine(T a, const Lanes& p, T b, const Lanes& q, T d) {
-    Lanes r{(a * p.x + b * q.x) / d, (a * p.y + b * q.y) / d, (a * p.z + b * q.z) / d, T{}};
-    if constexpr (W) r.w = (a * p.w + b * q.w) / d;
-    return r;
+    return Lanes{(a * p.x + b * q.x) / d, (a * p.y + b * q.y) / d, (a * p.z + b * q.z) / d,
+                 (a * p.w + b * q.w) / d};
   }
   // a · p + b · q, the division-free step of Fig. 6.
   static Lanes combine(T a, const Lanes& p, T b, const Lanes& q) {
-    Lanes r{a * p.x + b * q.x, a * p.y + b * q.y, a * p.z + b * q.z, T{}};
-    if constexpr (W) r.w = a * p.w + b * q.w;
-    return r;
+    return Lanes{a * p.x + b * q.x, a * p.y + b * q.y, a * p.z + b * q.z, a * p.w + b * q.w};
   }
   static Lanes midpoint(const Lanes& p, const Lanes& q, T half) {
-    Lanes r{(p.x + q.x) * half, (p.y + q.y) * half, (p.z + q.z) * half, T{}};
-    if constexpr (W) r.w = (p.w + q.w) * half;
-    return r;
+    return Lanes{(p.x + q.x) * half, (p.y + q.y) * half, (p.z + q.z) * half,
+                 (p.w + q.w) * half};
   }
   static constexpr long kLanes = W ? 4 : 3;
 };
