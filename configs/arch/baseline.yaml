@@ -4,7 +4,6 @@
 # modified Oslo algorithm (Fig. 6). Every key is spelled out; see docs/tlm.md.
 name: baseline
 clock_mhz: 20          # a 1987 2-um CMOS process
-number_bytes: 8        # fp64 (bit-identical to the golden model)
 quantum_ns: 1000       # LT quantum keeper
 intersection_units: 1  # copies of controller + stacks + subdivision unit (1..16)
 host_interface:

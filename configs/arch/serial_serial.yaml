@@ -2,7 +2,6 @@
 # two steps each for R_i and f_i, S = 2k(k+1)). Otherwise as baseline.yaml.
 name: serial_serial
 clock_mhz: 20          # a 1987 2-um CMOS process
-number_bytes: 8        # fp64 (bit-identical to the golden model)
 quantum_ns: 1000       # LT quantum keeper
 intersection_units: 1  # copies of controller + stacks + subdivision unit (1..16)
 host_interface:

@@ -2,7 +2,6 @@
 # fill from off-chip memory (exercises the swap model of §6). Otherwise as baseline.yaml.
 name: small_stack
 clock_mhz: 20          # a 1987 2-um CMOS process
-number_bytes: 8        # fp64 (bit-identical to the golden model)
 quantum_ns: 1000       # LT quantum keeper
 intersection_units: 1  # copies of controller + stacks + subdivision unit (1..16)
 host_interface:

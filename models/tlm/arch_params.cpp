@@ -198,7 +198,10 @@ ArchParams parse_arch_params(const std::string& yaml_text, const std::string& so
   MapReader r(root, source_name, "");
   r.text("name", p.name);
   r.number("clock_mhz", p.clock_mhz, 0.001, 100000.0);
-  r.number("number_bytes", p.number_bytes, 1, 16);
+  if (const YAML::Node nb = static_cast<const YAML::Node&>(root)["number_bytes"]; nb.IsDefined())
+    r.fail(nb, "number_bytes is no longer a key: stack entries take the bytes "
+                                 "of arith.format (fp64 8, fp32 4, fixed "
+                                 "ceil((int_bits + frac_bits + 1) / 8))");
   r.number("quantum_ns", p.quantum_ns, 0.0, 1e12);
   r.number("intersection_units", p.intersection_units, 1, 16);
   section(r, "host_interface", [&](MapReader& s) {
@@ -244,11 +247,6 @@ ArchParams load_arch_params(const std::string& file) {
 }
 
 void validate(const ArchParams& p, const std::string& source_name) {
-  // Stack entries hold the golden model's doubles bit for bit; narrower formats need a
-  // number-format model first.
-  if (p.number_bytes != 8)
-    throw ArchError(source_name + ": number_bytes " + std::to_string(p.number_bytes) +
-                    ": only 8 (fp64) is modelled so far");
   validate_stack(p.control_point_stack, "control_point_stack", p, source_name);
   validate_stack(p.path_stack, "path_stack", p, source_name);
   if (p.control_point_stack.offchip_base == p.path_stack.offchip_base)
@@ -261,7 +259,6 @@ nlohmann::json to_json(const ArchParams& p) {
   return {
       {"name", p.name},
       {"clock_mhz", p.clock_mhz},
-      {"number_bytes", p.number_bytes},
       {"quantum_ns", p.quantum_ns},
       {"intersection_units", p.intersection_units},
       {"host_interface",

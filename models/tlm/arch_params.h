@@ -100,7 +100,8 @@ struct TraceOptions {
 struct ArchParams {
   std::string name = "baseline";
   double clock_mhz = 20.0;  // a 1987 2-µm CMOS process
-  int number_bytes = 8;     // fp64 now; fixed-point formats will shrink entries
+  // No number_bytes: the bytes per number of stack entries follow the run's arith.format
+  // (EntryNumbers, swap_stack.h); the host registers stay binary64.
   double quantum_ns = 1000.0;  // LT: the quantum keeper's global quantum
   // Intersection units (controller + stacks + subdivision unit + off-chip memory each)
   // sharing one host interface; the host keeps one ray in flight per unit. 1..16.

@@ -1,5 +1,6 @@
 #include "bisecting_unit.h"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -64,9 +65,34 @@ std::int64_t BisectingUnit::casteljau_cycles(int order, long curves, long copied
   return pick(timer(order, coords).casteljau(curves, copied_points));
 }
 
+std::int64_t BisectingUnit::stage_division_cycles(long points) const {
+  if (points <= 0) return 0;
+  const datapath::DatapathParams& d = params_.datapath;
+  const long lanes = std::max(1, std::min(4, d.lanes));
+  const long issues = points * ((4 + lanes - 1) / lanes);
+  return d.div_latency + (issues - 1) * (d.pipelined ? 1 : d.div_latency);
+}
+
+void BisectingUnit::stage_divide(BisectRequest& r, sc_core::sc_time& delay) {
+  arith_.begin();
+  divide_factors(*r.in, *r.low, options_, &r.work);
+  arith_.add();
+  // A patch without factors (all ones) needs no division (divide_factors copies it).
+  r.cycles = r.in->factors.empty() ? 0 : stage_division_cycles(static_cast<long>(r.in->points.size()));
+  account(r.cycles, delay);
+  ++stage_divisions_;
+  stage_division_cycles_ += r.cycles;
+  divides_ += r.work.divides;
+}
+
 void BisectingUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {
   BisectRequest& r = request_of<BisectRequest>(trans);
   r.work = SubdivisionWork{};
+  if (r.stage_division) {
+    stage_divide(r, delay);
+    trans.set_response_status(::tlm::TLM_OK_RESPONSE);
+    return;
+  }
   const bool bezier = takes_bezier_path(*r.in, options_);
   const bool polynomial = takes_polynomial_path(*r.in, options_);
   // One pass for both halves: the Oslo triangles of each, or one de Casteljau triangle

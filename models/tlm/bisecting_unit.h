@@ -30,6 +30,9 @@ struct BisectRequest {
   RationalPatch* high = nullptr;
   SubdivisionWork work;     // out: the kernel's operation counts
   std::int64_t cycles = 0;  // out
+  // FactorRemedy::stage_division: instead of a bisection, the postponed division R / f of
+  // *in into *low (divide_factors) on this unit's divider (stage_division_cycles).
+  bool stage_division = false;
 };
 
 class BisectingUnit : public Unit {
@@ -50,11 +53,16 @@ class BisectingUnit : public Unit {
   // Cycles of one bisection with these counts (the schedule, memoized per order and
   // coordinate count: 4, or 3 on the polynomial path).
   std::int64_t cycles_for(int order, long new_points, long copied_points, int coords = 4);
+  // Cycles of a stage division of `points` control points: one division per coordinate
+  // lane (4 per point, ceil(4 / lanes) passes of the unit's `lanes` dividers), of
+  // div_latency each, issued every cycle when pipelined, else one after the other.
+  std::int64_t stage_division_cycles(long points) const;
   // Cycles of a de Casteljau bisection of `curves` curves (both halves or one).
   std::int64_t casteljau_cycles(int order, long curves, long copied_points, int coords = 4);
 
  private:
   void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
+  void stage_divide(BisectRequest& r, sc_core::sc_time& delay);
 
   BisectingUnitParams params_;
   SubdivisionOptions options_;
@@ -76,6 +84,10 @@ class BisectingUnit : public Unit {
                         "bisections by midpoint de Casteljau (skip.bezier)"};
   stats::Scalar bezier_saved_{stats_, "bezier_cycles_saved", "cycle",
                               "cycles the Oslo schedule would have taken more"};
+  stats::Scalar stage_divisions_{stats_, "stage_divisions", "count",
+                                 "postponed divisions at stage boundaries (remedy stage_division)"};
+  stats::Scalar stage_division_cycles_{stats_, "stage_division_cycles", "cycle",
+                                       "cycles of those divisions (also in busy_cycles)"};
   stats::ArithCounts arith_{stats_};
 };
 

@@ -105,7 +105,6 @@ const std::vector<std::pair<const char*, const char*>>& meanings() {
   static const std::vector<std::pair<const char*, const char*>> m = {
       {"name", "design name (reports and stats)"},
       {"clock_mhz", "chip clock in MHz: cycles to seconds (a 1987 2-um CMOS process)"},
-      {"number_bytes", "bytes per number in stack entries and registers (only 8 = fp64)"},
       {"quantum_ns", "LT: the quantum keeper's global quantum in ns"},
       {"intersection_units",
        "intersection units (controller, stacks, subdivision unit) sharing one host interface"},

@@ -51,7 +51,7 @@ void check_chip_run(const Scene& scene, const IntersectParams& params, const Arc
                                   std::to_string(p.count_u) + " x " + std::to_string(p.count_v) +
                                   " points) exceeds the host interface's registers");
   }
-  path_entry_bytes(params.path_length, params.max_depth, arch.number_bytes);  // throws
+  path_entry_bytes(params.path_length, params.max_depth, params.subdivision.arith);  // throws
   BisectingUnit::check_options(arch.subdivision.bisecting_unit, params.subdivision, "chip");
 }
 
@@ -86,7 +86,7 @@ void ChipSession::run(const std::vector<Ray>& rays, const std::vector<HitPolicy>
                   rays.begin() + static_cast<std::ptrdiff_t>(end));
     // An any/first hit abandons its path stack; drop it before the entry size is set again.
     top_->reset_path_stacks();
-    top_->set_job(scene_, chunk_, p, arch_.number_bytes);
+    top_->set_job(scene_, chunk_, p, EntryNumbers::bytes_of(p.subdivision.arith));
     // The first sc_start runs the Controller's thread into its first job; later ones wake
     // it from its wait. Either way sc_start returns by event starvation when the job ends.
     if (started_) top_->notify_batch();

@@ -11,66 +11,73 @@ namespace {
 constexpr std::size_t kHeaderBytes = 10;
 constexpr int kFactorsBit = 0x8000;
 
-std::size_t numbers_of(int order_u, int order_v, int count_u, int count_v, bool with_factors) {
+std::size_t entry_size(int order_u, int order_v, int count_u, int count_v, bool with_factors,
+                       const EntryNumbers& numbers) {
   const auto points = static_cast<std::size_t>(count_u) * static_cast<std::size_t>(count_v);
-  return static_cast<std::size_t>(count_u + order_u + count_v + order_v) + 4 * points +
-         (with_factors ? points : 0);
+  const auto knots = static_cast<std::size_t>(count_u + order_u + count_v + order_v);
+  return kHeaderBytes + knots * kCpKnotBytes +
+         (4 * points + (with_factors ? points : 0)) * static_cast<std::size_t>(numbers.bytes());
 }
 
 class Writer {
  public:
-  explicit Writer(std::uint8_t* at) : at_(at) {}
+  Writer(std::uint8_t* at, const EntryNumbers& numbers) : at_(at), numbers_(numbers) {}
   void u16(int v) {
     const auto x = static_cast<std::uint16_t>(v);
     std::memcpy(at_, &x, sizeof x);
     at_ += sizeof x;
   }
-  void number(double v) {
-    std::memcpy(at_, &v, sizeof v);
-    at_ += sizeof v;
+  void knot(double v) {
+    std::memcpy(at_, &v, kCpKnotBytes);
+    at_ += kCpKnotBytes;
   }
+  void number(double v) { at_ = numbers_.encode(v, at_); }
 
  private:
   std::uint8_t* at_;
+  const EntryNumbers& numbers_;
 };
 
 class Reader {
  public:
-  explicit Reader(const std::uint8_t* at) : at_(at) {}
+  Reader(const std::uint8_t* at, const EntryNumbers& numbers) : at_(at), numbers_(numbers) {}
   int u16() {
     std::uint16_t x;
     std::memcpy(&x, at_, sizeof x);
     at_ += sizeof x;
     return x;
   }
-  double number() {
+  double knot() {
     double v;
-    std::memcpy(&v, at_, sizeof v);
-    at_ += sizeof v;
+    std::memcpy(&v, at_, kCpKnotBytes);
+    at_ += kCpKnotBytes;
+    return v;
+  }
+  double number() {
+    const double v = numbers_.decode(at_);
+    at_ += numbers_.bytes();
     return v;
   }
 
  private:
   const std::uint8_t* at_;
+  const EntryNumbers& numbers_;
 };
 
 }  // namespace
 
-std::size_t cp_entry_bytes(const RationalPatch& root, bool with_factors, int number_bytes) {
-  if (number_bytes != static_cast<int>(sizeof(double)))
-    throw std::invalid_argument("control point stack: only 8-byte (fp64) numbers are modelled, not " +
-                                std::to_string(number_bytes));
-  return kHeaderBytes + numbers_of(root.order_u, root.order_v, root.count_u, root.count_v,
-                                   with_factors) *
-                            static_cast<std::size_t>(number_bytes);
+std::size_t cp_entry_bytes(const RationalPatch& root, bool with_factors,
+                           const ArithFormat& format) {
+  return entry_size(root.order_u, root.order_v, root.count_u, root.count_v, with_factors,
+                    EntryNumbers{format});
 }
 
 void encode_cp_entry(const RationalPatch& patch, int depth, bool with_factors,
-                     std::size_t entry_bytes, std::vector<std::uint8_t>& entry) {
-  const std::size_t need =
-      kHeaderBytes + numbers_of(patch.order_u, patch.order_v, patch.count_u, patch.count_v,
-                                with_factors) *
-                         sizeof(double);
+                     const ArithFormat& format, std::size_t entry_bytes,
+                     std::vector<std::uint8_t>& entry) {
+  const EntryNumbers numbers{format};
+  const std::size_t need = entry_size(patch.order_u, patch.order_v, patch.count_u,
+                                      patch.count_v, with_factors, numbers);
   if (need > entry_bytes)
     throw std::logic_error("control point stack: subpatch of " + std::to_string(need) +
                            " bytes exceeds the entry size " + std::to_string(entry_bytes));
@@ -78,15 +85,15 @@ void encode_cp_entry(const RationalPatch& patch, int depth, bool with_factors,
     throw std::logic_error("control point stack: depth " + std::to_string(depth) +
                            " does not fit the 15-bit field");
   entry.assign(entry_bytes, 0);
-  Writer w(entry.data());
+  Writer w(entry.data(), numbers);
   w.u16(patch.order_u);
   w.u16(patch.order_v);
   w.u16(patch.count_u);
   w.u16(patch.count_v);
   const bool has_factors = with_factors && !patch.factors.empty();
   w.u16(depth | (has_factors ? kFactorsBit : 0));
-  for (double k : patch.knots_u) w.number(k);
-  for (double k : patch.knots_v) w.number(k);
+  for (double k : patch.knots_u) w.knot(k);
+  for (double k : patch.knots_v) w.knot(k);
   for (const HPoint& p : patch.points) {
     w.number(p.x);
     w.number(p.y);
@@ -98,8 +105,10 @@ void encode_cp_entry(const RationalPatch& patch, int depth, bool with_factors,
       for (int j = 0; j < patch.count_v; ++j) w.number(patch.factor(i, j));
 }
 
-int decode_cp_entry(const std::uint8_t* entry, bool with_factors, RationalPatch& patch) {
-  Reader r(entry);
+int decode_cp_entry(const std::uint8_t* entry, bool with_factors, const ArithFormat& format,
+                    RationalPatch& patch) {
+  const EntryNumbers numbers{format};
+  Reader r(entry, numbers);
   patch.order_u = r.u16();
   patch.order_v = r.u16();
   patch.count_u = r.u16();
@@ -108,8 +117,8 @@ int decode_cp_entry(const std::uint8_t* entry, bool with_factors, RationalPatch&
   const int depth = depth_field & ~kFactorsBit;
   patch.knots_u.resize(static_cast<std::size_t>(patch.count_u + patch.order_u));
   patch.knots_v.resize(static_cast<std::size_t>(patch.count_v + patch.order_v));
-  for (double& k : patch.knots_u) k = r.number();
-  for (double& k : patch.knots_v) k = r.number();
+  for (double& k : patch.knots_u) k = r.knot();
+  for (double& k : patch.knots_v) k = r.knot();
   patch.points.resize(static_cast<std::size_t>(patch.count_u) *
                       static_cast<std::size_t>(patch.count_v));
   for (HPoint& p : patch.points) {
@@ -126,10 +135,22 @@ int decode_cp_entry(const std::uint8_t* entry, bool with_factors, RationalPatch&
   return depth;
 }
 
+RationalPatch cp_entry_value(const RationalPatch& patch, bool with_factors,
+                             const ArithFormat& format) {
+  const EntryNumbers numbers{format};
+  RationalPatch out = patch;
+  for (HPoint& p : out.points)
+    p = HPoint(numbers.round(p.x), numbers.round(p.y), numbers.round(p.z), numbers.round(p.w));
+  if (!with_factors) out.factors.clear();
+  for (double& f : out.factors) f = numbers.round(f);
+  return out;
+}
+
 void ControlPointStack::configure(const RationalPatch& root, bool with_factors,
-                                  int number_bytes) {
+                                  const ArithFormat& format) {
   with_factors_ = with_factors;
-  set_entry_bytes(cp_entry_bytes(root, with_factors, number_bytes));
+  format_ = format;
+  set_entry_bytes(cp_entry_bytes(root, with_factors, format));
 }
 
 }  // namespace rbsim::tlm

@@ -45,8 +45,11 @@ class Controller::TimedDatapath : public Datapath {
       sc_core::sc_time d = c_.qk_.get_local_time();
       c_.cp_stack->top(entry_.data(), d);
       advance(d);
-      decode_cp_entry(entry_.data(), c_.parts_.cp->with_factors(), stacked_);
-      if (!same_patch(stacked_, patch))
+      const bool with_factors = c_.parts_.cp->with_factors();
+      decode_cp_entry(entry_.data(), with_factors, options.arith, stacked_);
+      // The entry holds the format's values: the golden patch rounded into the format
+      // (the identity for kernel outputs; the root patch pushed at depth 0 is rounded).
+      if (!same_patch(stacked_, cp_entry_value(patch, with_factors, options.arith)))
         throw std::logic_error("controller: control-point stack top differs from the golden entry");
     }
     SubdivisionRequest r;
@@ -56,6 +59,16 @@ class Controller::TimedDatapath : public Datapath {
     r.out = &out;
     send(r);
     counters.bisections += 2;
+  }
+
+  // FactorRemedy::stage_division (Fig. 4 push_cp): timed on bisect_u's divider.
+  void divide(const RationalPatch& patch, RationalPatch& out, RayCounters& counters) override {
+    SubdivisionRequest r;
+    r.kind = SubdivisionRequest::Kind::divide;
+    r.patch = &patch;
+    r.out = &out;
+    send(r);
+    ++counters.stage_divisions;  // as the golden Datapath::divide counts
   }
 
   RayBoxHit box_test(const RationalPatch& patch, const RayBoxTester& tester,
@@ -93,8 +106,8 @@ class Controller::TimedDatapath : public Datapath {
   }
 
   void on_cp_push_entry(const RationalPatch& patch, int depth) override {
-    encode_cp_entry(patch, depth, c_.parts_.cp->with_factors(), c_.cp_stack->entry_bytes(),
-                    entry_);
+    encode_cp_entry(patch, depth, c_.parts_.cp->with_factors(), options.arith,
+                    c_.cp_stack->entry_bytes(), entry_);
     stack_op([&](sc_core::sc_time& d) { c_.cp_stack->push(entry_.data(), d); });
   }
   void on_cp_pop() override { stack_op([&](sc_core::sc_time& d) { c_.cp_stack->pop(d); }); }
@@ -107,7 +120,7 @@ class Controller::TimedDatapath : public Datapath {
     }
     entry_.resize(c_.path_stack->entry_bytes());
     encode_path_entry(PathEntry{digits, ndigits, depth, pl, t_near}, c_.parts_.path->path_length(),
-                      entry_.data());
+                      options.arith, entry_.data());
     stack_op([&](sc_core::sc_time& d) { c_.path_stack->push(entry_.data(), d); });
   }
   void on_path_pop_entry(std::uint64_t digits, int ndigits, int depth, int pl,
@@ -118,8 +131,9 @@ class Controller::TimedDatapath : public Datapath {
       c_.path_stack->top(entry_.data(), d);
       c_.path_stack->pop(d);
     });
-    const PathEntry back = decode_path_entry(entry_.data(), c_.parts_.path->path_length());
-    if (!(back == PathEntry{digits, ndigits, depth, pl, t_near}))
+    const PathEntry back =
+        decode_path_entry(entry_.data(), c_.parts_.path->path_length(), options.arith);
+    if (!(back == path_entry_value(PathEntry{digits, ndigits, depth, pl, t_near}, options.arith)))
       throw std::logic_error("controller: path stack entry differs from the golden entry");
   }
 
@@ -136,7 +150,7 @@ class Controller::TimedDatapath : public Datapath {
     c_.parts_.cp->reset();
     const bool postpone =
         options.oslo == OsloVariant::modified && options.postpone_division;
-    c_.parts_.cp->configure(root, !root.factors.empty() || postpone, c_.number_bytes_);
+    c_.parts_.cp->configure(root, !root.factors.empty() || postpone, options.arith);
     c_.parts_.path->reset();
     cp_read_pending_ = false;
   }
@@ -236,8 +250,13 @@ void Controller::set_job(const Scene& scene, const std::vector<Ray>& rays,
   rays_ = &rays;
   intersect_ = params;
   parts_ = parts;
-  number_bytes_ = number_bytes;
-  parts.path->configure(params.path_length, params.max_depth, number_bytes);
+  // The caller's bytes per number must be the format's (ArchParams has no free key for it).
+  if (number_bytes != EntryNumbers::bytes_of(params.subdivision.arith))
+    throw std::invalid_argument("controller: " + std::to_string(number_bytes) +
+                                " bytes per number, the format " +
+                                to_string(params.subdivision.arith.format) + " has " +
+                                std::to_string(EntryNumbers::bytes_of(params.subdivision.arith)));
+  parts.path->configure(params.path_length, params.max_depth, params.subdivision.arith);
 }
 
 namespace {

@@ -67,7 +67,9 @@ class Controller : public sc_core::sc_module {
     HostDriver* host = nullptr;
     HostInterface* registers = nullptr;
   };
-  // The work of one simulation, given before sc_start. The stacks are sized from it.
+  // The work of one simulation, given before sc_start. The stacks are sized from it, their
+  // numbers in params.subdivision.arith's format; `number_bytes` must be that format's
+  // (EntryNumbers::bytes_of; throws std::invalid_argument otherwise).
   void set_job(const Scene& scene, const std::vector<Ray>& rays, const IntersectParams& params,
                const Parts& parts, int number_bytes);
   const std::vector<ChipRayResult>& results() const { return results_; }
@@ -107,7 +109,6 @@ class Controller : public sc_core::sc_module {
   const std::vector<Ray>* rays_ = nullptr;
   IntersectParams intersect_;
   Parts parts_;
-  int number_bytes_ = 8;
   std::vector<ChipRayResult> results_;
   int unit_ = 0;
   int units_ = 1;

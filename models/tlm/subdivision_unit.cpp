@@ -228,6 +228,17 @@ void SubdivisionUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc
     case SubdivisionRequest::Kind::subdivide: subdivide(r, delay); break;
     case SubdivisionRequest::Kind::restore: restore(r, delay); break;
     case SubdivisionRequest::Kind::box_test: box_test(r, delay); break;
+    case SubdivisionRequest::Kind::divide: {
+      // Stage division on bisect_u's divider before the patch is pushed and subdivided;
+      // the previous job has ended (the Controller waited for its sort or restore).
+      BisectRequest u{r.patch, true, r.out, nullptr};
+      u.stage_division = true;
+      const sc_core::sc_time start = delay;
+      transport(to_bisect_u, u, delay);
+      if (mode_ == TimingMode::at)
+        bisect_u.trace_busy(sc_core::sc_time_stamp() + start, sc_core::sc_time_stamp() + delay);
+      break;
+    }
     case SubdivisionRequest::Kind::sort:
       if (mode_ == TimingMode::at && event_free_) {
         const sc_core::sc_time now = sc_core::sc_time_stamp();

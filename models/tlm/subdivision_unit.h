@@ -29,12 +29,13 @@
 namespace rbsim::tlm {
 
 struct SubdivisionRequest {
-  enum class Kind { subdivide, restore, box_test, sort };
+  // divide: FactorRemedy::stage_division's R / f of `patch` into `out` on bisect_u.
+  enum class Kind { subdivide, restore, box_test, sort, divide };
   Kind kind = Kind::subdivide;
   const RationalPatch* patch = nullptr;  // subdivide, restore, box_test
   Quad* quad = nullptr;                  // subdivide: the four quadrants (out)
   int digit = 0;                         // restore: quadrant digit 2 * u_half + v_half
-  RationalPatch* out = nullptr;          // restore (out)
+  RationalPatch* out = nullptr;          // restore, divide (out)
   int lane = 0;                          // box_test: box/ray-box pair 0..3
   bool pipelined = false;                // box_test, AT: a lane of the last subdivide
   const RayBoxTester* tester = nullptr;  // box_test

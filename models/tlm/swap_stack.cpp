@@ -3,11 +3,96 @@
 #include "unit.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 
 namespace rbsim::tlm {
+
+namespace {
+
+std::int64_t fixed_max_raw(const ArithFormat& f) {
+  return (std::int64_t{1} << (f.int_bits + f.frac_bits)) - 1;
+}
+
+}  // namespace
+
+int EntryNumbers::bytes_of(const ArithFormat& format) {
+  switch (format.format) {
+    case NumberFormat::fp64: return 8;
+    case NumberFormat::fp32: return 4;
+    case NumberFormat::fixed:
+      validate(format);
+      // The sign bit plus int_bits + frac_bits magnitude bits, whole bytes.
+      return (format.int_bits + format.frac_bits + 1 + 7) / 8;
+  }
+  throw std::invalid_argument("stack entry: unknown number format");
+}
+
+double EntryNumbers::round(double x, Rounding mode) const {
+  switch (format.format) {
+    case NumberFormat::fp64: return x;
+    case NumberFormat::fp32: {
+      const float f = static_cast<float>(x);
+      if (mode == Rounding::down && static_cast<double>(f) > x)
+        return static_cast<double>(std::nextafter(f, -HUGE_VALF));
+      return static_cast<double>(f);
+    }
+    case NumberFormat::fixed: {
+      if (std::isnan(x)) return 0.0;
+      const double scaled = std::ldexp(x, format.frac_bits);  // exact
+      const double r = mode == Rounding::down ? std::floor(scaled) : std::nearbyint(scaled);
+      const double max = static_cast<double>(fixed_max_raw(format));
+      // + 0.0: fixed point has no -0 (a raw 0 decodes as +0).
+      return std::ldexp(std::clamp(r, -max, max), -format.frac_bits) + 0.0;
+    }
+  }
+  return x;
+}
+
+std::uint8_t* EntryNumbers::encode(double x, std::uint8_t* out, Rounding mode) const {
+  const double v = round(x, mode);
+  switch (format.format) {
+    case NumberFormat::fp64: std::memcpy(out, &v, 8); return out + 8;
+    case NumberFormat::fp32: {
+      const float f = static_cast<float>(v);  // exact: v is a float
+      std::memcpy(out, &f, 4);
+      return out + 4;
+    }
+    case NumberFormat::fixed: {
+      const auto raw = static_cast<std::uint64_t>(
+          static_cast<std::int64_t>(std::ldexp(v, format.frac_bits)));
+      const int n = bytes();
+      for (int b = 0; b < n; ++b) out[b] = static_cast<std::uint8_t>(raw >> (8 * b));
+      return out + n;
+    }
+  }
+  return out;
+}
+
+double EntryNumbers::decode(const std::uint8_t* in) const {
+  switch (format.format) {
+    case NumberFormat::fp64: {
+      double v;
+      std::memcpy(&v, in, 8);
+      return v;
+    }
+    case NumberFormat::fp32: {
+      float f;
+      std::memcpy(&f, in, 4);
+      return static_cast<double>(f);
+    }
+    case NumberFormat::fixed: {
+      const int n = bytes();
+      std::uint64_t raw = 0;
+      for (int b = 0; b < n; ++b) raw |= static_cast<std::uint64_t>(in[b]) << (8 * b);
+      if (n < 8 && (raw >> (8 * n - 1)) & 1u) raw |= ~std::uint64_t{0} << (8 * n);  // sign
+      return std::ldexp(static_cast<double>(static_cast<std::int64_t>(raw)), -format.frac_bits);
+    }
+  }
+  return 0.0;
+}
 
 SwapStack::SwapStack(sc_core::sc_module_name name, const StackParams& params,
                      sc_core::sc_time clock_period)

@@ -25,6 +25,7 @@
 #include <tlm_utils/simple_initiator_socket.h>
 
 #include "arch_params.h"
+#include "number.h"
 #include "stats.h"
 
 namespace rbsim::tlm {
@@ -39,6 +40,29 @@ class StackIf : public virtual sc_core::sc_interface {
   virtual void pop(sc_core::sc_time& delay) = 0;
   virtual std::size_t depth() const = 0;
   virtual std::size_t entry_bytes() const = 0;
+};
+
+// Numbers of stack entries in the datapath's format (arith.format, number.h): fp64 as an
+// IEEE binary64, fp32 as a binary32, fixed as the raw two's-complement integer
+// (value = raw * 2^-frac_bits) in ceil((int_bits + frac_bits + 1) / 8) bytes, all
+// little-endian. Values the format's kernels computed are exactly representable, so their
+// encoding is lossless; any other double (the root patch, a t_near widened in double) is
+// rounded into the format first (entry_number_round), which is also what decode returns.
+struct EntryNumbers {
+  enum class Rounding { nearest, down };
+  ArithFormat format;
+
+  // Bytes per number of `format` (validates a fixed format; throws std::invalid_argument).
+  static int bytes_of(const ArithFormat& format);
+  int bytes() const { return bytes_of(format); }
+  // The value an entry holds for x: fp64 x; fp32 the nearest float (ties to even, as
+  // number.h's load; overflow gives +-inf); fixed the nearest raw (ties to even; down:
+  // floor) saturated to +-(2^(int_bits + frac_bits) - 1), NaN as 0. Counts no range
+  // events (the golden counters must not see the stack's encoding).
+  double round(double x, Rounding mode = Rounding::nearest) const;
+  // Writes round(x, mode) in bytes() bytes; returns the position after it.
+  std::uint8_t* encode(double x, std::uint8_t* out, Rounding mode = Rounding::nearest) const;
+  double decode(const std::uint8_t* in) const;
 };
 
 class SwapStack : public sc_core::sc_module, public StackIf {

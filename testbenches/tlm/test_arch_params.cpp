@@ -116,7 +116,8 @@ TEST(ArchParams, CrossFieldChecks) {
   EXPECT_EQ(error_of("path_stack:\n  offchip_base: 0\n"),
             "arch.yaml: control_point_stack and path_stack share one offchip_base");
   EXPECT_EQ(error_of("number_bytes: 4\n"),
-            "arch.yaml: number_bytes 4: only 8 (fp64) is modelled so far");
+            "arch.yaml:1: number_bytes is no longer a key: stack entries take the bytes of "
+            "arith.format (fp64 8, fp32 4, fixed ceil((int_bits + frac_bits + 1) / 8))");
 }
 
 TEST(ArchParams, MissingFileIsAnError) {

@@ -17,6 +17,9 @@
 namespace rbsim::tlm {
 namespace {
 
+// Stack entries of the reference format (8-byte numbers).
+const ArithFormat kFp64{};
+
 // 20 MHz clock: 50 ns per cycle.
 const sc_core::sc_time kPeriod(50.0, sc_core::SC_NS);
 
@@ -75,7 +78,7 @@ PathEntry path_entry(int i) {
 
 void push_path(SwapStack& stack, const PathEntry& e, sc_core::sc_time& delay) {
   std::vector<std::uint8_t> bytes(stack.entry_bytes());
-  encode_path_entry(e, 4, bytes.data());
+  encode_path_entry(e, 4, kFp64, bytes.data());
   stack.push(bytes.data(), delay);
 }
 
@@ -83,21 +86,20 @@ PathEntry pop_path(SwapStack& stack, sc_core::sc_time& delay) {
   std::vector<std::uint8_t> bytes(stack.entry_bytes());
   stack.top(bytes.data(), delay);
   stack.pop(delay);
-  return decode_path_entry(bytes.data(), 4);
+  return decode_path_entry(bytes.data(), 4, kFp64);
 }
 
 TEST(PathEntryCodec, SizeFollowsPathLengthAndNumberFormat) {
-  EXPECT_EQ(path_entry_bytes(4, 12, 8), 1u + 3u + 8u);    // 8 digit bits
-  EXPECT_EQ(path_entry_bytes(5, 12, 8), 2u + 3u + 8u);    // 10 digit bits
-  EXPECT_EQ(path_entry_bytes(16, 255, 8), 4u + 3u + 8u);  // 32 digit bits
-  EXPECT_EQ(path_entry_bytes(32, 255, 8), 8u + 3u + 8u);  // 64 digit bits
-  EXPECT_THROW(path_entry_bytes(33, 12, 8), std::invalid_argument);
-  EXPECT_THROW(path_entry_bytes(4, 256, 8), std::invalid_argument);
-  EXPECT_THROW(path_entry_bytes(4, 12, 4), std::invalid_argument);
-  std::vector<std::uint8_t> bytes(path_entry_bytes(32, 255, 8));
+  EXPECT_EQ(path_entry_bytes(4, 12, kFp64), 1u + 3u + 8u);    // 8 digit bits
+  EXPECT_EQ(path_entry_bytes(5, 12, kFp64), 2u + 3u + 8u);    // 10 digit bits
+  EXPECT_EQ(path_entry_bytes(16, 255, kFp64), 4u + 3u + 8u);  // 32 digit bits
+  EXPECT_EQ(path_entry_bytes(32, 255, kFp64), 8u + 3u + 8u);  // 64 digit bits
+  EXPECT_THROW(path_entry_bytes(33, 12, kFp64), std::invalid_argument);
+  EXPECT_THROW(path_entry_bytes(4, 256, kFp64), std::invalid_argument);
+  std::vector<std::uint8_t> bytes(path_entry_bytes(32, 255, kFp64));
   PathEntry e{0xfedcba9876543210u, 32, 255, 15, -std::numeric_limits<double>::denorm_min()};
-  encode_path_entry(e, 32, bytes.data());
-  const PathEntry back = decode_path_entry(bytes.data(), 32);
+  encode_path_entry(e, 32, kFp64, bytes.data());
+  const PathEntry back = decode_path_entry(bytes.data(), 32, kFp64);
   EXPECT_TRUE(back == e);
   EXPECT_TRUE(std::signbit(back.t_near));
 }
@@ -108,14 +110,13 @@ TEST(CpEntryCodec, SizeFollowsOrdersCountsAndFactors) {
   RationalPatch bicubic;
   bicubic.order_u = bicubic.order_v = bicubic.count_u = bicubic.count_v = 4;
   // 10 header + (4+4+4+4) knots + 4*16 coordinates (+ 16 factors), 8 bytes each.
-  EXPECT_EQ(cp_entry_bytes(bicubic, false, 8), 10u + (16u + 64u) * 8u);
-  EXPECT_EQ(cp_entry_bytes(bicubic, true, 8), 10u + (16u + 64u + 16u) * 8u);
+  EXPECT_EQ(cp_entry_bytes(bicubic, false, kFp64), 10u + (16u + 64u) * 8u);
+  EXPECT_EQ(cp_entry_bytes(bicubic, true, kFp64), 10u + (16u + 64u + 16u) * 8u);
   RationalPatch sphere;  // quadratic, 9 x 5 net (shapes.h)
   sphere.order_u = sphere.order_v = 3;
   sphere.count_u = 9;
   sphere.count_v = 5;
-  EXPECT_EQ(cp_entry_bytes(sphere, false, 8), 10u + (12u + 8u + 4u * 45u) * 8u);
-  EXPECT_THROW(cp_entry_bytes(bicubic, false, 4), std::invalid_argument);
+  EXPECT_EQ(cp_entry_bytes(sphere, false, kFp64), 10u + (12u + 8u + 4u * 45u) * 8u);
 }
 
 TEST(CpEntryCodec, FactorlessRootInAFactorSlotComesBackFactorless) {
@@ -123,15 +124,15 @@ TEST(CpEntryCodec, FactorlessRootInAFactorSlotComesBackFactorless) {
   // (all ones); decoding must not invent a vector of ones (a different patch bit-wise).
   RationalPatch root = numbered_patch(3, 4, 4, false);
   std::vector<std::uint8_t> bytes;
-  encode_cp_entry(root, 0, true, cp_entry_bytes(root, true, 8), bytes);
+  encode_cp_entry(root, 0, true, kFp64, cp_entry_bytes(root, true, kFp64), bytes);
   RationalPatch back;
-  EXPECT_EQ(decode_cp_entry(bytes.data(), true, back), 0);
+  EXPECT_EQ(decode_cp_entry(bytes.data(), true, kFp64, back), 0);
   EXPECT_TRUE(back.factors.empty());
   RationalPatch sub = numbered_patch(4, 4, 4, true);
-  encode_cp_entry(sub, 12, true, cp_entry_bytes(root, true, 8), bytes);
-  EXPECT_EQ(decode_cp_entry(bytes.data(), true, back), 12);
+  encode_cp_entry(sub, 12, true, kFp64, cp_entry_bytes(root, true, kFp64), bytes);
+  EXPECT_EQ(decode_cp_entry(bytes.data(), true, kFp64, back), 12);
   EXPECT_EQ(back.factors.size(), 16u);
-  EXPECT_THROW(encode_cp_entry(sub, 1 << 15, true, bytes.size(), bytes), std::logic_error);
+  EXPECT_THROW(encode_cp_entry(sub, 1 << 15, true, kFp64, bytes.size(), bytes), std::logic_error);
 }
 
 RationalPatch numbered_patch(int seed, int order, int count, bool with_factors) {
@@ -173,7 +174,7 @@ void expect_same_bits(const RationalPatch& a, const RationalPatch& b) {
 TEST(PathStack, DemandSpillAndFillCountsBytesAndStalls) {
   auto bench = elaborate(stack_params(2, 1, 2, 0, 0), stack_params(4, 2, 4, 0, 4096));
   PathStack& s = bench->path;
-  s.configure(4, 12, 8);
+  s.configure(4, 12, kFp64);
   ASSERT_EQ(s.entry_bytes(), 12u);
   sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
   for (int i = 1; i <= 10; ++i) push_path(s, path_entry(i), delay);
@@ -218,7 +219,7 @@ TEST(PathStack, DemandSpillAndFillCountsBytesAndStalls) {
 TEST(PathStack, LowWatermarkPrefetchAvoidsMisses) {
   auto bench = elaborate(stack_params(2, 1, 2, 0, 0), stack_params(4, 2, 4, 2, 4096));
   PathStack& s = bench->path;
-  s.configure(4, 12, 8);
+  s.configure(4, 12, kFp64);
   sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
   for (int i = 1; i <= 6; ++i) push_path(s, path_entry(i), delay);
   const stats::Group& g = s.stats();
@@ -243,12 +244,12 @@ TEST(ControlPointStack, PatchesRoundTripBitExactThroughOffchipMemory) {
   auto bench = elaborate(stack_params(2, 1, 2, 0, 0), stack_params(4, 2, 4, 0, 32768));
   ControlPointStack& s = bench->cp;
   const RationalPatch root = numbered_patch(0, 4, 4, true);
-  s.configure(root, true, 8);
+  s.configure(root, true, kFp64);
   ASSERT_EQ(s.entry_bytes(), 778u);
   sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
   std::vector<std::uint8_t> bytes;
   for (int i = 1; i <= 5; ++i) {
-    encode_cp_entry(numbered_patch(i, 4, 4, true), 4 * i, true, s.entry_bytes(), bytes);
+    encode_cp_entry(numbered_patch(i, 4, 4, true), 4 * i, true, kFp64, s.entry_bytes(), bytes);
     s.push(bytes.data(), delay);
   }
   const stats::Group& g = s.stats();
@@ -261,7 +262,7 @@ TEST(ControlPointStack, PatchesRoundTripBitExactThroughOffchipMemory) {
     s.top(bytes.data(), delay);
     s.pop(delay);
     RationalPatch back;
-    EXPECT_EQ(decode_cp_entry(bytes.data(), true, back), 4 * i);
+    EXPECT_EQ(decode_cp_entry(bytes.data(), true, kFp64, back), 4 * i);
     expect_same_bits(back, numbered_patch(i, 4, 4, true));
   }
   EXPECT_EQ(g.scalar("fills"), 3);
@@ -274,23 +275,23 @@ TEST(ControlPointStack, PatchesRoundTripBitExactThroughOffchipMemory) {
 TEST(ControlPointStack, SmallerSubpatchFitsAndLargerIsRejected) {
   auto bench = elaborate(stack_params(2, 1, 2, 0, 0), stack_params(4, 2, 4, 0, 32768));
   ControlPointStack& s = bench->cp;
-  s.configure(numbered_patch(0, 3, 5, false), false, 8);
+  s.configure(numbered_patch(0, 3, 5, false), false, kFp64);
   sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
   std::vector<std::uint8_t> bytes;
   // A 3 x 3 half of a 5 x 5 net fits the slot; the unused tail is zero padding.
-  encode_cp_entry(numbered_patch(7, 3, 3, false), 8, false, s.entry_bytes(), bytes);
+  encode_cp_entry(numbered_patch(7, 3, 3, false), 8, false, kFp64, s.entry_bytes(), bytes);
   s.push(bytes.data(), delay);
   bytes.assign(s.entry_bytes(), 0xff);
   s.top(bytes.data(), delay);
   RationalPatch back;
-  EXPECT_EQ(decode_cp_entry(bytes.data(), false, back), 8);
+  EXPECT_EQ(decode_cp_entry(bytes.data(), false, kFp64, back), 8);
   expect_same_bits(back, numbered_patch(7, 3, 3, false));
-  EXPECT_THROW(encode_cp_entry(numbered_patch(1, 3, 6, false), 0, false, s.entry_bytes(), bytes),
+  EXPECT_THROW(encode_cp_entry(numbered_patch(1, 3, 6, false), 0, false, kFp64, s.entry_bytes(), bytes),
                std::logic_error);
   // Re-sizing entries is only legal on an empty stack.
-  EXPECT_THROW(s.configure(numbered_patch(0, 3, 3, false), false, 8), std::logic_error);
+  EXPECT_THROW(s.configure(numbered_patch(0, 3, 3, false), false, kFp64), std::logic_error);
   s.pop(delay);
-  EXPECT_NO_THROW(s.configure(numbered_patch(0, 3, 3, false), false, 8));
+  EXPECT_NO_THROW(s.configure(numbered_patch(0, 3, 3, false), false, kFp64));
   EXPECT_THROW(s.pop(delay), std::logic_error);
   EXPECT_EQ(delay, sc_core::SC_ZERO_TIME);  // nothing left the chip
 }
@@ -300,7 +301,7 @@ TEST(OffchipMemory, BurstOutsideTheMemoryIsAnError) {
   auto bench = elaborate(stack_params(2, 1, 2, 0, 0),
                          stack_params(1, 1, 1, 0, (1 << 16) - 12));
   PathStack& s = bench->path;
-  s.configure(4, 12, 8);
+  s.configure(4, 12, kFp64);
   sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
   push_path(s, path_entry(1), delay);  // lands at the last 12 bytes
   push_path(s, path_entry(2), delay);
