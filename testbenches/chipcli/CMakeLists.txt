@@ -5,6 +5,7 @@ rbsim_add_gtest(test_chip_session SYSTEMC SOURCES test_chip_session.cpp
 rbsim_add_gtest(test_chipcli SOURCES test_chipcli.cpp
   LIBS OpenEXR::OpenEXR nlohmann_json::nlohmann_json LABEL cli)
 add_dependencies(test_chipcli rbsim)
+target_include_directories(test_chipcli PRIVATE ${PROJECT_SOURCE_DIR}/testbenches/common)
 target_compile_definitions(test_chipcli PRIVATE RBSIM_EXE_DEFAULT="$<TARGET_FILE:rbsim>")
 rbsim_add_gtest(test_idle_units SOURCES test_idle_units.cpp
   LIBS nlohmann_json::nlohmann_json LABEL cli)

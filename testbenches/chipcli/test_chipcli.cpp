@@ -5,9 +5,6 @@
 // lt reports units and stacks and its hit AOVs equal a golden frame's bit for bit.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,36 +16,20 @@
 #include <string>
 #include <vector>
 
-#include <ImfChannelList.h>
-#include <ImfFrameBuffer.h>
-#include <ImfHeader.h>
-#include <ImfInputFile.h>
 #include <nlohmann/json.hpp>
+
+#include "cli_harness.h"
+#include "exr_channels.h"
 
 namespace {
 
 namespace fs = std::filesystem;
+using rbsim::cli_test::CommandResult;
+using rbsim::cli_test::exr_channels;
+using rbsim::cli_test::slurp;
+using rbsim::cli_test::split;
 
 constexpr int kGoldenColumns = 30;  // hit .. bezier_bisections (rays_csv.h)
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string exe() {
-  const char* env = std::getenv("RBSIM_EXE");
-  return env != nullptr && *env != '\0' ? env : RBSIM_EXE_DEFAULT;
-}
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream s(line);
-  for (std::string cell; std::getline(s, cell, ',');) out.push_back(cell);
-  return out;
-}
 
 // Rows of a CSV (header included) as cells.
 std::vector<std::vector<std::string>> read_csv(const fs::path& path) {
@@ -58,23 +39,13 @@ std::vector<std::vector<std::string>> read_csv(const fs::path& path) {
   return rows;
 }
 
-class ChipCli : public ::testing::Test {
+class ChipCli : public rbsim::cli_test::CliTest {
  protected:
-  void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "rbsim-chipcli-XXXXXX").string();
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   // Runs rbsim with `args` from the temporary folder; returns the exit code, stderr in err_.
   int rbsim(const std::string& args) {
-    const fs::path err = dir_ / "stderr.txt";
-    const std::string cmd = "cd '" + dir_.string() + "' && '" + exe() + "' " + args +
-                            " > /dev/null 2> '" + err.string() + "'";
-    const int status = std::system(cmd.c_str());
-    err_ = slurp(err);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    const CommandResult r = CliTest::rbsim(args);
+    err_ = r.err;
+    return r.code;
   }
 
   // A pinhole grid from `eye` toward `target`: `n` x `n` rays over +-`spread` radians-ish.
@@ -94,11 +65,6 @@ class ChipCli : public ::testing::Test {
             << d[2] << "\n";
       }
     return path;
-  }
-
-  fs::path write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name) << text;
-    return dir_ / name;
   }
 
   // golden vs a chip model on one scene: every golden column identical, cycles > 0 for hits.
@@ -126,7 +92,6 @@ class ChipCli : public ::testing::Test {
     EXPECT_GT(hits, 20);
   }
 
-  fs::path dir_;
   std::string err_;
 };
 
@@ -275,25 +240,6 @@ TEST_F(ChipCli, BadArchSetIsOneErrorLineAndNoOutput) {
   EXPECT_FALSE(fs::exists(dir_ / "out.csv"));
 }
 
-// Every channel of frame.exr as raw bytes, by name.
-std::map<std::string, std::string> channels(const fs::path& exr_path) {
-  Imf::InputFile exr(exr_path.string().c_str());
-  const Imath::Box2i dw = exr.header().dataWindow();
-  const std::size_t w = static_cast<std::size_t>(dw.max.x - dw.min.x + 1);
-  const std::size_t h = static_cast<std::size_t>(dw.max.y - dw.min.y + 1);
-  std::map<std::string, std::string> out;
-  Imf::FrameBuffer fb;
-  for (auto it = exr.header().channels().begin(); it != exr.header().channels().end(); ++it) {
-    std::string& plane = out[it.name()];
-    plane.assign(w * h * 4, '\0');  // HALF channels use the first half
-    const std::size_t bytes = it.channel().type == Imf::HALF ? 2 : 4;
-    fb.insert(it.name(), Imf::Slice(it.channel().type, plane.data(), bytes, bytes * w));
-  }
-  exr.setFrameBuffer(fb);
-  exr.readPixels(dw.min.y, dw.max.y);
-  return out;
-}
-
 TEST_F(ChipCli, RunThroughLtReportsTheChipAndHitBuffersEqualGolden) {
   const std::string small = " --set camera.width=32 --set camera.height=24";
   ASSERT_EQ(rbsim("run" + small + " --out lt"), 0) << err_;
@@ -324,7 +270,7 @@ TEST_F(ChipCli, RunThroughLtReportsTheChipAndHitBuffersEqualGolden) {
 
   const nlohmann::json g = nlohmann::json::parse(slurp(dir_ / "golden" / "report.json"));
   EXPECT_EQ(g["model"], "golden");
-  const auto lt = channels(dir_ / "lt" / "frame.exr"), golden = channels(dir_ / "golden" / "frame.exr");
+  const auto lt = exr_channels(dir_ / "lt" / "frame.exr"), golden = exr_channels(dir_ / "golden" / "frame.exr");
   for (const char* c : {"Z", "N.x", "N.y", "N.z", "patch", "u", "v"}) {
     ASSERT_TRUE(lt.count(c)) << c;
     EXPECT_EQ(lt.at(c), golden.at(c)) << c;
@@ -336,7 +282,7 @@ TEST_F(ChipCli, RunThroughLtReportsTheChipAndHitBuffersEqualGolden) {
   // at: the same hit buffers, its own cycles.
   ASSERT_EQ(rbsim("run" + small + " --set render.model=at --out at"), 0) << err_;
   EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "at" / "report.json"))["model"], "at");
-  const auto at = channels(dir_ / "at" / "frame.exr");
+  const auto at = exr_channels(dir_ / "at" / "frame.exr");
   for (const char* c : {"Z", "N.x", "N.y", "N.z", "patch", "u", "v"}) EXPECT_EQ(at.at(c), golden.at(c)) << c;
 }
 

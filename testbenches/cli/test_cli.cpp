@@ -3,32 +3,20 @@
 // and that no output (or temporary) file survives a failure.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "cli_harness.h"
+
 namespace {
 
 namespace fs = std::filesystem;
-
-struct Result {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using Result = rbsim::cli_test::CommandResult;
+using rbsim::cli_test::slurp;
+using rbsim::cli_test::split;
 
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> lines;
@@ -37,51 +25,20 @@ std::vector<std::string> lines_of(const std::string& text) {
   return lines;
 }
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> fields;
-  std::istringstream in(line);
-  for (std::string f; std::getline(in, f, ',');) fields.push_back(f);
-  return fields;
-}
-
 const char* const kSphereScene =
     "# a far bilinear square first, so the sphere's patch indices start at 1\n"
     "shapes:\n"
     "  - bilinear: {p00: [100,0,0], p10: [101,0,0], p01: [100,1,0], p11: [101,1,0]}\n"
     "  - sphere: {center: [0, 0, 0], radius: 1}\n";
 
-class Cli : public ::testing::Test {
+class Cli : public rbsim::cli_test::CliTest {
  protected:
   void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "rbsim-cli-XXXXXX").string();
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
+    CliTest::SetUp();
+    if (HasFatalFailure()) return;
     scene_ = write("scene.yaml", kSphereScene);
     rays_ = write("rays.csv", "ox,oy,oz,dx,dy,dz\n0.3,0.2,5,0,0,-2\n5,5,5,0,0,-1\n");
     out_ = (dir_ / "out.csv").string();
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p, std::ios::binary) << text;
-    return p.string();
-  }
-
-  Result rbsim(const std::string& args) {
-    const char* env = std::getenv("RBSIM_EXE");
-    const std::string exe = env != nullptr && *env != '\0' ? env : RBSIM_EXE_DEFAULT;
-    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
-    const std::string cmd = "'" + exe + "' " + args + " >'" +
-                            out.string() + "' 2>'" + err.string() + "'";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    fs::remove(out);
-    fs::remove(err);
-    return r;
   }
 
   std::string rays_args(const std::string& extra = "") const {
@@ -105,7 +62,6 @@ class Cli : public ::testing::Test {
     expect_no_temporaries();
   }
 
-  fs::path dir_;
   std::string scene_, rays_, out_;
 };
 

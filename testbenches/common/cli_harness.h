@@ -1,29 +1,17 @@
-// Shared helpers of the testbenches that run the real `rbsim` executable: a temporary
-// working folder per test, the executable's path (RBSIM_EXE from ctest, else the build's
-// own), whole-file reads and one command run with its exit code and stderr.
+// Shared helpers of the testbenches that run the real `rbsim` executable: the executable's
+// path (RBSIM_EXE from ctest, else the build's own) and one command run from the test's
+// temporary folder with its exit code, stdout and stderr. The target compiles in
+// RBSIM_EXE_DEFAULT and adds testbenches/common to its include path.
 #pragma once
 
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 
-#include <gtest/gtest.h>
+#include "temp_folder.h"
 
 namespace rbsim::cli_test {
-
-namespace fs = std::filesystem;
-
-inline std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // The rbsim under test: $RBSIM_EXE (set by ctest), else the path compiled in as
 // RBSIM_EXE_DEFAULT by the test's CMake target.
@@ -33,34 +21,32 @@ inline std::string rbsim_exe() {
 }
 
 struct CommandResult {
-  int code = -1;
+  int code = -1;    // exit code; -1 when killed by a signal
+  std::string out;  // stdout
   std::string err;  // stderr
 };
 
-// A test whose commands run in a fresh temporary folder, removed afterwards.
-class CliTest : public ::testing::Test {
+// A test whose rbsim commands run in a fresh temporary folder, removed afterwards.
+class CliTest : public TempFolderTest {
  protected:
-  void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "rbsim-test-XXXXXX").string();
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  // `rbsim ARGS` from the temporary folder.
+  CommandResult rbsim(const std::string& args) const { return rbsim_env("", args); }
 
-  // `rbsim ARGS` from the temporary folder, stdout discarded.
-  CommandResult rbsim(const std::string& args) const {
-    const fs::path err = dir_ / "stderr.txt";
-    const std::string cmd = "cd '" + dir_.string() + "' && '" + rbsim_exe() + "' " + args +
-                            " > /dev/null 2> '" + err.string() + "'";
+  // `ENV rbsim ARGS` from the temporary folder; `env` is a shell prefix (NAME=value ...).
+  // stdout and stderr go through files (not a pipe) so that neither can fill and block.
+  CommandResult rbsim_env(const std::string& env, const std::string& args) const {
+    const fs::path out = dir_ / ".rbsim-stdout", err = dir_ / ".rbsim-stderr";
+    const std::string cmd = "cd '" + dir_.string() + "' && " + env + " '" + rbsim_exe() + "' " +
+                            args + " > '" + out.string() + "' 2> '" + err.string() + "'";
     const int status = std::system(cmd.c_str());
     CommandResult r;
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(out);
     r.err = slurp(err);
+    fs::remove(out);
     fs::remove(err);
     return r;
   }
-
-  fs::path dir_;
 };
 
 }  // namespace rbsim::cli_test

@@ -7,4 +7,5 @@ rbsim_add_gtest(test_geometry
 # when the binary runs on its own).
 rbsim_add_gtest(test_cad_cli SOURCES test_cad_cli.cpp LABEL cli)
 add_dependencies(test_cad_cli rbsim)
+target_include_directories(test_cad_cli PRIVATE ${PROJECT_SOURCE_DIR}/testbenches/common)
 target_compile_definitions(test_cad_cli PRIVATE RBSIM_EXE_DEFAULT="$<TARGET_FILE:rbsim>")

@@ -23,56 +23,26 @@
 #include <string>
 #include <vector>
 
-#include <ImfChannelList.h>
-#include <ImfFrameBuffer.h>
-#include <ImfHeader.h>
-#include <ImfInputFile.h>
 #include <nlohmann/json.hpp>
+
+#include "cli_harness.h"
+#include "exr_channels.h"
 
 namespace {
 
 namespace fs = std::filesystem;
+using Result = rbsim::cli_test::CommandResult;
+using rbsim::cli_test::exr_channels;
+using rbsim::cli_test::rbsim_exe;
+using rbsim::cli_test::slurp;
 
-struct Result {
-  int code = -1;
-  std::string err;
-};
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string exe() {
-  const char* env = std::getenv("RBSIM_EXE");
-  return env != nullptr && *env != '\0' ? env : RBSIM_EXE_DEFAULT;
-}
-
-class RunCli : public ::testing::Test {
+class RunCli : public rbsim::cli_test::CliTest {
  protected:
-  void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "rbsim-run-XXXXXX").string();
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  Result run(const std::string& args) { return run_env("", args); }
+  Result run(const std::string& args) const { return rbsim("run " + args); }
   // `env` is prefixed to the command line (NAME=value ...).
-  Result run_env(const std::string& env, const std::string& args) {
-    const fs::path err = dir_ / "stderr.txt";
-    const std::string cmd = "cd '" + dir_.string() + "' && " + env + " '" + exe() + "' run " + args +
-                            " > /dev/null 2> '" + err.string() + "'";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.err = slurp(err);
-    fs::remove(err);
-    return r;
+  Result run_env(const std::string& env, const std::string& args) const {
+    return rbsim_env(env, "run " + args);
   }
-  fs::path dir_;
 };
 
 // Small and quick: 64x48, one bounce, shallow subdivision.
@@ -230,24 +200,6 @@ TEST_F(RunCli, BadConfigIsOneFileLineErrorWithExitTwo) {
   EXPECT_FALSE(fs::exists(dir_ / "j"));
 }
 
-// Every channel of frame.exr as raw bytes, by name.
-std::map<std::string, std::string> exr_channels(const fs::path& path) {
-  Imf::InputFile exr(path.string().c_str());
-  const Imath::Box2i dw = exr.header().dataWindow();
-  const int w = dw.max.x - dw.min.x + 1, h = dw.max.y - dw.min.y + 1;
-  std::map<std::string, std::string> out;
-  Imf::FrameBuffer fb;
-  for (auto it = exr.header().channels().begin(); it != exr.header().channels().end(); ++it) {
-    const std::size_t size = it.channel().type == Imf::HALF ? 2 : 4;
-    std::string& bytes = out[it.name()];
-    bytes.assign(size * static_cast<std::size_t>(w) * h, '\0');
-    fb.insert(it.name(), Imf::Slice(it.channel().type, bytes.data(), size, size * w));
-  }
-  exr.setFrameBuffer(fb);
-  exr.readPixels(dw.min.y, dw.max.y);
-  return out;
-}
-
 // Decodes the whole PNG (libpng's simplified API); empty on any error.
 std::vector<unsigned char> png_pixels(const fs::path& path, unsigned& w, unsigned& h) {
   png_image image;
@@ -282,13 +234,9 @@ std::string without_wall_line(const std::string& stats) {
 // registry must have its row there with the current type and default.
 TEST_F(RunCli, ReadmeConfigReferenceListsEveryKeyWithItsDefault) {
   const std::string readme = slurp(fs::path(RBSIM_SOURCE_DIR) / "README.md");
-  std::FILE* p = popen(("'" + exe() + "' run --list-keys").c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::string listing;
-  char buf[4096];
-  for (std::size_t k; (k = std::fread(buf, 1, sizeof(buf), p)) > 0;) listing.append(buf, k);
-  ASSERT_EQ(pclose(p), 0);
-  std::istringstream in(listing);
+  const Result listing = run("--list-keys");
+  ASSERT_EQ(listing.code, 0) << listing.err;
+  std::istringstream in(listing.out);
   std::string line;
   int keys = 0;
   while (std::getline(in, line)) {
@@ -384,7 +332,7 @@ int run_and_signal(const fs::path& dir, const std::vector<std::string>& args, in
     if (chdir(dir.c_str()) != 0) _exit(99);
     freopen("stdout.txt", "w", stdout);
     freopen("stderr.txt", "w", stderr);
-    std::vector<std::string> all = {exe(), "run"};
+    std::vector<std::string> all = {rbsim_exe(), "run"};
     all.insert(all.end(), args.begin(), args.end());
     std::vector<char*> argv;
     for (std::string& a : all) argv.push_back(a.data());

@@ -2,33 +2,20 @@
 // materials bound to shapes, --set, and the resolved config read back.
 #include <gtest/gtest.h>
 
-#include <stdlib.h>
-
 #include <filesystem>
-#include <fstream>
 #include <string>
 
 #include "input_error.h"
 #include "run_config.h"
+#include "temp_folder.h"
 
 namespace rbsim {
 namespace {
 
 namespace fs = std::filesystem;
 
-class RunConfigFiles : public ::testing::Test {
+class RunConfigFiles : public cli_test::TempFolderTest {
  protected:
-  void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "rbsim-runcfg-XXXXXX").string();
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p.string();
-  }
   // The InputError message of loading `path`, or "" when it loads.
   static std::string error_of(const std::string& path) {
     try {
@@ -38,7 +25,6 @@ class RunConfigFiles : public ::testing::Test {
     }
     return "";
   }
-  fs::path dir_;
 };
 
 const char* const kSphere = "shapes: [{sphere: {center: [0, 0, 0], radius: 1}}]\n";
