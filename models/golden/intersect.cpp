@@ -611,6 +611,7 @@ double format_box_margin(const RationalPatch& root, const SubdivisionOptions& op
     if (level % period == 0) log2_f = 0.0;
     double steps = 0.0;
     for (int dir = 0; dir < 2; ++dir) {
+      if (!postpone) log2_f = 0.0;  // each bisection divides by its own factor
       const int k = dir == 0 ? root.order_u : root.order_v;
       const double gap =
           dir == 0 ? min_knot_gap(root.knots_u, root.order_u, root.count_u, level, unit_knots)

@@ -252,6 +252,36 @@ TEST(HoleRepro, FixedPointStageDivisionSphereEdgesHaveNoHoles) {
                 [&](const Vec3& p) { return std::fabs(glm::length(p - c) - radius); });
 }
 
+// The margin must stay a bound, not a balloon: the first 1/f margin also multiplied the u
+// and v factors of unpostponed bisections, which grew the boxes past the leaves (72 s for
+// 144 rays, 46 false hits on one sphere patch). Fixed + stage_division agrees with fp64.
+TEST(HoleRepro, FixedPointStageDivisionAgreesWithFp64) {
+  Settings fixed = hole_settings();
+  fixed.intersect.leaf = LeafEstimate::newton;
+  Settings fp64 = fixed;
+  settings_registry().set(fixed, "arith.format", "fixed");
+  settings_registry().set(fixed, "arith.remedy", "stage_division");
+  Scene scene;
+  scene.add_shape(ShapeKind::sphere, make_sphere(Vec3(0.3, -0.2, 0.1), 1.5));
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> jitter(-1.8, 1.8);
+  int hits = 0;
+  for (int i = 0; i < 400; ++i) {
+    Ray ray;
+    ray.origin = Vec3(0.3 + jitter(rng), -6.0, 0.1 + jitter(rng));
+    ray.direction = Vec3(0.1 * jitter(rng), 1.0, 0.1 * jitter(rng));
+    RayCounters c64, cfx;
+    const SceneHit a = intersect_scene(scene, ray, fp64.intersect, c64);
+    const SceneHit b = intersect_scene(scene, ray, fixed.intersect, cfx);
+    ASSERT_EQ(a.hit, b.hit) << describe(ray, b);
+    if (!a.hit) continue;
+    ++hits;
+    EXPECT_NEAR(a.t, b.t, 1e-6) << describe(ray, b);
+    EXPECT_LE(cfx.nodes, 4 * c64.nodes + 64) << describe(ray, b);
+  }
+  EXPECT_GT(hits, 100);
+}
+
 // fp32 with unit knots is left out here: it answers like fp32 with stage division on these
 // shapes (same nodes per ray, measured) and its 10^6 rays would double the suite's time.
 std::vector<FormatCase> hole_formats() {
