@@ -4,7 +4,7 @@
 # modified Oslo algorithm (Fig. 6). Every key is spelled out; see docs/tlm.md.
 name: baseline
 clock_mhz: 20          # a 1987 2-um CMOS process
-quantum_ns: 1000       # LT quantum keeper
+quantum_ns: 100000     # LT quantum keeper (no LT result depends on it: docs/tlm.md)
 intersection_units: 1  # copies of controller + stacks + subdivision unit (1..16)
 host_interface:
   bus_bytes: 4

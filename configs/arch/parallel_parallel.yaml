@@ -2,7 +2,7 @@
 # Otherwise as baseline.yaml.
 name: parallel_parallel
 clock_mhz: 20          # a 1987 2-um CMOS process
-quantum_ns: 1000       # LT quantum keeper
+quantum_ns: 100000     # LT quantum keeper (no LT result depends on it: docs/tlm.md)
 intersection_units: 1  # copies of controller + stacks + subdivision unit (1..16)
 host_interface:
   bus_bytes: 4

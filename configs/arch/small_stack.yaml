@@ -2,7 +2,7 @@
 # fill from off-chip memory (exercises the swap model of §6). Otherwise as baseline.yaml.
 name: small_stack
 clock_mhz: 20          # a 1987 2-um CMOS process
-quantum_ns: 1000       # LT quantum keeper
+quantum_ns: 100000     # LT quantum keeper (no LT result depends on it: docs/tlm.md)
 intersection_units: 1  # copies of controller + stacks + subdivision unit (1..16)
 host_interface:
   bus_bytes: 4

@@ -102,7 +102,9 @@ struct ArchParams {
   double clock_mhz = 20.0;  // a 1987 2-µm CMOS process
   // No number_bytes: the bytes per number of stack entries follow the run's arith.format
   // (EntryNumbers, swap_stack.h); the host registers stay binary64.
-  double quantum_ns = 1000.0;  // LT: the quantum keeper's global quantum
+  // LT: the quantum keeper's global quantum. LT units share no timed resource, so no cycle
+  // count depends on it; a longer quantum syncs less (100 us: 1.2x faster lt frames than 1 us).
+  double quantum_ns = 100000.0;
   // Intersection units (controller + stacks + subdivision unit + off-chip memory each)
   // sharing one host interface; the host keeps one ray in flight per unit. 1..16.
   int intersection_units = 1;

@@ -36,6 +36,7 @@ void BisectingUnit::configure(const SubdivisionOptions& options) {
   if (postpone != params_.datapath.postponed_division) {
     params_.datapath.postponed_division = postpone;
     timers_.clear();
+    memo_ = {};
   }
 }
 
@@ -55,14 +56,29 @@ std::int64_t BisectingUnit::pick(const datapath::BisectionTiming& t) const {
                                                             : t.paper_steps + t.copy_cycles;
 }
 
+std::int64_t BisectingUnit::memo_cycles(bool casteljau, int order, long a, long b,
+                                        int coords) {
+  const std::size_t slot =
+      static_cast<std::size_t>((casteljau ? 1 : 0) + 2 * (order + 8 * coords) + 5 * a + 3 * b) %
+      memo_.size();
+  CycleMemo& m = memo_[slot];
+  if (m.valid && m.casteljau == casteljau && m.order == order && m.coords == coords &&
+      m.a == a && m.b == b)
+    return m.cycles;
+  datapath::BisectionTimer& t = timer(order, coords);
+  m = CycleMemo{true, casteljau, order, coords, a, b,
+                pick(casteljau ? t.casteljau(a, b) : t.timing(a, b))};
+  return m.cycles;
+}
+
 std::int64_t BisectingUnit::cycles_for(int order, long new_points, long copied_points,
                                        int coords) {
-  return pick(timer(order, coords).timing(new_points, copied_points));
+  return memo_cycles(false, order, new_points, copied_points, coords);
 }
 
 std::int64_t BisectingUnit::casteljau_cycles(int order, long curves, long copied_points,
                                              int coords) {
-  return pick(timer(order, coords).casteljau(curves, copied_points));
+  return memo_cycles(true, order, curves, copied_points, coords);
 }
 
 std::int64_t BisectingUnit::stage_division_cycles(long points) const {

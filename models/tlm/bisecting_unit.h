@@ -7,6 +7,7 @@
 // operations done. skip.polynomial schedules 3 coordinates instead of 4 (coords).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -70,6 +71,17 @@ class BisectingUnit : public Unit {
   std::int64_t pick(const datapath::BisectionTiming& t) const;
 
   std::map<std::pair<int, int>, datapath::BisectionTimer> timers_;  // by (order, coords)
+  // The last cycle counts by (kind, order, coords, a, b): a frame repeats a few shapes, and
+  // the two map lookups per count were a visible share of an lt frame (perf).
+  struct CycleMemo {
+    bool valid = false;
+    bool casteljau = false;
+    int order = 0, coords = 0;
+    long a = 0, b = 0;
+    std::int64_t cycles = 0;
+  };
+  std::array<CycleMemo, 64> memo_{};
+  std::int64_t memo_cycles(bool casteljau, int order, long a, long b, int coords);
 
   stats::Scalar new_points_{stats_, "new_points", "count", "control points computed"};
   stats::Scalar copied_points_{stats_, "copied_points", "count", "control points copied"};

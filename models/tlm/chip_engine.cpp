@@ -105,7 +105,7 @@ const std::vector<std::pair<const char*, const char*>>& meanings() {
   static const std::vector<std::pair<const char*, const char*>> m = {
       {"name", "design name (reports and stats)"},
       {"clock_mhz", "chip clock in MHz: cycles to seconds (a 1987 2-um CMOS process)"},
-      {"quantum_ns", "LT: the quantum keeper's global quantum in ns"},
+      {"quantum_ns", "LT: the quantum keeper's global quantum in ns (no cycle count depends on it)"},
       {"intersection_units",
        "intersection units (controller, stacks, subdivision unit) sharing one host interface"},
       {"host_interface.bus_bytes", "host bus width in bytes per beat"},

@@ -8,8 +8,10 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <systemc>
 #include <tlm>
@@ -76,14 +78,46 @@ Request& request_of(::tlm::tlm_generic_payload& trans) {
   return *reinterpret_cast<Request*>(trans.get_data_ptr());
 }
 
+// Payloads reused across unit requests: constructing one allocates its extension array,
+// which cost ~10 % of an lt frame in malloc/free (perf). A free list, not one payload per
+// call site, because an AT request can wait inside b_transport while another unit's thread
+// (a coroutine on the same OS thread) sends the same kind of request.
+class PayloadPool {
+ public:
+  ::tlm::tlm_generic_payload* acquire() {
+    if (free_.empty()) {
+      owned_.push_back(std::make_unique<::tlm::tlm_generic_payload>());
+      return owned_.back().get();
+    }
+    ::tlm::tlm_generic_payload* p = free_.back();
+    free_.pop_back();
+    return p;
+  }
+  void release(::tlm::tlm_generic_payload* p) { free_.push_back(p); }
+  static PayloadPool& instance() {
+    static PayloadPool pool;
+    return pool;
+  }
+
+ private:
+  std::vector<std::unique_ptr<::tlm::tlm_generic_payload>> owned_;
+  std::vector<::tlm::tlm_generic_payload*> free_;
+};
+
 // Sends `request` through `socket` (LT: b_transport, delay annotated).
 template <typename Socket, typename Request>
 void transport(Socket& socket, Request& request, sc_core::sc_time& delay) {
-  ::tlm::tlm_generic_payload trans;
-  init_payload(trans, ::tlm::TLM_WRITE_COMMAND, 0, &request, sizeof(Request));
-  socket->b_transport(trans, delay);
-  if (trans.is_response_error())
-    throw std::runtime_error(std::string(socket.name()) + ": " + trans.get_response_string());
+  PayloadPool& pool = PayloadPool::instance();
+  ::tlm::tlm_generic_payload* trans = pool.acquire();
+  struct Release {
+    PayloadPool& pool;
+    ::tlm::tlm_generic_payload* trans;
+    ~Release() { pool.release(trans); }
+  } release{pool, trans};
+  init_payload(*trans, ::tlm::TLM_WRITE_COMMAND, 0, &request, sizeof(Request));
+  socket->b_transport(*trans, delay);
+  if (trans->is_response_error())
+    throw std::runtime_error(std::string(socket.name()) + ": " + trans->get_response_string());
 }
 
 }  // namespace rbsim::tlm
