@@ -21,7 +21,8 @@ std::size_t entry_size(int order_u, int order_v, int count_u, int count_v, bool 
 
 class Writer {
  public:
-  Writer(std::uint8_t* at, const EntryNumbers& numbers) : at_(at), numbers_(numbers) {}
+  Writer(std::uint8_t* at, const EntryNumbers& numbers)
+      : at_(at), numbers_(numbers), fp64_(numbers.format.format == NumberFormat::fp64) {}
   void u16(int v) {
     const auto x = static_cast<std::uint16_t>(v);
     std::memcpy(at_, &x, sizeof x);
@@ -31,16 +32,27 @@ class Writer {
     std::memcpy(at_, &v, kCpKnotBytes);
     at_ += kCpKnotBytes;
   }
-  void number(double v) { at_ = numbers_.encode(v, at_); }
+  // fp64 inline: an entry is ~100 numbers, and the out-of-line codec per number was a
+  // visible share of an lt frame (perf).
+  void number(double v) {
+    if (fp64_) {
+      std::memcpy(at_, &v, 8);
+      at_ += 8;
+    } else {
+      at_ = numbers_.encode(v, at_);
+    }
+  }
 
  private:
   std::uint8_t* at_;
   const EntryNumbers& numbers_;
+  bool fp64_;
 };
 
 class Reader {
  public:
-  Reader(const std::uint8_t* at, const EntryNumbers& numbers) : at_(at), numbers_(numbers) {}
+  Reader(const std::uint8_t* at, const EntryNumbers& numbers)
+      : at_(at), numbers_(numbers), fp64_(numbers.format.format == NumberFormat::fp64) {}
   int u16() {
     std::uint16_t x;
     std::memcpy(&x, at_, sizeof x);
@@ -54,6 +66,12 @@ class Reader {
     return v;
   }
   double number() {
+    if (fp64_) {
+      double v;
+      std::memcpy(&v, at_, 8);
+      at_ += 8;
+      return v;
+    }
     const double v = numbers_.decode(at_);
     at_ += numbers_.bytes();
     return v;
@@ -62,6 +80,7 @@ class Reader {
  private:
   const std::uint8_t* at_;
   const EntryNumbers& numbers_;
+  bool fp64_;
 };
 
 }  // namespace

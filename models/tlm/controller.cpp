@@ -49,7 +49,10 @@ class Controller::TimedDatapath : public Datapath {
       decode_cp_entry(entry_.data(), with_factors, options.arith, stacked_);
       // The entry holds the format's values: the golden patch rounded into the format
       // (the identity for kernel outputs; the root patch pushed at depth 0 is rounded).
-      if (!same_patch(stacked_, cp_entry_value(patch, with_factors, options.arith)))
+      // (fp64 rounds nothing: compare the patch itself, without a copy.)
+      const bool exact = options.arith.format == NumberFormat::fp64 &&
+                         (with_factors || patch.factors.empty());
+      if (!same_patch(stacked_, exact ? patch : cp_entry_value(patch, with_factors, options.arith)))
         throw std::logic_error("controller: control-point stack top differs from the golden entry");
     }
     SubdivisionRequest r;

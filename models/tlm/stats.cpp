@@ -346,18 +346,5 @@ ArithCounts::ArithCounts(Group& group)
       invalid_(group, "arith_invalid", "count",
                "divisions by zero or NaN in this unit's kernels") {}
 
-void ArithCounts::begin() {
-  const ArithEvents& e = arith_events();
-  o_ = e.overflows;
-  u_ = e.underflows;
-  i_ = e.invalid;
-}
-
-void ArithCounts::add() {
-  const ArithEvents& e = arith_events();
-  overflows_ += e.overflows - o_;
-  underflows_ += e.underflows - u_;
-  invalid_ += e.invalid - i_;
-}
 
 }  // namespace rbsim::tlm::stats

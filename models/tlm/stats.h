@@ -13,6 +13,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "number.h"
+
 namespace rbsim::tlm::stats {
 
 class Group;
@@ -180,9 +182,21 @@ class Group {
 class ArithCounts {
  public:
   explicit ArithCounts(Group& group);
-  // Reads the thread's events; call before the kernel, then add() after it.
-  void begin();
-  void add();
+  // Reads the thread's events; call before the kernel, then add() after it (inline: one
+  // pair per unit operation).
+  void begin() {
+    const ArithEvents& e = arith_events();
+    o_ = e.overflows;
+    u_ = e.underflows;
+    i_ = e.invalid;
+  }
+  void add() {
+    const ArithEvents& e = arith_events();
+    if (e.overflows == o_ && e.underflows == u_ && e.invalid == i_) return;
+    overflows_ += e.overflows - o_;
+    underflows_ += e.underflows - u_;
+    invalid_ += e.invalid - i_;
+  }
 
  private:
   Scalar overflows_;
