@@ -365,6 +365,7 @@ void bisect(const RationalPatch& in, bool along_u, Half half, RationalPatch& out
   SubdivisionWork& w = work ? *work : local;
   const int curves = along_u ? in.count_v : in.count_u;
   const bool polynomial = takes_polynomial_path(in, options);
+  w.polynomial_path = polynomial;
   const double weight = polynomial ? polynomial_weight(in) : 1.0;
   for (int c = 0; c < curves; ++c) {
     const int in_start = along_u ? c : c * in.count_v;
@@ -582,8 +583,10 @@ void bisect_halves(const RationalPatch& in, bool along_u, RationalPatch* low,
                    SubdivisionWork* work) {
   if (takes_bezier_path(in, options)) {
     SubdivisionWork local;
-    bezier_bisect(in, along_u, low, high, options.arith, takes_polynomial_path(in, options),
-                  work ? *work : local);
+    SubdivisionWork& w = work ? *work : local;
+    w.bezier_path = true;
+    w.polynomial_path = takes_polynomial_path(in, options);
+    bezier_bisect(in, along_u, low, high, options.arith, w.polynomial_path, w);
     return;
   }
   if (low) bisect(in, along_u, Half::low, *low, options, work);

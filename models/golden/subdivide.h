@@ -49,6 +49,10 @@ struct SubdivisionWork {
   // Modified Oslo only: exact power-of-two rescalings of a (R_i, f_i) pair that keep f_i
   // inside the double range (R_i/f_i is unchanged bit for bit; see subdivide.cpp).
   long rescales = 0;
+  // Which kernel path the call took (skip.bezier, skip.polynomial), so a caller timing it
+  // need not test the patch again (each test loops over the patch: perf).
+  bool bezier_path = false;
+  bool polynomial_path = false;
   // Range of |f| over every factor a Fig. 6 triangle produced (docs/numerics.md), when
   // track_factors is set: log2 of the smallest non-zero and of the largest |f|, and the
   // zero factors (underflowed to 0).

@@ -109,13 +109,13 @@ void BisectingUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_t
     trans.set_response_status(::tlm::TLM_OK_RESPONSE);
     return;
   }
-  const bool bezier = takes_bezier_path(*r.in, options_);
-  const bool polynomial = takes_polynomial_path(*r.in, options_);
   // One pass for both halves: the Oslo triangles of each, or one de Casteljau triangle
-  // per curve (subdivide.h); the work adds up to that pass.
+  // per curve (subdivide.h); the work adds up to that pass and names the path it took.
   arith_.begin();
   bisect_halves(*r.in, r.along_u, r.low, r.high, options_, &r.work);
   arith_.add();
+  const bool bezier = r.work.bezier_path;
+  const bool polynomial = r.work.polynomial_path;
   const int order = r.along_u ? r.in->order_u : r.in->order_v;
   const int coords = polynomial ? 3 : 4;
   const long n = r.work.new_points, copied = r.work.copied_points;
