@@ -156,9 +156,11 @@ EngineReport receive_end(int fd) {
   return r;
 }
 
-// Worker w of n renders the tiles of tile rows r with r % n == w.
+// Worker w of n renders the tiles (column c, row r) with (c + r) % n == w: a checkerboard
+// for two workers. Whole tile rows per worker left them uneven where a frame's cost sits
+// in a few rows (default frame, --jobs 2: 1.80x; checkerboard: see README).
 bool worker_owns(const Tile& tile, int tile_size, int w, int n) {
-  return (tile.y0 / tile_size) % n == w;
+  return (tile.x0 / tile_size + tile.y0 / tile_size) % n == w;
 }
 
 [[noreturn]] void worker_main(int fd, int w, int n, const RunConfig& config,

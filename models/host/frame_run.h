@@ -3,8 +3,8 @@
 //
 // --jobs N: the parent forks N workers before any engine exists (a chip engine elaborates
 // SystemC once per process, so each worker gets its own kernel). Worker w renders the tiles
-// of the tile rows r with r % N == w (interleaved row bands: neighbouring rows cost about
-// the same, so every worker gets a share of the expensive rows) and streams each finished
+// (column c, row r) with (c + r) % N == w (a checkerboard for two: neighbouring tiles cost
+// about the same, so every worker gets a share of the expensive ones) and streams each finished
 // tile (pixels + FrameStats) and finally its EngineReport over a pipe. The parent merges
 // them exactly: pixels by position, integer counters by sum and max, engine reports by
 // merge_engine_reports, so every output except the wall-clock figures (host.wall_seconds,
