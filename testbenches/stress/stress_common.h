@@ -38,15 +38,16 @@ struct FormatCase {
 };
 
 // fp64 is the reference; fp32 runs with the stage-division remedy and with unit knots
-// (issue 5: "fp32 and fixed with the remedy included"); fixed with both remedies, since
-// with stage division alone its root-parameter knot differences (2^-depth) keep too few
-// bits and boxes lose the surface (HoleRepro in test_holes.cpp).
+// (issue 5: "fp32 and fixed with the remedy included"); fixed with both remedies and with
+// stage division alone (its root-parameter knot differences, 2^-depth, keep few bits: the
+// box margin grows with 1/f for it, format_box_margin; HoleRepro in test_holes.cpp).
 inline std::vector<FormatCase> stress_formats() {
   return {
       {"fp64", {}},
       {"fp32_stage", {{"arith.format", "fp32"}, {"arith.remedy", "stage_division"}}},
       {"fp32_unit", {{"arith.format", "fp32"}, {"arith.remedy", "unit_knots"}}},
       {"fixed_both", {{"arith.format", "fixed"}, {"arith.remedy", "both"}}},
+      {"fixed_stage", {{"arith.format", "fixed"}, {"arith.remedy", "stage_division"}}},
   };
 }
 

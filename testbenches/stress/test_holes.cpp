@@ -283,11 +283,12 @@ TEST(HoleRepro, FixedPointStageDivisionAgreesWithFp64) {
 }
 
 // fp32 with unit knots is left out here: it answers like fp32 with stage division on these
-// shapes (same nodes per ray, measured) and its 10^6 rays would double the suite's time.
+// shapes (same nodes per ray, measured) and its 10^6 rays would double the suite's time;
+// fixed with stage division alone has HoleRepro's 20 000 sphere edge and corner rays.
 std::vector<FormatCase> hole_formats() {
   std::vector<FormatCase> out;
   for (const FormatCase& f : stress_formats()) {
-    if (f.name != "fp32_unit") out.push_back(f);
+    if (f.name != "fp32_unit" && f.name != "fixed_stage") out.push_back(f);
   }
   return out;
 }
