@@ -2,8 +2,12 @@
 // pinhole ray grid and the bit-for-bit comparison with the golden scene query.
 #pragma once
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -27,6 +31,43 @@ inline ArchParams arch(const std::string& name) {
 using rbsim::tlm::grid_rays;  // ray_grid.h, shared with bench/bench_chip
 
 inline bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Runs `produce` in a forked child (SystemC elaborates once per process, so a second model
+// needs its own process) and returns the text it produced; the child must exit 0 (an
+// exception in it exits 3 rather than running the parent's remaining tests).
+inline std::string text_from_child(const std::function<std::string()>& produce) {
+  int fd[2];
+  if (pipe(fd) != 0) {
+    ADD_FAILURE() << "pipe failed";
+    return {};
+  }
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fd[0]);
+    std::string text;
+    try {
+      text = produce();
+    } catch (...) {
+      _exit(3);
+    }
+    std::size_t done = 0;
+    while (done < text.size()) {
+      const ssize_t n = write(fd[1], text.data() + done, text.size() - done);
+      if (n <= 0) _exit(2);
+      done += static_cast<std::size_t>(n);
+    }
+    _exit(0);
+  }
+  close(fd[1]);
+  std::string text;
+  char buf[4096];
+  for (ssize_t n; (n = read(fd[0], buf, sizeof buf)) > 0;) text.append(buf, static_cast<std::size_t>(n));
+  close(fd[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "child status " << status;
+  return text;
+}
 
 // Returns the number of hits; every field must match the golden query.
 inline int expect_golden(const std::vector<RationalPatch>& patches, const std::vector<Ray>& rays,

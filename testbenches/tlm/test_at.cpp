@@ -14,7 +14,6 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include "chip_fixtures.h"
@@ -29,6 +28,7 @@ namespace {
 using testing::expect_golden;
 using testing::grid_rays;
 using testing::source_dir;
+using testing::text_from_child;
 
 
 ArchParams arch(const std::string& name, int units) {
@@ -42,32 +42,12 @@ std::vector<std::uint64_t> cycles_in_child(const std::vector<RationalPatch>& pat
                                            const std::vector<Ray>& rays,
                                            const IntersectParams& params, const ArchParams& a,
                                            TimingMode mode) {
-  int fd[2];
-  if (pipe(fd) != 0) return {};
-  const pid_t pid = fork();
-  if (pid == 0) {
-    close(fd[0]);
+  const std::string text = text_from_child([&] {
     std::ostringstream out;
     for (const ChipRayResult& r : run_chip(patches, rays, params, a, mode, ""))
       out << r.cycles << "\n";
-    const std::string text = out.str();
-    std::size_t done = 0;
-    while (done < text.size()) {
-      const ssize_t n = write(fd[1], text.data() + done, text.size() - done);
-      if (n <= 0) _exit(2);
-      done += static_cast<std::size_t>(n);
-    }
-    _exit(0);
-  }
-  close(fd[1]);
-  std::string text;
-  char buf[4096];
-  ssize_t n;
-  while ((n = read(fd[0], buf, sizeof buf)) > 0) text.append(buf, static_cast<std::size_t>(n));
-  close(fd[0]);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    return out.str();
+  });
   std::vector<std::uint64_t> cycles;
   std::istringstream in(text);
   for (std::uint64_t c; in >> c;) cycles.push_back(c);

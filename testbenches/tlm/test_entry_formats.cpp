@@ -15,7 +15,6 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include "chip_fixtures.h"
@@ -187,11 +186,7 @@ ChipRun run_in_child(const std::vector<RationalPatch>& patches, const std::vecto
                            ("rbsim_entry_" + tag + "_" + std::to_string(::getpid())))
                               .string();
   std::filesystem::remove_all(dir);
-  int fd[2];
-  if (pipe(fd) != 0) return {};
-  const pid_t pid = fork();
-  if (pid == 0) {
-    close(fd[0]);
+  const std::string text = testing::text_from_child([&] {
     std::ostringstream out;
     out.precision(17);
     try {
@@ -205,22 +200,8 @@ ChipRun run_in_child(const std::vector<RationalPatch>& patches, const std::vecto
     } catch (const std::exception& e) {
       out << "error " << e.what() << "\n";
     }
-    const std::string text = out.str();
-    std::size_t done = 0;
-    while (done < text.size()) {
-      const ssize_t n = write(fd[1], text.data() + done, text.size() - done);
-      if (n <= 0) _exit(2);
-      done += static_cast<std::size_t>(n);
-    }
-    _exit(0);
-  }
-  close(fd[1]);
-  std::string text;
-  char buf[4096];
-  for (ssize_t n; (n = read(fd[0], buf, sizeof buf)) > 0;) text.append(buf, static_cast<std::size_t>(n));
-  close(fd[0]);
-  int status = 0;
-  waitpid(pid, &status, 0);
+    return out.str();
+  });
   ChipRun run;
   std::istringstream in(text);
   std::string line;
