@@ -55,18 +55,6 @@ void append_chip_columns(std::string& row, const tlm::ChipRayResult& r) {
                  r.cp.stall_cycles + r.path.stall_cycles);
 }
 
-SceneHit scene_hit(const tlm::ChipRayResult& r) {
-  SceneHit h;
-  h.hit = r.hit;
-  h.t = r.t;
-  h.u = r.u;
-  h.v = r.v;
-  h.patch = r.patch;
-  h.point = r.point;
-  h.normal = r.normal;
-  return h;
-}
-
 void write_text(const std::string& path, const std::string& text) {
   AtomicOutputFile file(path);
   file.write(text);
@@ -139,7 +127,7 @@ int run_rays(const RaysOptions& o) {
       const std::vector<tlm::ChipRayResult> results = session.run(rays);
       for (const tlm::ChipRayResult& r : results) {
         hits += r.hit ? 1 : 0;
-        append_ray_row(buffer, scene_hit(r), r.counters);
+        append_ray_row(buffer, r, r.counters);  // a ChipRayResult is a SceneHit
         append_chip_columns(buffer, r);
         flush();
       }

@@ -30,15 +30,8 @@ void GoldenEngine::trace(const std::vector<RayQuery>& batch, std::vector<TraceRe
   for (std::size_t i = 0; i < batch.size(); ++i) {
     params.hit = batch[i].policy;
     TraceResult& r = results[i];
-    const SceneHit h =
+    static_cast<SceneHit&>(r) =
         intersect_scene(scene_, batch[i].ray, params, r.counters, golden, options_, &r.host);
-    r.hit = h.hit;
-    r.t = h.t;
-    r.u = h.u;
-    r.v = h.v;
-    r.patch = h.patch;
-    r.point = h.point;
-    r.normal = h.normal;
   }
 }
 

@@ -30,13 +30,9 @@ struct RayQuery {
   RayKind kind = RayKind::primary;
 };
 
-struct TraceResult {
-  bool hit = false;
-  double t = -1.0;
-  double u = 0.0, v = 0.0;
-  int patch = -1;
-  Vec3 point{0.0};
-  Vec3 normal{0.0};       // unit surface normal, not flipped toward the ray
+// The scene hit (query.h: t, u, v, patch, point, normal not flipped toward the ray) and
+// what it cost.
+struct TraceResult : SceneHit {
   RayCounters counters;   // chip work of this ray
   HostCounters host;      // host work of this ray (BVH), apart from the chip's
   std::uint64_t cycles = 0;  // simulated chip cycles of this ray (golden: 0)

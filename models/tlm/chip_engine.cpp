@@ -299,13 +299,7 @@ void ChipEngine::trace(const std::vector<RayQuery>& batch, std::vector<TraceResu
   for (std::size_t i = 0; i < batch.size(); ++i) {
     const ChipRayResult& c = chip_[i];
     TraceResult& r = results[i];
-    r.hit = c.hit;
-    r.t = c.t;
-    r.u = c.u;
-    r.v = c.v;
-    r.patch = c.patch;
-    r.point = c.point;
-    r.normal = c.normal;
+    static_cast<SceneHit&>(r) = c;
     r.counters = c.counters;
     r.host = c.host;
     r.cycles = c.cycles;
@@ -344,9 +338,8 @@ EngineReport ChipEngine::report() const {
       r.host_interface_bytes += scalar_or_zero(*g, "bytes_read") + scalar_or_zero(*g, "bytes_written");
     // The chip's own savings of the skip switches (report.h skip_savings), summed over units.
     for (const char* name : {"pipeline_events", "process_events_replayed", "bezier_cycles_saved",
-                             "polynomial_cycles_saved", "division_cycles_saved"}) {
-      if (g->find(name) != nullptr) r.counters[name] += scalar_or_zero(*g, name);
-    }
+                             "polynomial_cycles_saved", "division_cycles_saved"})
+      r.counters[name] += scalar_or_zero(*g, name);
   }
   r.stats_text = session_.stats_text();
   // For the --jobs merger (register_chip_engines): the statistics as data.

@@ -334,13 +334,7 @@ void Controller::run_batch() {
         },
         query_, &host);
     host_candidates_ += host.candidates;
-    r.hit = h.hit;
-    r.t = h.t;
-    r.u = h.u;
-    r.v = h.v;
-    r.patch = h.patch;
-    r.point = h.point;
-    r.normal = h.normal;
+    static_cast<SceneHit&>(r) = h;
     r.cycles = static_cast<std::uint64_t>((qk_.get_current_time() - start) / clock_period_ + 0.5);
     dp.finish_ray(h, r.counters, r.cycles);
     r.cp = cp_probe.since(cp_before);

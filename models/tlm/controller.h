@@ -37,13 +37,8 @@ struct ChipStackCounters {
   std::int64_t stall_cycles = 0;
 };
 
-struct ChipRayResult {
-  bool hit = false;
-  double t = -1.0;
-  double u = 0.0, v = 0.0;
-  int patch = -1;
-  Vec3 point{0.0};
-  Vec3 normal{0.0};
+// The golden scene query's hit (query.h SceneHit) and what it cost on the chip.
+struct ChipRayResult : SceneHit {
   std::uint64_t cycles = 0;  // from the ray's first chip operation to its last
   RayCounters counters;
   HostCounters host;            // host query work of this ray (BVH), apart from the chip's
