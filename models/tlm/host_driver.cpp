@@ -13,13 +13,13 @@ HostDriver::HostDriver(sc_core::sc_module_name name)
 
 void HostDriver::access(::tlm::tlm_command command, std::uint64_t address, void* data,
                         std::size_t bytes, sc_core::sc_time& delay, int unit) {
-  ::tlm::tlm_generic_payload trans;
+  PooledPayload trans;
   address += static_cast<std::uint64_t>(unit) * reg::kBankStride;
-  init_payload(trans, command, address, data, bytes);
-  socket->b_transport(trans, delay);
-  if (trans.is_response_error())
+  init_payload(*trans, command, address, data, bytes);
+  socket->b_transport(*trans, delay);
+  if (trans->is_response_error())
     throw std::runtime_error(std::string(name()) + ": host access at " +
-                             std::to_string(address) + " failed: " + trans.get_response_string());
+                             std::to_string(address) + " failed: " + trans->get_response_string());
 }
 
 void HostDriver::load_patch(const RationalPatch& p, sc_core::sc_time& delay, int unit) {

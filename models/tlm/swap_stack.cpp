@@ -208,14 +208,14 @@ void SwapStack::fill(std::size_t n, sc_core::sc_time& delay, bool prefetch) {
 sc_core::sc_time SwapStack::transfer(::tlm::tlm_command command, std::uint64_t offset,
                                      std::uint8_t* data, std::size_t bytes,
                                      sc_core::sc_time delay) {
-  ::tlm::tlm_generic_payload trans;
-  init_payload(trans, command, static_cast<std::uint64_t>(params_.offchip_base) + offset, data,
+  PooledPayload trans;
+  init_payload(*trans, command, static_cast<std::uint64_t>(params_.offchip_base) + offset, data,
                bytes);
-  memory->b_transport(trans, delay);
-  if (trans.is_response_error())
+  memory->b_transport(*trans, delay);
+  if (trans->is_response_error())
     throw std::runtime_error(std::string(name()) + ": off-chip " +
                              (command == ::tlm::TLM_READ_COMMAND ? "fill" : "spill") + " failed: " +
-                             trans.get_response_string());
+                             trans->get_response_string());
   return delay;
 }
 

@@ -104,16 +104,24 @@ class PayloadPool {
   std::vector<::tlm::tlm_generic_payload*> free_;
 };
 
+// A payload from the pool for the scope of one transaction (every initiator uses one).
+class PooledPayload {
+ public:
+  PooledPayload() : p_(PayloadPool::instance().acquire()) {}
+  ~PooledPayload() { PayloadPool::instance().release(p_); }
+  PooledPayload(const PooledPayload&) = delete;
+  PooledPayload& operator=(const PooledPayload&) = delete;
+  ::tlm::tlm_generic_payload& operator*() const { return *p_; }
+  ::tlm::tlm_generic_payload* operator->() const { return p_; }
+
+ private:
+  ::tlm::tlm_generic_payload* p_;
+};
+
 // Sends `request` through `socket` (LT: b_transport, delay annotated).
 template <typename Socket, typename Request>
 void transport(Socket& socket, Request& request, sc_core::sc_time& delay) {
-  PayloadPool& pool = PayloadPool::instance();
-  ::tlm::tlm_generic_payload* trans = pool.acquire();
-  struct Release {
-    PayloadPool& pool;
-    ::tlm::tlm_generic_payload* trans;
-    ~Release() { pool.release(trans); }
-  } release{pool, trans};
+  PooledPayload trans;
   init_payload(*trans, ::tlm::TLM_WRITE_COMMAND, 0, &request, sizeof(Request));
   socket->b_transport(*trans, delay);
   if (trans->is_response_error())
