@@ -67,14 +67,7 @@ void BM_Intersect(benchmark::State& state) {
   const std::vector<Ray> rays = scene_rays(patches, 1024);
 
   RayCounters counters;
-  auto trace = [&](const Ray& ray) {
-    PatchHit best;
-    for (const RationalPatch& patch : patches) {
-      const PatchHit h = intersect_patch(patch, ray, params, counters);
-      if (h.hit && (!best.hit || h.t < best.t)) best = h;
-    }
-    return best;
-  };
+  auto trace = [&](const Ray& ray) { return nearest_patch_hit(patches, ray, params, counters); };
   for (const Ray& ray : rays) trace(ray);  // warm the workspaces
   counters = RayCounters{};
   std::size_t next = 0;

@@ -630,6 +630,16 @@ double format_box_margin(const RationalPatch& root, const SubdivisionOptions& op
   return sum * (w_max / w_min);
 }
 
+PatchHit nearest_patch_hit(const std::vector<RationalPatch>& patches, const Ray& ray,
+                           const IntersectParams& params, RayCounters& counters) {
+  PatchHit best;
+  for (const RationalPatch& patch : patches) {
+    const PatchHit h = intersect_patch(patch, ray, params, counters);
+    if (h.hit && (!best.hit || h.t < best.t)) best = h;
+  }
+  return best;
+}
+
 PatchHit intersect_patch(const RationalPatch& patch, const Ray& ray,
                          const IntersectParams& params, RayCounters& counters,
                          Datapath* datapath) {

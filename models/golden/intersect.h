@@ -175,6 +175,11 @@ PatchHit intersect_patch(const RationalPatch& patch, const Ray& ray,
                          const IntersectParams& params, RayCounters& counters,
                          Datapath* datapath = nullptr);
 
+// The nearest hit of `ray` over `patches`, each intersected in turn (no host culling or
+// ordering: the brute-force reference of the scene query). Ties keep the earlier patch.
+PatchHit nearest_patch_hit(const std::vector<RationalPatch>& patches, const Ray& ray,
+                           const IntersectParams& params, RayCounters& counters);
+
 // Newton refinement of a leaf hit on the root patch: solves o + t·d = Q(u, v) starting at
 // (t, u, v) of `hit` (whose leaf_box must be set: its diagonal scales the residual test);
 // keeps the leaf estimate when an iterate leaves the root domain (1e-9 relative slack),

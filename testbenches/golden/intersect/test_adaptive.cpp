@@ -51,14 +51,7 @@ struct Totals {
 Totals trace(const std::vector<RationalPatch>& patches, const std::vector<Ray>& rays,
              const IntersectParams& params) {
   Totals out;
-  for (const Ray& ray : rays) {
-    PatchHit best;
-    for (const RationalPatch& p : patches) {
-      const PatchHit h = intersect_patch(p, ray, params, out.counters);
-      if (h.hit && (!best.hit || h.t < best.t)) best = h;
-    }
-    out.hits.push_back(best);
-  }
+  for (const Ray& ray : rays) out.hits.push_back(nearest_patch_hit(patches, ray, params, out.counters));
   return out;
 }
 

@@ -155,14 +155,7 @@ struct Traced {
 Traced trace(const std::vector<RationalPatch>& patches, const std::vector<Ray>& rays,
           const IntersectParams& p) {
   Traced r;
-  for (const Ray& ray : rays) {
-    PatchHit best;
-    for (const RationalPatch& patch : patches) {
-      const PatchHit h = intersect_patch(patch, ray, p, r.counters);
-      if (h.hit && (!best.hit || h.t < best.t)) best = h;
-    }
-    r.hits.push_back(best);
-  }
+  for (const Ray& ray : rays) r.hits.push_back(nearest_patch_hit(patches, ray, p, r.counters));
   return r;
 }
 
