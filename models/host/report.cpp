@@ -1,5 +1,6 @@
 #include "report.h"
 
+#include <algorithm>
 #include <utility>
 
 #include <fmt/format.h>
@@ -134,10 +135,9 @@ const std::vector<SkipSaving>& skip_savings() {
       {"skip.idle_units", "pipeline_events_saved",
        "kernel events the AT pipeline's per-unit processes would have cost more (at)",
        [](const RunConfig&, const FrameStats&, const EngineReport& e) {
-         return counter_or_zero(e, "process_events_replayed") > 0
-                    ? counter_or_zero(e, "process_events_replayed") -
-                          counter_or_zero(e, "pipeline_events")
-                    : 0;
+         // With the switch off nothing is replayed (0), and the processes' own events count.
+         return std::max<std::int64_t>(0, counter_or_zero(e, "process_events_replayed") -
+                                              counter_or_zero(e, "pipeline_events"));
        },
        true},
       {"skip.host_bvh", "pairs_culled",

@@ -15,19 +15,12 @@ using rbsim::cli_test::slurp;
 
 // Stats lines that differ by design: host wall time and the events the switch saves.
 std::string comparable_stats(const std::string& text) {
-  std::string out;
-  std::size_t begin = 0;
-  while (begin < text.size()) {
-    std::size_t end = text.find('\n', begin);
-    if (end == std::string::npos) end = text.size();
-    const std::string line = text.substr(begin, end - begin);
-    if (line.find("wall") == std::string::npos && line.find("pipeline_events") == std::string::npos &&
-        line.find("process_events_replayed") == std::string::npos &&
-        line.rfind("idle_units", 0) != 0)
-      out += line + "\n";
-    begin = end + 1;
-  }
-  return out;
+  return rbsim::cli_test::without_lines(text, [](const std::string& line) {
+    return line.find("wall") != std::string::npos ||
+           line.find("pipeline_events") != std::string::npos ||
+           line.find("process_events_replayed") != std::string::npos ||
+           line.rfind("idle_units", 0) == 0;
+  });
 }
 
 double scalar(const std::string& stats, const std::string& key) {

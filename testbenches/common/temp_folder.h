@@ -34,6 +34,18 @@ inline std::vector<std::string> split(const std::string& line) {
   return cells;
 }
 
+// `text` without the lines `drop` selects (e.g. stats.txt without its wall-clock lines),
+// each kept line ending in a newline.
+template <class Drop>
+std::string without_lines(const std::string& text, Drop drop) {
+  std::istringstream in(text);
+  std::string line, out;
+  while (std::getline(in, line)) {
+    if (!drop(line)) out += line + "\n";
+  }
+  return out;
+}
+
 // A test with a fresh temporary folder dir_, removed (with all it holds) afterwards.
 class TempFolderTest : public ::testing::Test {
  protected:

@@ -35,6 +35,7 @@ using Result = rbsim::cli_test::CommandResult;
 using rbsim::cli_test::exr_channels;
 using rbsim::cli_test::rbsim_exe;
 using rbsim::cli_test::slurp;
+using rbsim::cli_test::without_lines;
 
 class RunCli : public rbsim::cli_test::CliTest {
  protected:
@@ -222,12 +223,7 @@ nlohmann::json without_wall(nlohmann::json j) {
 }
 
 std::string without_wall_line(const std::string& stats) {
-  std::istringstream in(stats);
-  std::string line, out;
-  while (std::getline(in, line)) {
-    if (line.rfind("host wall", 0) != 0) out += line + "\n";
-  }
-  return out;
+  return without_lines(stats, [](const std::string& line) { return line.rfind("host wall", 0) == 0; });
 }
 
 // README's config reference is tools/report/config_keys.py's output: every key of the
