@@ -79,6 +79,11 @@ RayBoxHit Datapath::box_test(const RationalPatch& patch, const RayBoxTester& tes
   return tester.test(box_of(patch, options.arith, options.polynomial_fast_path));
 }
 
+void Datapath::test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4],
+                         RayCounters& counters) {
+  for (int digit = 0; digit < 4; ++digit) hits[digit] = box_test(quad[digit], tester, counters);
+}
+
 namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
@@ -199,7 +204,7 @@ struct Search {
 
   void test_children(const Quad& quad, std::array<Child, 4>& children, int& n) {
     RayBoxHit hits[4];
-    for (int digit = 0; digit < 4; ++digit) hits[digit] = dp.box_test(quad[digit], tester, counters);
+    dp.test_quad(quad, tester, hits, counters);
     n = sort_hits(hits, children);
   }
 };

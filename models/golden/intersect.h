@@ -119,6 +119,10 @@ class Datapath {
   // Box unit + ray-box unit for one subpatch.
   virtual RayBoxHit box_test(const RationalPatch& patch, const RayBoxTester& tester,
                              RayCounters& counters);
+  // The four quadrants of the last subdivision, one box/ray-box pair each (Fig. 8: the
+  // pairs work in parallel); hits by quadrant digit. Default: box_test per digit.
+  virtual void test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4],
+                         RayCounters& counters);
   // Stack traffic hooks (the stacks themselves live in the algorithm).
   virtual void on_cp_push(const RationalPatch& /*patch*/) {}
   virtual void on_cp_pop() {}

@@ -29,10 +29,6 @@ class Controller::TimedDatapath : public Datapath {
     r.quad = &out;
     send(r);
     counters.bisections += 3;
-    // The four quadrants' box tests follow, one per box/ray-box pair, in parallel.
-    lane_ = 0;
-    batch_start_ = c_.qk_.get_local_time();
-    batch_end_ = batch_start_;
     cp_read_pending_ = false;
   }
 
@@ -74,38 +70,42 @@ class Controller::TimedDatapath : public Datapath {
     ++counters.stage_divisions;  // as the golden Datapath::divide counts
   }
 
+  // The root patch's box test (the host's pair starts with it), on lane 0.
   RayBoxHit box_test(const RationalPatch& patch, const RayBoxTester& tester,
                      RayCounters& counters) override {
+    if (!root_pending_)
+      throw std::logic_error("controller: a box test outside the root and the quadrants");
+    root_pending_ = false;
     ++counters.box_tests;
     SubdivisionRequest r;
     r.kind = SubdivisionRequest::Kind::box_test;
     r.patch = &patch;
     r.tester = &tester;
-    if (root_pending_) {
-      root_pending_ = false;
-      r.lane = 0;
-      send(r);
-      return r.hit;
-    }
-    r.lane = lane_;
-    r.pipelined = c_.mode_ == TimingMode::at;
-    sc_core::sc_time d = batch_start_;
-    ++c_.state_transitions_;
-    d += c_.clock_period_ * static_cast<double>(c_.params_.state_cycles);
-    transport(c_.subdivision, r, d);
-    batch_end_ = std::max(batch_end_, d);
-    sort_.hits[static_cast<std::size_t>(lane_)] = r.hit;
-    if (++lane_ == 4) {
-      c_.qk_.set(batch_end_);
-      SubdivisionRequest s;
-      s.kind = SubdivisionRequest::Kind::sort;
-      s.sort = &sort_;
-      send(s);
-      // The golden algorithm sorts by the same rule and pushes the hits farthest first;
-      // on_path_push_entry checks the Sorter's order against those pushes.
-      pending_pushes_ = sort_.count;
-    }
+    r.lane = 0;
+    send(r);
     return r.hit;
+  }
+
+  // The four lanes from one state, then the sort state: one request (SubdivisionUnit
+  // test_quad). Each lane and the sort count a state transition, as four box_test and a
+  // sort request would.
+  void test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4],
+                 RayCounters& counters) override {
+    counters.box_tests += 4;
+    SubdivisionRequest r;
+    r.kind = SubdivisionRequest::Kind::test_quad;
+    r.lanes = &quad;
+    r.tester = &tester;
+    r.sort = &sort_;
+    r.sort_state = state_time_;
+    c_.state_transitions_ += 5;
+    sc_core::sc_time d = c_.qk_.get_local_time() + state_time_;
+    transport(c_.subdivision, r, d);
+    advance(d);
+    for (std::size_t i = 0; i < 4; ++i) hits[i] = sort_.hits[i];
+    // The golden algorithm sorts by the same rule and pushes the hits farthest first;
+    // on_path_push_entry checks the Sorter's order against those pushes.
+    pending_pushes_ = sort_.count;
   }
 
   void on_cp_push_entry(const RationalPatch& patch, int depth) override {
@@ -175,11 +175,11 @@ class Controller::TimedDatapath : public Datapath {
 
   // The chip computes on the registers' contents; they must be the host's operands bit for
   // bit (the register map round-trips every number).
-  void check_registers(const RationalPatch& root, const Ray& ray) const {
-    const RationalPatch p = c_.parts_.registers->patch(c_.unit_);
+  void check_registers(const RationalPatch& root, const Ray& ray) {
+    c_.parts_.registers->patch_into(registers_, c_.unit_);
     const Ray r = c_.parts_.registers->ray(c_.unit_);
     const bool ok =
-        same_patch(p, root) && same(&r.origin, &ray.origin, sizeof r.origin) &&
+        same_patch(registers_, root) && same(&r.origin, &ray.origin, sizeof r.origin) &&
         same(&r.direction, &ray.direction, sizeof r.direction) && r.t_min == ray.t_min &&
         (r.t_max == ray.t_max);
     if (!ok) throw std::logic_error("controller: host registers differ from the host's operands");
@@ -213,7 +213,7 @@ class Controller::TimedDatapath : public Datapath {
   void send(SubdivisionRequest& r) {
     sc_core::sc_time d = c_.qk_.get_local_time();
     ++c_.state_transitions_;
-    d += c_.clock_period_ * static_cast<double>(c_.params_.state_cycles);
+    d += state_time_;
     transport(c_.subdivision, r, d);
     advance(d);
   }
@@ -224,13 +224,15 @@ class Controller::TimedDatapath : public Datapath {
   }
 
   Controller& c_;
+  // One state of the Controller's state machine.
+  const sc_core::sc_time state_time_ =
+      c_.clock_period_ * static_cast<double>(c_.params_.state_cycles);
   bool root_pending_ = false;
-  int lane_ = 4;
-  sc_core::sc_time batch_start_, batch_end_;
   SortRequest sort_;
   bool cp_read_pending_ = false;
   std::vector<std::uint8_t> entry_;
   RationalPatch stacked_;
+  RationalPatch registers_;  // the patch registers read back (check_registers)
   int pending_pushes_ = 0;  // hits of the last sort not yet pushed
 };
 

@@ -123,8 +123,13 @@ sc_core::sc_time HostInterface::arbitrate(std::uint64_t bank, std::int64_t cycle
 }
 
 RationalPatch HostInterface::patch(int bank) const {
-  const std::uint64_t base = bank_base(bank);
   RationalPatch p;
+  patch_into(p, bank);
+  return p;
+}
+
+void HostInterface::patch_into(RationalPatch& p, int bank) const {
+  const std::uint64_t base = bank_base(bank);
   p.order_u = static_cast<int>(load<std::uint32_t>(base + reg::kOrderU));
   p.order_v = static_cast<int>(load<std::uint32_t>(base + reg::kOrderV));
   p.count_u = static_cast<int>(load<std::uint32_t>(base + reg::kCountU));
@@ -133,6 +138,10 @@ RationalPatch HostInterface::patch(int bank) const {
   if (p.count_u + p.order_u > reg::kMaxKnots || p.count_v + p.order_v > reg::kMaxKnots ||
       p.count_u * p.count_v > reg::kMaxPoints || p.count_u < 0 || p.count_v < 0)
     throw std::runtime_error(std::string(name()) + ": patch registers exceed the register map");
+  p.knots_u.clear();
+  p.knots_v.clear();
+  p.points.clear();
+  p.factors.clear();
   for (int i = 0; i < p.count_u + p.order_u; ++i)
     p.knots_u.push_back(load<double>(base + reg::kKnotsU + 8u * static_cast<unsigned>(i)));
   for (int i = 0; i < p.count_v + p.order_v; ++i)
@@ -143,7 +152,6 @@ RationalPatch HostInterface::patch(int bank) const {
                           load<double>(at + 24));
     if (factors) p.factors.push_back(load<double>(base + reg::kFactors + 8u * static_cast<unsigned>(i)));
   }
-  return p;
 }
 
 Ray HostInterface::ray(int bank) const {

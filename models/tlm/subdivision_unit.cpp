@@ -218,7 +218,9 @@ void SubdivisionUnit::configure(const SubdivisionOptions& options) {
 
 void SubdivisionUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {
   SubdivisionRequest& r = request_of<SubdivisionRequest>(trans);
-  const bool lane = r.kind == SubdivisionRequest::Kind::box_test && r.pipelined;
+  // A pipelined lane takes no time here; test_quad waits for its sort itself.
+  const bool lane = (r.kind == SubdivisionRequest::Kind::box_test && r.pipelined) ||
+                    r.kind == SubdivisionRequest::Kind::test_quad;
   if (mode_ == TimingMode::at && !lane) {
     // AT: the request arrives at the caller's time; the unit's time passes here.
     sc_core::wait(delay);
@@ -239,25 +241,64 @@ void SubdivisionUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc
         bisect_u.trace_busy(sc_core::sc_time_stamp() + start, sc_core::sc_time_stamp() + delay);
       break;
     }
-    case SubdivisionRequest::Kind::sort:
-      if (mode_ == TimingMode::at && event_free_) {
-        const sc_core::sc_time now = sc_core::sc_time_stamp();
-        if (job_end_ > now) {
-          ++pipeline_events_;
-          sc_core::wait(job_end_ - now);
-        }
-        transport(to_sorter, *r.sort, delay);
-        sorter.trace_busy(sc_core::sc_time_stamp(), sc_core::sc_time_stamp() + delay);
-      } else if (mode_ == TimingMode::at) {
-        for (int i = 0; i < 4; ++i) lanes_done_.read();
-        transport(to_sorter, *r.sort, delay);
-        sorter.trace_busy(sc_core::sc_time_stamp(), sc_core::sc_time_stamp() + delay);
-      } else {
-        transport(to_sorter, *r.sort, delay);
-      }
-      break;
+    case SubdivisionRequest::Kind::sort: sort(*r.sort, delay); break;
+    case SubdivisionRequest::Kind::test_quad: test_quad(r, delay); break;
   }
   trans.set_response_status(::tlm::TLM_OK_RESPONSE);
+}
+
+// AT: the lanes of the last subdivide must be done first (the caller has waited its own
+// time already).
+void SubdivisionUnit::sort(SortRequest& s, sc_core::sc_time& delay) {
+  if (mode_ == TimingMode::lt) {
+    transport(to_sorter, s, delay);
+    return;
+  }
+  if (event_free_) {
+    const sc_core::sc_time now = sc_core::sc_time_stamp();
+    if (job_end_ > now) {
+      ++pipeline_events_;
+      sc_core::wait(job_end_ - now);
+    }
+  } else {
+    for (int i = 0; i < 4; ++i) lanes_done_.read();
+  }
+  transport(to_sorter, s, delay);
+  sorter.trace_busy(sc_core::sc_time_stamp(), sc_core::sc_time_stamp() + delay);
+}
+
+void SubdivisionUnit::test_quad(SubdivisionRequest& r, sc_core::sc_time& delay) {
+  SortRequest& s = *r.sort;
+  if (mode_ == TimingMode::lt) {
+    // The lanes start together; the sort starts when the slowest is done.
+    sc_core::sc_time end = delay;
+    for (std::size_t lane = 0; lane < 4; ++lane) {
+      sc_core::sc_time d = delay;
+      s.hits[lane] = lane_test(lane, (*r.lanes)[lane], *r.tester, d);
+      end = std::max(end, d);
+    }
+    delay = end + r.sort_state;
+    sort(s, delay);
+    return;
+  }
+  // AT: the arithmetic now, the lanes' time in the pipeline (box_process/ray_box_process
+  // or schedule_job); the request arrives at the caller's time plus the sort state.
+  for (std::size_t lane = 0; lane < 4; ++lane) {
+    sc_core::sc_time unused = sc_core::SC_ZERO_TIME;
+    s.hits[lane] = lane_test(lane, (*r.lanes)[lane], *r.tester, unused);
+  }
+  sc_core::wait(delay + r.sort_state);
+  delay = sc_core::SC_ZERO_TIME;
+  sort(s, delay);
+}
+
+RayBoxHit SubdivisionUnit::lane_test(std::size_t lane, const RationalPatch& patch,
+                                     const RayBoxTester& tester, sc_core::sc_time& delay) {
+  BoxRequest b{&patch};
+  transport(to_box[lane], b, delay);
+  RayBoxRequest rb{&b.box, &tester};
+  transport(to_ray_box[lane], rb, delay);
+  return rb.hit;
 }
 
 // Fig. 8: u first, then both v bisections at once; quadrant digit = 2 * u_half + v_half,
@@ -332,11 +373,7 @@ void SubdivisionUnit::box_test(SubdivisionRequest& r, sc_core::sc_time& delay) {
   if (r.pipelined) {
     // AT lane: the arithmetic now, the time in box_process/ray_box_process.
     sc_core::sc_time unused = sc_core::SC_ZERO_TIME;
-    BoxRequest b{r.patch};
-    transport(to_box[lane], b, unused);
-    RayBoxRequest rb{&b.box, r.tester};
-    transport(to_ray_box[lane], rb, unused);
-    r.hit = rb.hit;
+    r.hit = lane_test(lane, *r.patch, *r.tester, unused);
     return;
   }
   const sc_core::sc_time start = delay;

@@ -30,7 +30,10 @@ namespace rbsim::tlm {
 
 struct SubdivisionRequest {
   // divide: FactorRemedy::stage_division's R / f of `patch` into `out` on bisect_u.
-  enum class Kind { subdivide, restore, box_test, sort, divide };
+  // test_quad: the four box/ray-box lanes of the last subdivide in parallel, then (after
+  // `sort_state`, the Controller's state transition) the sort: one request per node, the
+  // same times as four box_test requests from one start and a sort request at their end.
+  enum class Kind { subdivide, restore, box_test, sort, divide, test_quad };
   Kind kind = Kind::subdivide;
   const RationalPatch* patch = nullptr;  // subdivide, restore, box_test
   Quad* quad = nullptr;                  // subdivide: the four quadrants (out)
@@ -40,7 +43,9 @@ struct SubdivisionRequest {
   bool pipelined = false;                // box_test, AT: a lane of the last subdivide
   const RayBoxTester* tester = nullptr;  // box_test
   RayBoxHit hit;                         // box_test (out)
-  SortRequest* sort = nullptr;           // sort
+  SortRequest* sort = nullptr;           // sort, test_quad (hits by digit, then the order)
+  const Quad* lanes = nullptr;           // test_quad: the quadrants to test
+  sc_core::sc_time sort_state;           // test_quad: between the last lane and the sort
 };
 
 class SubdivisionUnit : public sc_core::sc_module {
@@ -78,6 +83,11 @@ class SubdivisionUnit : public sc_core::sc_module {
   void subdivide(SubdivisionRequest& r, sc_core::sc_time& delay);
   void restore(SubdivisionRequest& r, sc_core::sc_time& delay);
   void box_test(SubdivisionRequest& r, sc_core::sc_time& delay);
+  void test_quad(SubdivisionRequest& r, sc_core::sc_time& delay);
+  void sort(SortRequest& s, sc_core::sc_time& delay);
+  // Box unit then ray-box unit of `lane` on `patch` (LT: their latency added to `delay`).
+  RayBoxHit lane_test(std::size_t lane, const RationalPatch& patch, const RayBoxTester& tester,
+                      sc_core::sc_time& delay);
 
   InitiatorSocket to_bisect_u;
   InitiatorSocket to_bisect_v0;
