@@ -56,29 +56,53 @@ std::int64_t BisectingUnit::pick(const datapath::BisectionTiming& t) const {
                                                             : t.paper_steps + t.copy_cycles;
 }
 
-std::int64_t BisectingUnit::memo_cycles(bool casteljau, int order, long a, long b,
-                                        int coords) {
-  const std::size_t slot =
-      static_cast<std::size_t>((casteljau ? 1 : 0) + 2 * (order + 8 * coords) + 5 * a + 3 * b) %
-      memo_.size();
-  CycleMemo& m = memo_[slot];
-  if (m.valid && m.casteljau == casteljau && m.order == order && m.coords == coords &&
-      m.a == a && m.b == b)
-    return m.cycles;
+std::int64_t BisectingUnit::schedule_cycles(bool casteljau, int order, long a, long b,
+                                            int coords) {
   datapath::BisectionTimer& t = timer(order, coords);
-  m = CycleMemo{true, casteljau, order, coords, a, b,
-                pick(casteljau ? t.casteljau(a, b) : t.timing(a, b))};
-  return m.cycles;
+  return pick(casteljau ? t.casteljau(a, b) : t.timing(a, b));
+}
+
+std::uint64_t BisectingUnit::Shape::key() const {
+  constexpr long kField = 1L << 16;
+  if (order < 0 || order >= 64 || curves < 0 || curves >= kField || new_points < 0 ||
+      new_points >= kField || copied < 0 || copied >= kField)
+    return 0;
+  return 1u | (bezier ? 2u : 0u) | (polynomial ? 4u : 0u) |
+         static_cast<std::uint64_t>(order) << 3 | static_cast<std::uint64_t>(curves) << 9 |
+         static_cast<std::uint64_t>(new_points) << 25 | static_cast<std::uint64_t>(copied) << 41;
+}
+
+const BisectingUnit::ShapeCycles& BisectingUnit::shape_cycles(const Shape& k) {
+  const std::uint64_t key = k.key();
+  CycleMemo& m = memo_[(key ^ (key >> 9) ^ (key >> 25) ^ (key >> 41)) % memo_.size()];
+  if (key != 0 && m.key == key) return m.value;
+  const int coords = k.polynomial ? 3 : 4;
+  ShapeCycles v;
+  const std::int64_t oslo = schedule_cycles(false, k.order, k.new_points, k.copied, coords);
+  if (k.bezier) {
+    v.cycles = schedule_cycles(true, k.order, k.curves, k.copied, coords);
+    // The kernel reports the points the Oslo path would compute and copy (a Bézier
+    // bisection copies each curve's end point per half), so its schedule is comparable.
+    v.bezier_saved = oslo - v.cycles;
+    if (k.polynomial)
+      v.polynomial_saved = schedule_cycles(true, k.order, k.curves, k.copied, 4) - v.cycles;
+  } else {
+    v.cycles = oslo;
+    if (k.polynomial)
+      v.polynomial_saved = schedule_cycles(false, k.order, k.new_points, k.copied, 4) - v.cycles;
+  }
+  m = CycleMemo{key, v};
+  return m.value;
 }
 
 std::int64_t BisectingUnit::cycles_for(int order, long new_points, long copied_points,
                                        int coords) {
-  return memo_cycles(false, order, new_points, copied_points, coords);
+  return schedule_cycles(false, order, new_points, copied_points, coords);
 }
 
 std::int64_t BisectingUnit::casteljau_cycles(int order, long curves, long copied_points,
                                              int coords) {
-  return memo_cycles(true, order, curves, copied_points, coords);
+  return schedule_cycles(true, order, curves, copied_points, coords);
 }
 
 std::int64_t BisectingUnit::stage_division_cycles(long points) const {
@@ -116,21 +140,14 @@ void BisectingUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_t
   arith_.add();
   const bool bezier = r.work.bezier_path;
   const bool polynomial = r.work.polynomial_path;
-  const int order = r.along_u ? r.in->order_u : r.in->order_v;
-  const int coords = polynomial ? 3 : 4;
-  const long n = r.work.new_points, copied = r.work.copied_points;
-  if (bezier) {
-    const long curves = r.along_u ? r.in->count_v : r.in->count_u;
-    r.cycles = casteljau_cycles(order, curves, copied, coords);
-    // The kernel reports the points the Oslo path would compute and copy (a Bézier
-    // bisection copies each curve's end point per half), so its schedule is comparable.
-    bezier_saved_ += cycles_for(order, n, copied, coords) - r.cycles;
-    ++bezier_;
-    if (polynomial) polynomial_saved_ += casteljau_cycles(order, curves, copied, 4) - r.cycles;
-  } else {
-    r.cycles = cycles_for(order, n, copied, coords);
-    if (polynomial) polynomial_saved_ += cycles_for(order, n, copied, 4) - r.cycles;
-  }
+  const Shape shape{bezier, polynomial, r.along_u ? r.in->order_u : r.in->order_v,
+                    bezier ? (r.along_u ? r.in->count_v : r.in->count_u) : 0,
+                    r.work.new_points, r.work.copied_points};
+  const ShapeCycles& c = shape_cycles(shape);
+  r.cycles = c.cycles;
+  bezier_saved_ += c.bezier_saved;
+  polynomial_saved_ += c.polynomial_saved;
+  if (bezier) ++bezier_;
   if (polynomial) ++polynomial_;
   account(r.cycles, delay);
   new_points_ += r.work.new_points;

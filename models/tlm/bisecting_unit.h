@@ -71,17 +71,27 @@ class BisectingUnit : public Unit {
   std::int64_t pick(const datapath::BisectionTiming& t) const;
 
   std::map<std::pair<int, int>, datapath::BisectionTimer> timers_;  // by (order, coords)
-  // The last cycle counts by (kind, order, coords, a, b): a frame repeats a few shapes, and
-  // the two map lookups per count were a visible share of an lt frame (perf).
+  // One bisection's cycles and what the skips saved, by its shape: a frame repeats a few
+  // shapes, and the map lookups (three per bisection with both skips) were a visible share
+  // of an lt frame (perf).
+  struct Shape {
+    bool bezier = false, polynomial = false;
+    int order = 0;
+    long curves = 0, new_points = 0, copied = 0;
+    // One integer (0: too large to memoize): comparing the fields one by one made the
+    // compiler merge narrow stores into a wide load, a store-forwarding stall (perf).
+    std::uint64_t key() const;
+  };
+  struct ShapeCycles {
+    std::int64_t cycles = 0, bezier_saved = 0, polynomial_saved = 0;
+  };
   struct CycleMemo {
-    bool valid = false;
-    bool casteljau = false;
-    int order = 0, coords = 0;
-    long a = 0, b = 0;
-    std::int64_t cycles = 0;
+    std::uint64_t key = 0;  // 0: empty
+    ShapeCycles value;
   };
   std::array<CycleMemo, 64> memo_{};
-  std::int64_t memo_cycles(bool casteljau, int order, long a, long b, int coords);
+  const ShapeCycles& shape_cycles(const Shape& shape);
+  std::int64_t schedule_cycles(bool casteljau, int order, long a, long b, int coords);
 
   stats::Scalar new_points_{stats_, "new_points", "count", "control points computed"};
   stats::Scalar copied_points_{stats_, "copied_points", "count", "control points copied"};
