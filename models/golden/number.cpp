@@ -106,11 +106,6 @@ double unit_roundoff(const ArithFormat& format, double magnitude) {
   return std::ldexp(magnitude, -53);
 }
 
-ArithEvents& arith_events() {
-  thread_local ArithEvents e;
-  return e;
-}
-
 void F32::check_load(double x) const {
   if (std::isfinite(x) && !std::isfinite(v)) ++arith_events().overflows;
   if (x != 0.0 && std::fabs(v) < FLT_MIN) ++arith_events().underflows;

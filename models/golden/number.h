@@ -59,7 +59,10 @@ struct ArithEvents {
   std::int64_t invalid = 0;     // division by zero or NaN
   std::int64_t total() const { return overflows + underflows + invalid; }
 };
-ArithEvents& arith_events();
+// Inline and constant-initialised: a direct thread-local access, no call (every unit
+// operation of the TLM model reads it twice).
+inline thread_local ArithEvents t_arith_events;
+inline ArithEvents& arith_events() { return t_arith_events; }
 
 // fp32 with event counting.
 struct F32 {

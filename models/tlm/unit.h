@@ -39,8 +39,17 @@ class Unit : public sc_core::sc_module {
   }
 
  protected:
-  // One operation of `cycles` cycles: counted, and added to `delay` (LT).
-  void account(std::int64_t cycles, sc_core::sc_time& delay);
+  // One operation of `cycles` cycles: counted, and added to `delay` (LT). Inline: every
+  // unit operation calls it.
+  void account(std::int64_t cycles, sc_core::sc_time& delay) {
+    ++operations_;
+    busy_cycles_ += cycles;
+    const sc_core::sc_time start = delay;
+    delay += clock_period_ * static_cast<double>(cycles);
+    // LT: `delay` is the caller's local time, ahead of sc_time_stamp().
+    if (mode_ == TimingMode::lt && trace_)
+      trace_busy(sc_core::sc_time_stamp() + start, sc_core::sc_time_stamp() + delay);
+  }
 
   TimingMode mode_ = TimingMode::lt;
   BusyTrace* trace_ = nullptr;
