@@ -103,7 +103,6 @@ SwapStack::SwapStack(sc_core::sc_module_name name, const StackParams& params,
       clock_period_(clock_period),
       stats_(this->name()) {
   target.bind(*this);
-  onchip_.reserve(static_cast<std::size_t>(params.onchip_entries));
 }
 
 void SwapStack::set_entry_bytes(std::size_t bytes) {
@@ -115,23 +114,25 @@ void SwapStack::set_entry_bytes(std::size_t bytes) {
 
 void SwapStack::reset() {
   onchip_.clear();
+  onchip_count_ = 0;
   offchip_count_ = 0;
   prefetched_ = 0;
 }
 
 void SwapStack::push(const std::uint8_t* entry, sc_core::sc_time& delay) {
   if (entry_bytes_ == 0) throw std::logic_error(std::string(name()) + ": entry size not set");
-  if (onchip_.size() >= static_cast<std::size_t>(params_.high_watermark)) spill(delay);
-  onchip_.emplace_back(entry, entry + entry_bytes_);
+  if (onchip_count_ >= static_cast<std::size_t>(params_.high_watermark)) spill(delay);
+  onchip_.insert(onchip_.end(), entry, entry + entry_bytes_);
+  ++onchip_count_;
   ++pushes_;
   max_depth_.sample_max(static_cast<std::int64_t>(depth()));
-  max_onchip_depth_.sample_max(static_cast<std::int64_t>(onchip_.size()));
+  max_onchip_depth_.sample_max(static_cast<std::int64_t>(onchip_count_));
 }
 
 void SwapStack::access_top(const char* what, sc_core::sc_time& delay) {
   if (depth() == 0)
     throw std::logic_error(std::string(name()) + ": " + what + " of an empty stack");
-  if (onchip_.empty()) {
+  if (onchip_count_ == 0) {
     ++misses_;
     prefetched_ = 0;
     fill(std::min<std::size_t>(static_cast<std::size_t>(params_.block_entries), offchip_count_),
@@ -139,22 +140,23 @@ void SwapStack::access_top(const char* what, sc_core::sc_time& delay) {
   } else {
     ++onchip_hits_;
     // AT: the top entry may belong to a prefetch block still on its way.
-    if (mode_ == TimingMode::at && onchip_.size() <= prefetched_)
+    if (mode_ == TimingMode::at && onchip_count_ <= prefetched_)
       stall_until(prefetch_ready_ - sc_core::sc_time_stamp(), delay);
   }
 }
 
 void SwapStack::top(std::uint8_t* entry, sc_core::sc_time& delay) {
   access_top("top", delay);
-  std::memcpy(entry, onchip_.back().data(), entry_bytes_);
+  std::memcpy(entry, onchip_.data() + (onchip_count_ - 1) * entry_bytes_, entry_bytes_);
 }
 
 void SwapStack::pop(sc_core::sc_time& delay) {
   access_top("pop", delay);
-  onchip_.pop_back();
+  --onchip_count_;
+  onchip_.resize(onchip_count_ * entry_bytes_);
   ++pops_;
-  if (onchip_.size() < static_cast<std::size_t>(params_.low_watermark) && offchip_count_ > 0) {
-    const std::size_t room = static_cast<std::size_t>(params_.onchip_entries) - onchip_.size();
+  if (onchip_count_ < static_cast<std::size_t>(params_.low_watermark) && offchip_count_ > 0) {
+    const std::size_t room = static_cast<std::size_t>(params_.onchip_entries) - onchip_count_;
     fill(std::min({static_cast<std::size_t>(params_.block_entries), offchip_count_, room}), delay,
          true);
   }
@@ -162,10 +164,8 @@ void SwapStack::pop(sc_core::sc_time& delay) {
 
 void SwapStack::spill(sc_core::sc_time& delay) {
   const std::size_t n =
-      std::min(static_cast<std::size_t>(params_.block_entries), onchip_.size());
-  burst_.resize(n * entry_bytes_);
-  for (std::size_t i = 0; i < n; ++i)
-    std::memcpy(burst_.data() + i * entry_bytes_, onchip_[i].data(), entry_bytes_);
+      std::min(static_cast<std::size_t>(params_.block_entries), onchip_count_);
+  burst_.assign(onchip_.begin(), onchip_.begin() + static_cast<std::ptrdiff_t>(n * entry_bytes_));
   const sc_core::sc_time done = transfer(::tlm::TLM_WRITE_COMMAND, offchip_count_ * entry_bytes_,
                                          burst_.data(), burst_.size(), delay);
   // LT: the caller waits for every burst. AT: only when the push needs a slot the block
@@ -173,7 +173,8 @@ void SwapStack::spill(sc_core::sc_time& delay) {
   if (mode_ == TimingMode::lt ||
       params_.high_watermark >= params_.onchip_entries)
     stall_until(done, delay);
-  onchip_.erase(onchip_.begin(), onchip_.begin() + static_cast<std::ptrdiff_t>(n));
+  onchip_.erase(onchip_.begin(), onchip_.begin() + static_cast<std::ptrdiff_t>(n * entry_bytes_));
+  onchip_count_ -= n;
   prefetched_ -= std::min(prefetched_, n);
   offchip_count_ += n;
   ++spills_;
@@ -194,15 +195,12 @@ void SwapStack::fill(std::size_t n, sc_core::sc_time& delay, bool prefetch) {
     stall_until(done, delay);
   }
   // The block holds the n entries just below the on-chip ones, oldest first.
-  std::vector<std::vector<std::uint8_t>> block(n);
-  for (std::size_t i = 0; i < n; ++i)
-    block[i].assign(burst_.data() + i * entry_bytes_, burst_.data() + (i + 1) * entry_bytes_);
-  onchip_.insert(onchip_.begin(), std::make_move_iterator(block.begin()),
-                 std::make_move_iterator(block.end()));
+  onchip_.insert(onchip_.begin(), burst_.begin(), burst_.end());
+  onchip_count_ += n;
   ++fills_;
   filled_entries_ += static_cast<std::int64_t>(n);
   offchip_bytes_read_ += static_cast<std::int64_t>(burst_.size());
-  max_onchip_depth_.sample_max(static_cast<std::int64_t>(onchip_.size()));
+  max_onchip_depth_.sample_max(static_cast<std::int64_t>(onchip_count_));
 }
 
 sc_core::sc_time SwapStack::transfer(::tlm::tlm_command command, std::uint64_t offset,

@@ -82,11 +82,11 @@ class SwapStack : public sc_core::sc_module, public StackIf {
   void push(const std::uint8_t* entry, sc_core::sc_time& delay) override;
   void top(std::uint8_t* entry, sc_core::sc_time& delay) override;
   void pop(sc_core::sc_time& delay) override;
-  std::size_t depth() const override { return onchip_.size() + offchip_count_; }
+  std::size_t depth() const override { return onchip_count_ + offchip_count_; }
   std::size_t entry_bytes() const override { return entry_bytes_; }
 
   void set_timing(TimingMode mode) { mode_ = mode; }
-  std::size_t onchip_depth() const { return onchip_.size(); }
+  std::size_t onchip_depth() const { return onchip_count_; }
   std::size_t offchip_depth() const { return offchip_count_; }
   const StackParams& params() const { return params_; }
   const stats::Group& stats() const { return stats_; }
@@ -105,7 +105,10 @@ class SwapStack : public sc_core::sc_module, public StackIf {
   StackParams params_;
   sc_core::sc_time clock_period_;
   std::size_t entry_bytes_ = 0;
-  std::vector<std::vector<std::uint8_t>> onchip_;  // index 0 = oldest on-chip entry
+  // The on-chip entries back to back, oldest first (one buffer: an allocation per entry
+  // was a visible share of an lt frame).
+  std::vector<std::uint8_t> onchip_;
+  std::size_t onchip_count_ = 0;
   std::size_t offchip_count_ = 0;
   std::vector<std::uint8_t> burst_;  // reused burst buffer
   TimingMode mode_ = TimingMode::lt;
