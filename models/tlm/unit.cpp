@@ -3,7 +3,10 @@
 namespace rbsim::tlm {
 
 Unit::Unit(sc_core::sc_module_name name, sc_core::sc_time clock_period)
-    : sc_core::sc_module(name), clock_period_(clock_period), stats_(this->name()) {}
+    : sc_core::sc_module(name), clock_period_(clock_period), stats_(this->name()) {
+  for (std::size_t i = 0; i < cycle_times_.size(); ++i)
+    cycle_times_[i] = clock_period_ * static_cast<double>(i);
+}
 
 void Unit::attach_trace(BusyTrace* trace, int pid, const bool* gate) {
   trace_ = trace;

@@ -7,6 +7,7 @@
 // reached through a socket and AT mode can add phases without rewiring.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <stdexcept>
@@ -27,6 +28,12 @@ class Unit : public sc_core::sc_module {
   Unit(sc_core::sc_module_name name, sc_core::sc_time clock_period);
   const stats::Group& stats() const { return stats_; }
   sc_core::sc_time clock_period() const { return clock_period_; }
+  // clock_period() * cycles, from a table for short operations (the same values: the
+  // double product and its rounding were a visible share of every unit operation).
+  sc_core::sc_time cycles_time(std::int64_t cycles) const {
+    if (cycles >= 0 && cycles < kCycleTimes) return cycle_times_[static_cast<std::size_t>(cycles)];
+    return clock_period_ * static_cast<double>(cycles);
+  }
 
   // AT: the SubdivisionUnit's processes time the operations and report busy intervals;
   // account() then only counts.
@@ -45,7 +52,7 @@ class Unit : public sc_core::sc_module {
     ++operations_;
     busy_cycles_ += cycles;
     const sc_core::sc_time start = delay;
-    delay += clock_period_ * static_cast<double>(cycles);
+    delay += cycles_time(cycles);
     // LT: `delay` is the caller's local time, ahead of sc_time_stamp().
     if (mode_ == TimingMode::lt && trace_)
       trace_busy(sc_core::sc_time_stamp() + start, sc_core::sc_time_stamp() + delay);
@@ -57,6 +64,8 @@ class Unit : public sc_core::sc_module {
   const bool* gate_ = nullptr;
 
   sc_core::sc_time clock_period_;
+  static constexpr std::int64_t kCycleTimes = 256;
+  std::array<sc_core::sc_time, kCycleTimes> cycle_times_;
   stats::Group stats_;
   stats::Scalar operations_{stats_, "operations", "count", "operations performed"};
   stats::Scalar busy_cycles_{stats_, "busy_cycles", "cycle", "cycles spent operating"};
