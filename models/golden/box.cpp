@@ -183,33 +183,8 @@ RayBoxHit slab_test(const RayBoxTester& tester, const Box& box) {
 
 }  // namespace
 
-RayBoxHit RayBoxTester::test(const Box& box) const {
-  if (format.format != NumberFormat::fp64 || margin != 0.0) {
-    return with_number_type(format, [&](auto zero) {
-      return slab_test<decltype(zero)>(*this, box);
-    });
-  }
-  RayBoxHit result;
-  double t_near = ray.t_min;
-  double t_far = ray.t_max;
-  for (int axis = 0; axis < 3; ++axis) {
-    const double o = ray.origin[axis];
-    const double lo = box.lo[axis];
-    const double hi = box.hi[axis];
-    if (ray.direction[axis] == 0.0) {
-      // Parallel to this slab: inside it for every t, or never (a closed slab: an origin
-      // on a face plane is inside, matching t_near <= t_far for touching rays).
-      if (o < lo || o > hi) return result;
-      continue;
-    }
-    const double inv = inv_direction[axis];
-    double t0 = (lo - o) * inv;
-    double t1 = (hi - o) * inv;
-    if (inv < 0.0) std::swap(t0, t1);
-    t_near = std::max(t_near, t0);
-    t_far = std::min(t_far, t1);
-  }
-  return slab_result(t_near, t_far);
+RayBoxHit RayBoxTester::test_in_format(const Box& box) const {
+  return with_number_type(format, [&](auto zero) { return slab_test<decltype(zero)>(*this, box); });
 }
 
 }  // namespace rbsim

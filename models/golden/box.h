@@ -3,6 +3,9 @@
 // hits the box). These are the kernels of the BoxUnit and RayBoxUnit.
 #pragma once
 
+#include <algorithm>
+#include <utility>
+
 #include "number.h"
 #include "patch.h"
 #include "ray.h"
@@ -49,7 +52,37 @@ struct RayBoxHit {
 struct RayBoxTester {
   explicit RayBoxTester(const Ray& ray);
   RayBoxTester(const Ray& ray, const ArithFormat& format, double margin);
-  RayBoxHit test(const Box& box) const;
+  // Inline for fp64 without a margin (every box test of an fp64 frame): out of line, the
+  // returned hit went through memory and its copy stalled on store forwarding (perf).
+  RayBoxHit test(const Box& box) const {
+    if (format.format != NumberFormat::fp64 || margin != 0.0) return test_in_format(box);
+    RayBoxHit result;
+    double t_near = ray.t_min;
+    double t_far = ray.t_max;
+    for (int axis = 0; axis < 3; ++axis) {
+      const double o = ray.origin[axis];
+      const double lo = box.lo[axis];
+      const double hi = box.hi[axis];
+      if (ray.direction[axis] == 0.0) {
+        // Parallel to this slab: inside it for every t, or never (a closed slab: an origin
+        // on a face plane is inside, matching t_near <= t_far for touching rays).
+        if (o < lo || o > hi) return result;
+        continue;
+      }
+      const double inv = inv_direction[axis];
+      double t0 = (lo - o) * inv;
+      double t1 = (hi - o) * inv;
+      if (inv < 0.0) std::swap(t0, t1);
+      t_near = std::max(t_near, t0);
+      t_far = std::min(t_far, t1);
+    }
+    result.t_near = t_near;
+    result.t_far = t_far;
+    result.hit = t_near <= t_far;
+    return result;
+  }
+  // The slab test in `format` with outward rounding and `margin` (box.cpp).
+  RayBoxHit test_in_format(const Box& box) const;
 
   Ray ray;
   Vec3 inv_direction;
