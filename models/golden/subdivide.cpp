@@ -580,13 +580,16 @@ void bezier_subpatches_of(const RationalPatch& patch, Quad& out, SubdivisionWork
 
 void bisect_halves(const RationalPatch& in, bool along_u, RationalPatch* low,
                    RationalPatch* high, const SubdivisionOptions& options,
-                   SubdivisionWork* work) {
-  if (takes_bezier_path(in, options)) {
-    SubdivisionWork local;
-    SubdivisionWork& w = work ? *work : local;
-    w.bezier_path = true;
-    w.polynomial_path = takes_polynomial_path(in, options);
-    bezier_bisect(in, along_u, low, high, options.arith, w.polynomial_path, w);
+                   SubdivisionWork* work, const KernelPath* known) {
+  if (known ? known->bezier : takes_bezier_path(in, options)) {
+    if (!work) {
+      SubdivisionWork local;
+      bisect_halves(in, along_u, low, high, options, &local, known);
+      return;
+    }
+    work->bezier_path = true;
+    work->polynomial_path = known ? known->polynomial : takes_polynomial_path(in, options);
+    bezier_bisect(in, along_u, low, high, options.arith, work->polynomial_path, *work);
     return;
   }
   if (low) bisect(in, along_u, Half::low, *low, options, work);

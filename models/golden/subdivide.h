@@ -115,12 +115,22 @@ void divide_factors(const RationalPatch& in, RationalPatch& out,
 bool takes_bezier_path(const RationalPatch& patch, const SubdivisionOptions& options);
 bool takes_polynomial_path(const RationalPatch& patch, const SubdivisionOptions& options);
 
+// The kernel path of a bisection (takes_bezier_path, takes_polynomial_path), when the
+// caller knows it: the quadrant step of a Bézier patch decides once for all three
+// bisections, as subpatches_of does (a half inherits both properties).
+struct KernelPath {
+  bool bezier = false;
+  bool polynomial = false;
+};
+
 // One bisecting unit computing both halves (either may be null) in one pass: the Bézier
 // path's single triangle per curve, or the Oslo triangles of each half; bit-identical to
-// bisect_u/bisect_v of each half.
+// bisect_u/bisect_v of each half. `known` (optional) skips the path tests: a Bézier
+// quadrant step's v bisections take the u bisection's path.
 void bisect_halves(const RationalPatch& in, bool along_u, RationalPatch* low,
                    RationalPatch* high, const SubdivisionOptions& options,
-                   SubdivisionWork* work = nullptr);
+                   SubdivisionWork* work = nullptr,
+                   const KernelPath* known = nullptr);
 
 // Midpoint de Casteljau split of a Bézier patch (is_bezier(), no factors) into quadrants.
 void bezier_subpatches_of(const RationalPatch& patch, Quad& out,

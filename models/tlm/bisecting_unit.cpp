@@ -12,7 +12,7 @@ BisectingUnit::BisectingUnit(sc_core::sc_module_name name, const BisectingUnitPa
       target("target"),
       params_(params) {
   params_.datapath.clock_mhz = clock_mhz;
-  target.register_b_transport(this, &BisectingUnit::b_transport);
+  target.bind(*this);
   // Until configured: the arithmetic this unit's CU computes, division not postponed.
   options_.oslo = params_.datapath.unit == datapath::UnitKind::classic ? OsloVariant::classic
                                                                         : OsloVariant::modified;
@@ -136,7 +136,7 @@ void BisectingUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_t
   // One pass for both halves: the Oslo triangles of each, or one de Casteljau triangle
   // per curve (subdivide.h); the work adds up to that pass and names the path it took.
   arith_.begin();
-  bisect_halves(*r.in, r.along_u, r.low, r.high, options_, &r.work);
+  bisect_halves(*r.in, r.along_u, r.low, r.high, options_, &r.work, r.known);
   arith_.add();
   const bool bezier = r.work.bezier_path;
   const bool polynomial = r.work.polynomial_path;

@@ -12,12 +12,12 @@
 #include <map>
 #include <string>
 
-#include <tlm_utils/simple_target_socket.h>
 
 #include "arch_params.h"
 #include "schedule.h"
 #include "subdivide.h"
 #include "unit.h"
+#include "direct_target.h"
 
 namespace rbsim::tlm {
 
@@ -34,14 +34,16 @@ struct BisectRequest {
   // FactorRemedy::stage_division: instead of a bisection, the postponed division R / f of
   // *in into *low (divide_factors) on this unit's divider (stage_division_cycles).
   bool stage_division = false;
+  // A Bézier quadrant step's v bisections: the u bisection's path (bisect_halves).
+  const KernelPath* known = nullptr;
 };
 
-class BisectingUnit : public Unit {
+class BisectingUnit : public Unit, public DirectTarget {
  public:
   BisectingUnit(sc_core::sc_module_name name, const BisectingUnitParams& params,
                 double clock_mhz);
 
-  tlm_utils::simple_target_socket<BisectingUnit> target;
+  DirectTargetSocket target;
 
   // Arithmetic of the run. Throws std::invalid_argument when it does not match the
   // hardware: a classic CU computes Fig. 5, the others Fig. 6 (the Bézier fast path runs on
@@ -62,7 +64,7 @@ class BisectingUnit : public Unit {
   std::int64_t casteljau_cycles(int order, long curves, long copied_points, int coords = 4);
 
  private:
-  void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
+  void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) override;
   void stage_divide(BisectRequest& r, sc_core::sc_time& delay);
 
   BisectingUnitParams params_;

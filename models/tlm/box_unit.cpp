@@ -5,7 +5,7 @@ namespace rbsim::tlm {
 BoxUnit::BoxUnit(sc_core::sc_module_name name, const BoxUnitParams& params,
                  sc_core::sc_time clock_period)
     : Unit(name, clock_period), target("target"), params_(params) {
-  target.register_b_transport(this, &BoxUnit::b_transport);
+  target.bind(*this);
 }
 
 void BoxUnit::configure(const ArithFormat& format, bool polynomial) {

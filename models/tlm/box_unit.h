@@ -7,11 +7,11 @@
 
 #include <cstdint>
 
-#include <tlm_utils/simple_target_socket.h>
 
 #include "arch_params.h"
 #include "box.h"
 #include "unit.h"
+#include "direct_target.h"
 
 namespace rbsim::tlm {
 
@@ -23,11 +23,11 @@ struct BoxRequest {
   std::int64_t cycles = 0;  // out
 };
 
-class BoxUnit : public Unit {
+class BoxUnit : public Unit, public DirectTarget {
  public:
   BoxUnit(sc_core::sc_module_name name, const BoxUnitParams& params,
           sc_core::sc_time clock_period);
-  tlm_utils::simple_target_socket<BoxUnit> target;
+  DirectTargetSocket target;
   // The run's number format and skip.polynomial (box_of(patch, format, polynomial)).
   void configure(const ArithFormat& format, bool polynomial);
   // Whether this patch passes the divider (box_divides).
@@ -39,7 +39,7 @@ class BoxUnit : public Unit {
   std::int64_t compare_cycles() const { return params_.compare_cycles; }
 
  private:
-  void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
+  void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) override;
   BoxUnitParams params_;
   ArithFormat format_;
   bool polynomial_ = false;

@@ -5,13 +5,13 @@ namespace rbsim::tlm {
 RayBoxUnit::RayBoxUnit(sc_core::sc_module_name name, const RayBoxUnitParams& params,
                        sc_core::sc_time clock_period)
     : Unit(name, clock_period), target("target"), params_(params) {
-  target.register_b_transport(this, &RayBoxUnit::b_transport);
+  target.bind(*this);
 }
 
 void RayBoxUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {
   RayBoxRequest& r = request_of<RayBoxRequest>(trans);
   arith_.begin();
-  r.hit = r.tester->test(*r.box);
+  assign_hit(r.hit, r.tester->test(*r.box));
   arith_.add();
   r.cycles = params_.cycles;
   account(r.cycles, delay);

@@ -4,11 +4,11 @@
 
 #include <cstdint>
 
-#include <tlm_utils/simple_target_socket.h>
 
 #include "arch_params.h"
 #include "box.h"
 #include "unit.h"
+#include "direct_target.h"
 
 namespace rbsim::tlm {
 
@@ -21,15 +21,23 @@ struct RayBoxRequest {
   std::int64_t cycles = 0;  // out
 };
 
-class RayBoxUnit : public Unit {
+// Field by field: a struct copy of a hit just computed loads 16 bytes over the separate
+// stores of `hit` and `t_near`, a store-forwarding stall (perf: a third of the unit's time).
+inline void assign_hit(RayBoxHit& to, const RayBoxHit& from) {
+  to.hit = from.hit;
+  to.t_near = from.t_near;
+  to.t_far = from.t_far;
+}
+
+class RayBoxUnit : public Unit, public DirectTarget {
  public:
   RayBoxUnit(sc_core::sc_module_name name, const RayBoxUnitParams& params,
              sc_core::sc_time clock_period);
-  tlm_utils::simple_target_socket<RayBoxUnit> target;
+  DirectTargetSocket target;
   std::int64_t cycles() const { return params_.cycles; }
 
  private:
-  void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
+  void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) override;
   RayBoxUnitParams params_;
   stats::Scalar hits_{stats_, "hits", "count", "boxes the ray enters"};
   stats::ArithCounts arith_{stats_};

@@ -21,7 +21,7 @@ int sort_hits(const std::array<RayBoxHit, 4>& hits, std::array<int, 4>& order) {
 Sorter::Sorter(sc_core::sc_module_name name, const SorterParams& params,
                sc_core::sc_time clock_period)
     : Unit(name, clock_period), target("target"), params_(params) {
-  target.register_b_transport(this, &Sorter::b_transport);
+  target.bind(*this);
 }
 
 void Sorter::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {

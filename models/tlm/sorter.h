@@ -7,11 +7,11 @@
 #include <array>
 #include <cstdint>
 
-#include <tlm_utils/simple_target_socket.h>
 
 #include "arch_params.h"
 #include "box.h"
 #include "unit.h"
+#include "direct_target.h"
 
 namespace rbsim::tlm {
 
@@ -27,14 +27,14 @@ inline constexpr int kSortCompares = 5;
 // The ordering itself (also usable without a module).
 int sort_hits(const std::array<RayBoxHit, 4>& hits, std::array<int, 4>& order);
 
-class Sorter : public Unit {
+class Sorter : public Unit, public DirectTarget {
  public:
   Sorter(sc_core::sc_module_name name, const SorterParams& params,
          sc_core::sc_time clock_period);
-  tlm_utils::simple_target_socket<Sorter> target;
+  DirectTargetSocket target;
 
  private:
-  void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
+  void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) override;
   SorterParams params_;
   stats::Scalar sorted_{stats_, "sorted", "count", "hit subpatches ordered"};
 };

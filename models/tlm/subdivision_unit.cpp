@@ -40,7 +40,7 @@ SubdivisionUnit::SubdivisionUnit(sc_core::sc_module_name name,
       lanes_done_("lanes_done", 4),
       restore_done_("restore_done", 1),
       stats_(this->name()) {
-  target.register_b_transport(this, &SubdivisionUnit::b_transport);
+  target.bind(*this);
   to_bisect_u.bind(bisect_u.target);
   to_bisect_v0.bind(bisect_v0.target);
   to_bisect_v1.bind(bisect_v1.target);
@@ -274,7 +274,7 @@ void SubdivisionUnit::test_quad(SubdivisionRequest& r, sc_core::sc_time& delay) 
     sc_core::sc_time end = delay;
     for (std::size_t lane = 0; lane < 4; ++lane) {
       sc_core::sc_time d = delay;
-      s.hits[lane] = lane_test(lane, (*r.lanes)[lane], *r.tester, d);
+      lane_test(lane, (*r.lanes)[lane], *r.tester, d, s.hits[lane]);
       end = std::max(end, d);
     }
     delay = end + r.sort_state;
@@ -285,20 +285,21 @@ void SubdivisionUnit::test_quad(SubdivisionRequest& r, sc_core::sc_time& delay) 
   // or schedule_job); the request arrives at the caller's time plus the sort state.
   for (std::size_t lane = 0; lane < 4; ++lane) {
     sc_core::sc_time unused = sc_core::SC_ZERO_TIME;
-    s.hits[lane] = lane_test(lane, (*r.lanes)[lane], *r.tester, unused);
+    lane_test(lane, (*r.lanes)[lane], *r.tester, unused, s.hits[lane]);
   }
   sc_core::wait(delay + r.sort_state);
   delay = sc_core::SC_ZERO_TIME;
   sort(s, delay);
 }
 
-RayBoxHit SubdivisionUnit::lane_test(std::size_t lane, const RationalPatch& patch,
-                                     const RayBoxTester& tester, sc_core::sc_time& delay) {
+void SubdivisionUnit::lane_test(std::size_t lane, const RationalPatch& patch,
+                                const RayBoxTester& tester, sc_core::sc_time& delay,
+                                RayBoxHit& hit) {
   BoxRequest b{&patch};
   transport(to_box[lane], b, delay);
   RayBoxRequest rb{&b.box, &tester};
   transport(to_ray_box[lane], rb, delay);
-  return rb.hit;
+  assign_hit(hit, rb.hit);
 }
 
 // Fig. 8: u first, then both v bisections at once; quadrant digit = 2 * u_half + v_half,
@@ -307,8 +308,12 @@ void SubdivisionUnit::subdivide(SubdivisionRequest& r, sc_core::sc_time& delay) 
   Quad& q = *r.quad;
   BisectRequest u{r.patch, true, &low_u_, &high_u_};
   transport(to_bisect_u, u, delay);
+  // A Bézier patch's halves are Bézier with the same weights: decided once for the three
+  // bisections, as the golden subpatches_of does.
+  const KernelPath path{u.work.bezier_path, u.work.polynomial_path};
   BisectRequest v0{&low_u_, false, &q[0], &q[1]};
   BisectRequest v1{&high_u_, false, &q[2], &q[3]};
+  if (path.bezier) v0.known = v1.known = &path;
   sc_core::sc_time d0 = delay, d1 = delay;
   transport(to_bisect_v0, v0, d0);
   transport(to_bisect_v1, v1, d1);
@@ -373,7 +378,7 @@ void SubdivisionUnit::box_test(SubdivisionRequest& r, sc_core::sc_time& delay) {
   if (r.pipelined) {
     // AT lane: the arithmetic now, the time in box_process/ray_box_process.
     sc_core::sc_time unused = sc_core::SC_ZERO_TIME;
-    r.hit = lane_test(lane, *r.patch, *r.tester, unused);
+    lane_test(lane, *r.patch, *r.tester, unused, r.hit);
     return;
   }
   const sc_core::sc_time start = delay;

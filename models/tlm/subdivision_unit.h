@@ -17,7 +17,6 @@
 
 #include <systemc>
 #include <tlm_utils/simple_initiator_socket.h>
-#include <tlm_utils/simple_target_socket.h>
 
 #include "arch_params.h"
 #include "bisecting_unit.h"
@@ -25,6 +24,7 @@
 #include "ray_box_unit.h"
 #include "sorter.h"
 #include "stats.h"
+#include "direct_target.h"
 
 namespace rbsim::tlm {
 
@@ -48,7 +48,7 @@ struct SubdivisionRequest {
   sc_core::sc_time sort_state;           // test_quad: between the last lane and the sort
 };
 
-class SubdivisionUnit : public sc_core::sc_module {
+class SubdivisionUnit : public sc_core::sc_module, public DirectTarget {
  public:
   using InitiatorSocket = tlm_utils::simple_initiator_socket<SubdivisionUnit>;
 
@@ -56,7 +56,7 @@ class SubdivisionUnit : public sc_core::sc_module {
   SubdivisionUnit(sc_core::sc_module_name name, const SubdivisionUnitParams& params,
                   double clock_mhz);
 
-  tlm_utils::simple_target_socket<SubdivisionUnit> target;  // from the Controller
+  DirectTargetSocket target;  // from the Controller
 
   BisectingUnit bisect_u;
   BisectingUnit bisect_v0;
@@ -79,15 +79,16 @@ class SubdivisionUnit : public sc_core::sc_module {
   const stats::Group& stats() const { return stats_; }
 
  private:
-  void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
+  void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) override;
   void subdivide(SubdivisionRequest& r, sc_core::sc_time& delay);
   void restore(SubdivisionRequest& r, sc_core::sc_time& delay);
   void box_test(SubdivisionRequest& r, sc_core::sc_time& delay);
   void test_quad(SubdivisionRequest& r, sc_core::sc_time& delay);
   void sort(SortRequest& s, sc_core::sc_time& delay);
-  // Box unit then ray-box unit of `lane` on `patch` (LT: their latency added to `delay`).
-  RayBoxHit lane_test(std::size_t lane, const RationalPatch& patch, const RayBoxTester& tester,
-                      sc_core::sc_time& delay);
+  // Box unit then ray-box unit of `lane` on `patch` into `hit` (LT: their latency added
+  // to `delay`).
+  void lane_test(std::size_t lane, const RationalPatch& patch, const RayBoxTester& tester,
+                 sc_core::sc_time& delay, RayBoxHit& hit);
 
   InitiatorSocket to_bisect_u;
   InitiatorSocket to_bisect_v0;
