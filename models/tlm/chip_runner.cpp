@@ -92,11 +92,11 @@ void ChipSession::run(const std::vector<Ray>& rays, const std::vector<HitPolicy>
     if (started_) top_->notify_batch();
     started_ = true;
     sc_core::sc_start();
-    const std::vector<ChipRayResult> out = top_->results();
-    if (out.size() != chunk_.size())
-      throw std::logic_error("ChipSession: the chip answered " + std::to_string(out.size()) +
+    const std::size_t answered = top_->result_count();
+    if (answered != chunk_.size())
+      throw std::logic_error("ChipSession: the chip answered " + std::to_string(answered) +
                              " of " + std::to_string(chunk_.size()) + " rays");
-    std::copy(out.begin(), out.end(), results.begin() + static_cast<std::ptrdiff_t>(begin));
+    top_->copy_results(results, begin);
     begin = end;
   }
   rays_ += rays.size();

@@ -37,17 +37,19 @@ void HostDriver::load_patch(const RationalPatch& p, sc_core::sc_time& delay, int
   std::uint32_t shape_copy[5];
   std::memcpy(shape_copy, shape, sizeof shape);
   access(::tlm::TLM_WRITE_COMMAND, reg::kOrderU, shape_copy, sizeof shape_copy, delay, unit);
-  std::vector<double> knots(p.knots_u);
-  access(::tlm::TLM_WRITE_COMMAND, reg::kKnotsU, knots.data(), knots.size() * 8, delay, unit);
-  knots = p.knots_v;
-  access(::tlm::TLM_WRITE_COMMAND, reg::kKnotsV, knots.data(), knots.size() * 8, delay, unit);
-  std::vector<double> coords;
-  coords.reserve(points * 4);
-  for (const HPoint& q : p.points) coords.insert(coords.end(), {q.x, q.y, q.z, q.w});
-  access(::tlm::TLM_WRITE_COMMAND, reg::kPoints, coords.data(), coords.size() * 8, delay, unit);
+  // The payload's data pointer is not const: the words go through the unit's buffer.
+  if (static_cast<std::size_t>(unit) >= words_.size()) words_.resize(static_cast<std::size_t>(unit) + 1);
+  std::vector<double>& words = words_[static_cast<std::size_t>(unit)];
+  words.assign(p.knots_u.begin(), p.knots_u.end());
+  access(::tlm::TLM_WRITE_COMMAND, reg::kKnotsU, words.data(), words.size() * 8, delay, unit);
+  words.assign(p.knots_v.begin(), p.knots_v.end());
+  access(::tlm::TLM_WRITE_COMMAND, reg::kKnotsV, words.data(), words.size() * 8, delay, unit);
+  words.clear();
+  for (const HPoint& q : p.points) words.insert(words.end(), {q.x, q.y, q.z, q.w});
+  access(::tlm::TLM_WRITE_COMMAND, reg::kPoints, words.data(), words.size() * 8, delay, unit);
   if (!p.factors.empty()) {
-    std::vector<double> f(p.factors);
-    access(::tlm::TLM_WRITE_COMMAND, reg::kFactors, f.data(), f.size() * 8, delay, unit);
+    words.assign(p.factors.begin(), p.factors.end());
+    access(::tlm::TLM_WRITE_COMMAND, reg::kFactors, words.data(), words.size() * 8, delay, unit);
   }
 }
 

@@ -8,6 +8,9 @@
 
 #include <systemc>
 #include <tlm>
+#include <deque>
+#include <vector>
+
 #include <tlm_utils/simple_initiator_socket.h>
 
 #include "host_interface.h"
@@ -39,6 +42,10 @@ class HostDriver : public sc_core::sc_module {
  private:
   void access(::tlm::tlm_command command, std::uint64_t address, void* data, std::size_t bytes,
               sc_core::sc_time& delay, int unit);
+  // load_patch's register words, reused; one buffer per unit, because in AT a unit's
+  // write can wait for the host bus while another unit loads its patch (a deque: growing
+  // it keeps the waiting unit's buffer in place).
+  std::deque<std::vector<double>> words_;
 };
 
 }  // namespace rbsim::tlm

@@ -1,5 +1,7 @@
 #include "top.h"
 
+#include <stdexcept>
+
 #include <iostream>
 #include <string>
 
@@ -89,17 +91,20 @@ void Top::notify_batch() {
   for (const UnitModules& u : units_) u.controller->batch_event().notify(sc_core::SC_ZERO_TIME);
 }
 
-std::vector<ChipRayResult> Top::results() const {
-  if (units_.size() == 1) return controller.results();
+std::size_t Top::result_count() const {
   std::size_t total = 0;
   for (const UnitModules& u : units_) total += u.controller->results().size();
-  std::vector<ChipRayResult> out(total);
+  return total;
+}
+
+void Top::copy_results(std::vector<ChipRayResult>& out, std::size_t at) const {
+  if (at + result_count() > out.size())
+    throw std::logic_error("Top::copy_results: no room for the job's results");
   const std::size_t n = units_.size();
   for (std::size_t i = 0; i < n; ++i) {
     const std::vector<ChipRayResult>& r = units_[i].controller->results();
-    for (std::size_t k = 0; k < r.size(); ++k) out[k * n + i] = r[k];
+    for (std::size_t k = 0; k < r.size(); ++k) out[at + k * n + i] = r[k];
   }
-  return out;
 }
 
 void Top::finish_traces() {

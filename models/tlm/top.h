@@ -64,8 +64,10 @@ class Top : public sc_core::sc_module {
                int number_bytes);
   // Wakes every Controller waiting for its next job (multi-batch sessions).
   void notify_batch();
-  // Per ray of the last job, in ray order (merged from the units).
-  std::vector<ChipRayResult> results() const;
+  // Results of the last job: how many, and copied per ray in ray order (merged from the
+  // units) into out[at, at + result_count()).
+  std::size_t result_count() const;
+  void copy_results(std::vector<ChipRayResult>& out, std::size_t at) const;
 
   BusyTrace* trace() { return trace_.get(); }
   // Writes the JSON trace and closes the VCD (throws std::runtime_error on I/O errors).
