@@ -2,6 +2,13 @@
 
 namespace rbsim::tlm {
 
+PayloadPool PayloadPool::pool_;
+
+::tlm::tlm_generic_payload* PayloadPool::grow() {
+  owned_.push_back(std::make_unique<::tlm::tlm_generic_payload>());
+  return owned_.back().get();
+}
+
 Unit::Unit(sc_core::sc_module_name name, sc_core::sc_time clock_period)
     : sc_core::sc_module(name), clock_period_(clock_period), stats_(this->name()) {
   for (std::size_t i = 0; i < cycle_times_.size(); ++i)

@@ -103,21 +103,18 @@ Request& request_of(::tlm::tlm_generic_payload& trans) {
 class PayloadPool {
  public:
   ::tlm::tlm_generic_payload* acquire() {
-    if (free_.empty()) {
-      owned_.push_back(std::make_unique<::tlm::tlm_generic_payload>());
-      return owned_.back().get();
-    }
+    if (free_.empty()) return grow();
     ::tlm::tlm_generic_payload* p = free_.back();
     free_.pop_back();
     return p;
   }
   void release(::tlm::tlm_generic_payload* p) { free_.push_back(p); }
-  static PayloadPool& instance() {
-    static PayloadPool pool;
-    return pool;
-  }
+  // A namespace-scope object, not a function-local static: no guard test per transaction.
+  static PayloadPool& instance() { return pool_; }
 
  private:
+  ::tlm::tlm_generic_payload* grow();  // a new payload (out of line: the rare path)
+  static PayloadPool pool_;
   std::vector<std::unique_ptr<::tlm::tlm_generic_payload>> owned_;
   std::vector<::tlm::tlm_generic_payload*> free_;
 };
