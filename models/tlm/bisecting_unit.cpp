@@ -32,6 +32,7 @@ void BisectingUnit::check_options(const BisectingUnitParams& params,
 void BisectingUnit::configure(const SubdivisionOptions& options) {
   check_options(params_, options, name());
   options_ = options;
+  arith_.watch(options.arith);
   const bool postpone = options.oslo == OsloVariant::modified && options.postpone_division;
   if (postpone != params_.datapath.postponed_division) {
     params_.datapath.postponed_division = postpone;

@@ -11,6 +11,7 @@ BoxUnit::BoxUnit(sc_core::sc_module_name name, const BoxUnitParams& params,
 void BoxUnit::configure(const ArithFormat& format, bool polynomial) {
   format_ = format;
   polynomial_ = polynomial;
+  arith_.watch(format);
 }
 
 std::int64_t BoxUnit::cycles_for(std::int64_t points, bool divides) const {

@@ -10,6 +10,7 @@ RayBoxUnit::RayBoxUnit(sc_core::sc_module_name name, const RayBoxUnitParams& par
 
 void RayBoxUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {
   RayBoxRequest& r = request_of<RayBoxRequest>(trans);
+  arith_.watch(r.tester->format);  // the ray's tester carries the run's format
   arith_.begin();
   assign_hit(r.hit, r.tester->test(*r.box));
   arith_.add();

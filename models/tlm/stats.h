@@ -182,15 +182,20 @@ class Group {
 class ArithCounts {
  public:
   explicit ArithCounts(Group& group);
+  // Whether the kernels can record events at all: fp64 records none (number.h), so its
+  // operations skip the two reads.
+  void watch(const ArithFormat& format) { on_ = format.format != NumberFormat::fp64; }
   // Reads the thread's events; call before the kernel, then add() after it (inline: one
   // pair per unit operation).
   void begin() {
+    if (!on_) return;
     const ArithEvents& e = arith_events();
     o_ = e.overflows;
     u_ = e.underflows;
     i_ = e.invalid;
   }
   void add() {
+    if (!on_) return;
     const ArithEvents& e = arith_events();
     if (e.overflows == o_ && e.underflows == u_ && e.invalid == i_) return;
     overflows_ += e.overflows - o_;
@@ -203,6 +208,7 @@ class ArithCounts {
   Scalar underflows_;
   Scalar invalid_;
   std::int64_t o_ = 0, u_ = 0, i_ = 0;
+  bool on_ = true;
 };
 
 }  // namespace rbsim::tlm::stats
