@@ -7,6 +7,8 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -68,6 +70,36 @@ struct RationalPatch {
   // True when every weight is equal (the patch is polynomial after scaling).
   bool is_polynomial() const;
 };
+
+// True when every point's w == c (skip.polynomial's weight scans: takes_polynomial_path,
+// box_divides). For c neither zero nor NaN, w == c exactly when the bits are equal, so the
+// scan ORs the bits' differences, four points per step: no branch per point (about twice
+// as fast as the compare-and-branch loop on the 16-point patches of the hot path).
+inline bool all_weights_equal(const std::vector<HPoint>& points, double c) {
+  const std::size_t n = points.size();
+  if (c == 0.0 || c != c) {
+    for (const HPoint& p : points) {
+      if (p.w != c) return false;
+    }
+    return true;
+  }
+  const auto bits = [](double x) {
+    std::uint64_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b;
+  };
+  const std::uint64_t cb = bits(c);
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    const std::uint64_t diff = (bits(points[i].w) ^ cb) | (bits(points[i + 1].w) ^ cb) |
+                               (bits(points[i + 2].w) ^ cb) | (bits(points[i + 3].w) ^ cb);
+    if (diff != 0) return false;
+  }
+  for (; i < n; ++i) {
+    if (bits(points[i].w) != cb) return false;
+  }
+  return true;
+}
 
 // Builds a patch from Cartesian points and weights: points_xyzw[i][j] = (x, y, z, w).
 // Throws GeometryError (see validate) on bad input.

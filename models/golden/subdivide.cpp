@@ -383,8 +383,10 @@ void bisect(const RationalPatch& in, bool along_u, Half half, RationalPatch& out
 // Midpoint de Casteljau on one curve of k points: the triangle's left edge is the low
 // half, its right edge the high half; both come from the same triangle.
 // W = false (polynomial, weight c): (c + c) / 2 = c exactly, so the skipped w lane would
-// have held c and the 3-lane result is bit-identical to the 4-lane one.
-template <class T, bool W>
+// have held c and the 3-lane result is bit-identical to the 4-lane one. `Counted` is the
+// number of lanes the work counts (the chip's): bezier_bisect runs a polynomial fp64 curve
+// as W = true, Counted = 3 (see there).
+template <class T, bool W, long Counted = Lanes<T, W>::kLanes>
 void casteljau_curve(int k, const HPoint* in, int in_stride, HPoint* low, HPoint* high,
                      int out_stride, double weight, SubdivisionWork& w) {
   using L = Lanes<T, W>;
@@ -397,8 +399,8 @@ void casteljau_curve(int k, const HPoint* in, int in_stride, HPoint* low, HPoint
     for (int i = 0; i < k - r; ++i) q[i] = L::midpoint(q[i], q[i + 1], half);
     if (low) low[r * out_stride] = q[0].to_hpoint(weight);
     if (high) high[(k - 1 - r) * out_stride] = q[k - 1 - r].to_hpoint(weight);
-    w.adds += L::kLanes * (k - r);
-    w.halvings += L::kLanes * (k - r);
+    w.adds += Counted * (k - r);
+    w.halvings += Counted * (k - r);
   }
   const long written = (low ? 1 : 0) + (high ? 1 : 0);
   w.copied_points += written;
@@ -437,13 +439,23 @@ void bezier_bisect(const RationalPatch& in, bool along_u, RationalPatch* low,
   const int curves = along_u ? in.count_v : in.count_u;
   const int stride = along_u ? in.count_v : 1;
   const double weight = polynomial ? in.points[0].w : 1.0;
+  // In fp64 the w lane of a polynomial curve (every w == c, c != 0 so the equality is bit
+  // for bit) holds (c + c) / 2 = c exactly at every level unless c + c overflows: the
+  // 4-lane kernel's output is then the 3-lane one bit for bit. It runs faster on the host:
+  // with the w lane unused the compiler drops it and packs (x, y, z) across the lanes'
+  // 16-byte pairs (shuffles and spills: perf, casteljau_curve<double, false> 1.5x the
+  // 4-lane time). The work still counts three lanes.
+  const bool four_lane_w = polynomial && weight != 0.0 && std::isfinite(weight + weight);
   with_number_type(format, [&](auto zero) {
     using T = decltype(zero);
     for (int c = 0; c < curves; ++c) {
       const std::size_t start = static_cast<std::size_t>(along_u ? c : c * in.count_v);
       HPoint* lo = low ? &low->points[start] : nullptr;
       HPoint* hi = high ? &high->points[start] : nullptr;
-      if (polynomial) {
+      if (std::is_same_v<T, double> && four_lane_w) {
+        casteljau_curve<T, true, Lanes<T, false>::kLanes>(k, &in.points[start], stride, lo, hi,
+                                                          stride, weight, w);
+      } else if (polynomial) {
         casteljau_curve<T, false>(k, &in.points[start], stride, lo, hi, stride, weight, w);
       } else {
         casteljau_curve<T, true>(k, &in.points[start], stride, lo, hi, stride, weight, w);
@@ -477,10 +489,7 @@ bool takes_polynomial_path(const RationalPatch& patch, const SubdivisionOptions&
     const bool postpone = options.oslo == OsloVariant::modified && options.postpone_division;
     // Postponed, the w lane would hold c·f: exact (and recognisable next level) for c = 1.
     if (postpone && c != 1.0 && !takes_bezier_path(patch, options)) return false;
-    for (const HPoint& p : patch.points) {
-      if (p.w != c) return false;
-    }
-    return true;
+    return all_weights_equal(patch.points, c);
   }
   for (std::size_t i = 0; i < patch.points.size(); ++i) {
     if (patch.points[i].w != patch.factors[i]) return false;
@@ -568,6 +577,21 @@ void subpatch_of(const RationalPatch& patch, int digit, RationalPatch& out,
   if (digit < 0 || digit > 3) throw std::invalid_argument("subpatch_of: digit outside 0..3");
   const Half hu = (digit & 2) ? Half::high : Half::low;
   const Half hv = (digit & 1) ? Half::high : Half::low;
+  if (takes_bezier_path(patch, options)) {
+    // As bisect_u then bisect_v, with one path check for both (the u half inherits the
+    // Bézier and polynomial properties, as in bezier_quadrants).
+    SubdivisionWork local;
+    SubdivisionWork& w = work ? *work : local;
+    const bool poly = takes_polynomial_path(patch, options);
+    const auto half_of = [](Half h, RationalPatch& p, Half want) {
+      return h == want ? &p : nullptr;
+    };
+    bezier_bisect(patch, true, half_of(hu, scratch_patch, Half::low),
+                  half_of(hu, scratch_patch, Half::high), options.arith, poly, w);
+    bezier_bisect(scratch_patch, false, half_of(hv, out, Half::low), half_of(hv, out, Half::high),
+                  options.arith, poly, w);
+    return;
+  }
   bisect_u(patch, hu, scratch_patch, options, work);
   bisect_v(scratch_patch, hv, out, options, work);
 }
