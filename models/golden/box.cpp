@@ -33,11 +33,7 @@ Box box_of(const RationalPatch& patch) {
 }
 
 bool box_divides(const RationalPatch& patch, bool polynomial) {
-  if (!polynomial || !patch.factors.empty()) return true;
-  for (const HPoint& p : patch.points) {
-    if (p.w != 1.0) return true;
-  }
-  return false;
+  return !polynomial || !patch.factors.empty() || !all_weights_equal(patch.points, 1.0);
 }
 
 namespace {
@@ -75,18 +71,38 @@ Box box_in(const RationalPatch& patch, const ArithFormat& format) {
 }  // namespace
 
 Box box_of(const RationalPatch& patch, const ArithFormat& format, bool polynomial) {
-  if (!box_divides(patch, polynomial)) {
-    Box box;
-    if (patch.points.empty()) return box;
-    const HPoint& p0 = patch.points[0];
-    box.lo = box.hi = Vec3(p0.x, p0.y, p0.z);
-    for (const HPoint& p : patch.points) {
-      box.lo = glm::min(box.lo, Vec3(p.x, p.y, p.z));
-      box.hi = glm::max(box.hi, Vec3(p.x, p.y, p.z));
-    }
-    return box;
+  return box_of_decided(patch, format, box_divides(patch, polynomial));
+}
+
+Box box_of_decided(const RationalPatch& patch, bool divides) {
+  if (divides) return box_of(patch);
+  Box box;
+  const std::size_t n = patch.points.size();
+  if (n == 0) return box;
+  const auto xyz = [&](std::size_t i) {
+    const HPoint& p = patch.points[i];
+    return Vec3(p.x, p.y, p.z);
+  };
+  box.lo = box.hi = xyz(0);
+  // Four points per step, reduced as a tree before meeting the running bounds: one
+  // dependent min/max per four points instead of per point. glm::min/max keep their first
+  // argument on ties, and every merge puts the earlier points first, so the bound is the
+  // earliest extreme point's coordinate as in the sequential loop (signed zeros included).
+  std::size_t i = 1;
+  for (; i + 4 <= n; i += 4) {
+    const Vec3 a = xyz(i), b = xyz(i + 1), c = xyz(i + 2), d = xyz(i + 3);
+    box.lo = glm::min(box.lo, glm::min(glm::min(a, b), glm::min(c, d)));
+    box.hi = glm::max(box.hi, glm::max(glm::max(a, b), glm::max(c, d)));
   }
-  if (format.format == NumberFormat::fp64) return box_of(patch);
+  for (; i < n; ++i) {
+    box.lo = glm::min(box.lo, xyz(i));
+    box.hi = glm::max(box.hi, xyz(i));
+  }
+  return box;
+}
+
+Box box_of_decided(const RationalPatch& patch, const ArithFormat& format, bool divides) {
+  if (!divides || format.format == NumberFormat::fp64) return box_of_decided(patch, divides);
   return with_number_type(format, [&](auto zero) { return box_in<decltype(zero)>(patch, format); });
 }
 

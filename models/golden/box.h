@@ -31,6 +31,13 @@ Box box_of(const RationalPatch& patch);
 Box box_of(const RationalPatch& patch, const ArithFormat& format, bool polynomial);
 // Whether the box unit divides for `patch` (false: polynomial with all weights 1).
 bool box_divides(const RationalPatch& patch, bool polynomial);
+// The same boxes for a caller that has already asked box_divides (which scans the weights):
+// box_of(patch, format, polynomial) is box_of_decided(patch, format, box_divides(patch,
+// polynomial)), and the fp64 box_of(patch) of a patch with box_divides false is
+// box_of_decided(patch, false) bit for bit (x / 1 = x). `divides` false requires every
+// weight to be 1 and no factors.
+Box box_of_decided(const RationalPatch& patch, const ArithFormat& format, bool divides);
+Box box_of_decided(const RationalPatch& patch, bool divides);
 
 struct RayBoxHit {
   bool hit = false;

@@ -164,9 +164,17 @@ struct Search {
     if (params.hit != HitPolicy::nearest) done = true;
   }
 
+  // box_of(patch) bit for bit; skip.polynomial spares the divisions of weight-1 patches
+  // here as in the box unit (box_divides).
+  Box exact_box(const RationalPatch& patch) const {
+    return box_of_decided(patch, box_divides(patch, dp.options.polynomial_fast_path));
+  }
+
   void leaf(const RationalPatch& patch, double t_near) {
     PatchHit h;
-    if (!estimate(patch, t_near, params.max_depth, box_of(patch), h)) ++counters.newton_fallbacks;
+    if (!estimate(patch, t_near, params.max_depth, exact_box(patch), h)) {
+      ++counters.newton_fallbacks;
+    }
     accept(h);
   }
 
@@ -175,7 +183,7 @@ struct Search {
   // node's subtree tries no more stops.
   bool stop_early(const RationalPatch& patch, int depth, double t_near, bool& declined) {
     if (!cone || declined || !(t_near > ray.t_min)) return false;
-    const Box box = box_of(patch);
+    const Box box = exact_box(patch);
     const double width = ray.cone_width + ray.cone_spread * t_near * direction_length;
     if (!(box.diagonal() < params.footprint_scale * width)) return false;
     PatchHit h;
