@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -70,39 +71,51 @@ Box box_in(const RationalPatch& patch, const ArithFormat& format) {
 
 }  // namespace
 
-Box box_of(const RationalPatch& patch, const ArithFormat& format, bool polynomial) {
-  return box_of_decided(patch, format, box_divides(patch, polynomial));
-}
+namespace {
 
-Box box_of_decided(const RationalPatch& patch, bool divides) {
-  if (divides) return box_of(patch);
-  Box box;
-  const std::size_t n = patch.points.size();
-  if (n == 0) return box;
-  const auto xyz = [&](std::size_t i) {
-    const HPoint& p = patch.points[i];
-    return Vec3(p.x, p.y, p.z);
+// The box of the points' x, y, z when every weight is exactly 1 and there are no factors
+// (x / 1 = x: box_of(patch) bit for bit), with the weight check in the same pass; false
+// (the box unset) at the first other weight. Four points per step, reduced as a tree before
+// meeting the running bounds: one dependent min/max per four points instead of per point.
+// glm::min/max keep their first argument on ties and every merge puts the earlier points
+// first, so each bound is the earliest extreme point's coordinate, as in box_of's
+// sequential loop (signed zeros included).
+bool unit_weight_box(const RationalPatch& patch, Box& box) {
+  const std::vector<HPoint>& pts = patch.points;
+  const std::size_t n = pts.size();
+  if (!patch.factors.empty() || n == 0) return n == 0 && patch.factors.empty();
+  const auto xyz = [&](std::size_t i) { return Vec3(pts[i].x, pts[i].y, pts[i].z); };
+  const auto off_one = [&](std::size_t i) {  // non-zero unless w is exactly 1
+    std::uint64_t b;
+    std::memcpy(&b, &pts[i].w, sizeof b);
+    return b ^ 0x3ff0000000000000u;
   };
+  if (off_one(0) != 0) return false;
   box.lo = box.hi = xyz(0);
-  // Four points per step, reduced as a tree before meeting the running bounds: one
-  // dependent min/max per four points instead of per point. glm::min/max keep their first
-  // argument on ties, and every merge puts the earlier points first, so the bound is the
-  // earliest extreme point's coordinate as in the sequential loop (signed zeros included).
   std::size_t i = 1;
   for (; i + 4 <= n; i += 4) {
+    if ((off_one(i) | off_one(i + 1) | off_one(i + 2) | off_one(i + 3)) != 0) return false;
     const Vec3 a = xyz(i), b = xyz(i + 1), c = xyz(i + 2), d = xyz(i + 3);
     box.lo = glm::min(box.lo, glm::min(glm::min(a, b), glm::min(c, d)));
     box.hi = glm::max(box.hi, glm::max(glm::max(a, b), glm::max(c, d)));
   }
   for (; i < n; ++i) {
+    if (off_one(i) != 0) return false;
     box.lo = glm::min(box.lo, xyz(i));
     box.hi = glm::max(box.hi, xyz(i));
   }
-  return box;
+  return true;
 }
 
-Box box_of_decided(const RationalPatch& patch, const ArithFormat& format, bool divides) {
-  if (!divides || format.format == NumberFormat::fp64) return box_of_decided(patch, divides);
+}  // namespace
+
+Box box_of(const RationalPatch& patch, const ArithFormat& format, bool polynomial,
+           bool* divided) {
+  Box box;
+  const bool undivided = polynomial && unit_weight_box(patch, box);
+  if (divided) *divided = !undivided;
+  if (undivided) return box;
+  if (format.format == NumberFormat::fp64) return box_of(patch);
   return with_number_type(format, [&](auto zero) { return box_in<decltype(zero)>(patch, format); });
 }
 

@@ -28,16 +28,12 @@ Box box_of(const RationalPatch& patch);
 // weight c is divided per point as before: dividing only the six bounds would also be exact
 // (division by c > 0 rounds monotonically) but costs the unit more cycles than its
 // pipelined per-point divider for the patch sizes of the paper (16 points).
-Box box_of(const RationalPatch& patch, const ArithFormat& format, bool polynomial);
+// `divided`, when given, receives whether the unit divided (box_divides(patch,
+// polynomial)): the weights are checked in the same pass as the box, not scanned again.
+Box box_of(const RationalPatch& patch, const ArithFormat& format, bool polynomial,
+           bool* divided = nullptr);
 // Whether the box unit divides for `patch` (false: polynomial with all weights 1).
 bool box_divides(const RationalPatch& patch, bool polynomial);
-// The same boxes for a caller that has already asked box_divides (which scans the weights):
-// box_of(patch, format, polynomial) is box_of_decided(patch, format, box_divides(patch,
-// polynomial)), and the fp64 box_of(patch) of a patch with box_divides false is
-// box_of_decided(patch, false) bit for bit (x / 1 = x). `divides` false requires every
-// weight to be 1 and no factors.
-Box box_of_decided(const RationalPatch& patch, const ArithFormat& format, bool divides);
-Box box_of_decided(const RationalPatch& patch, bool divides);
 
 struct RayBoxHit {
   bool hit = false;

@@ -167,7 +167,7 @@ struct Search {
   // box_of(patch) bit for bit; skip.polynomial spares the divisions of weight-1 patches
   // here as in the box unit (box_divides).
   Box exact_box(const RationalPatch& patch) const {
-    return box_of_decided(patch, box_divides(patch, dp.options.polynomial_fast_path));
+    return box_of(patch, ArithFormat{}, dp.options.polynomial_fast_path);
   }
 
   void leaf(const RationalPatch& patch, double t_near) {

@@ -305,8 +305,14 @@ void unit_interval(const std::vector<double>& knots, double a, double b,
   for (std::size_t i = 0; i < knots.size(); ++i) out[i] = (knots[i] - a) / width;
 }
 
-void bezier_bisect(const RationalPatch& in, bool along_u, RationalPatch* low,
-                   RationalPatch* high, const ArithFormat& format, bool polynomial,
+// Whether a Bézier bisection takes the polynomial path: already known (a half of a patch
+// checked before: halves inherit it), or found by the bisection itself (kUnknown).
+enum class PolyPath { unknown, yes, no };
+
+PolyPath poly_path(bool polynomial) { return polynomial ? PolyPath::yes : PolyPath::no; }
+
+bool bezier_bisect(const RationalPatch& in, bool along_u, RationalPatch* low,
+                   RationalPatch* high, const SubdivisionOptions& options, PolyPath path,
                    SubdivisionWork& w);
 
 // One bisecting unit along u (curves are the columns) or v (the rows).
@@ -316,8 +322,8 @@ void bisect(const RationalPatch& in, bool along_u, Half half, RationalPatch& out
   if (takes_bezier_path(in, options)) {
     SubdivisionWork local;
     bezier_bisect(in, along_u, half == Half::low ? &out : nullptr,
-                  half == Half::high ? &out : nullptr, options.arith,
-                  takes_polynomial_path(in, options), work ? *work : local);
+                  half == Half::high ? &out : nullptr, options, PolyPath::unknown,
+                  work ? *work : local);
     return;
   }
   Scratch& sc = scratch();
@@ -381,30 +387,35 @@ void bisect(const RationalPatch& in, bool along_u, Half half, RationalPatch& out
 }
 
 // Midpoint de Casteljau on one curve of k points: the triangle's left edge is the low
-// half, its right edge the high half; both come from the same triangle.
+// half, its right edge the high half; both come from the same triangle. Returns whether
+// every input w equals `c` (the polynomial test, made on the loads the triangle needs
+// anyway). The lane-dependent work (adds, halvings) is counted by the caller.
 // W = false (polynomial, weight c): (c + c) / 2 = c exactly, so the skipped w lane would
-// have held c and the 3-lane result is bit-identical to the 4-lane one. `Counted` is the
-// number of lanes the work counts (the chip's): bezier_bisect runs a polynomial fp64 curve
-// as W = true, Counted = 3 (see there).
-template <class T, bool W, long Counted = Lanes<T, W>::kLanes>
-void casteljau_curve(int k, const HPoint* in, int in_stride, HPoint* low, HPoint* high,
-                     int out_stride, double weight, SubdivisionWork& w) {
+// have held c and the 3-lane result is bit-identical to the 4-lane one.
+template <class T, bool W>
+bool casteljau_curve(int k, const HPoint* in, int in_stride, HPoint* low, HPoint* high,
+                     int out_stride, double weight, double c, SubdivisionWork& w) {
   using L = Lanes<T, W>;
+  if (k < 1) return true;  // (orders are >= 2: tells the compiler q[0] is loaded)
   L q[kMaxOrder];
   const T half = load<T>(0.5);
-  for (int a = 0; a < k; ++a) q[a] = L::from(in[a * in_stride]);
+  bool same = true;
+  for (int a = 0; a < k; ++a) {
+    const HPoint& p = in[a * in_stride];
+    same &= p.w == c;
+    q[a] = L::from(p);
+  }
   if (low) low[0] = q[0].to_hpoint(weight);
   if (high) high[(k - 1) * out_stride] = q[k - 1].to_hpoint(weight);
   for (int r = 1; r < k; ++r) {
     for (int i = 0; i < k - r; ++i) q[i] = L::midpoint(q[i], q[i + 1], half);
     if (low) low[r * out_stride] = q[0].to_hpoint(weight);
     if (high) high[(k - 1 - r) * out_stride] = q[k - 1 - r].to_hpoint(weight);
-    w.adds += Counted * (k - r);
-    w.halvings += Counted * (k - r);
   }
   const long written = (low ? 1 : 0) + (high ? 1 : 0);
   w.copied_points += written;
   w.new_points += written * (k - 1);
+  return same;
 }
 
 void bezier_half_shape(const RationalPatch& in, bool along_u, Half half, RationalPatch& out) {
@@ -424,8 +435,9 @@ void bezier_half_shape(const RationalPatch& in, bool along_u, Half half, Rationa
 }
 
 // Bisects a Bézier patch along one axis into `low` and/or `high` (either may be null).
-void bezier_bisect(const RationalPatch& in, bool along_u, RationalPatch* low,
-                   RationalPatch* high, const ArithFormat& format, bool polynomial,
+// Returns whether it took the polynomial path (takes_polynomial_path(in, options)).
+bool bezier_bisect(const RationalPatch& in, bool along_u, RationalPatch* low,
+                   RationalPatch* high, const SubdivisionOptions& options, PolyPath path,
                    SubdivisionWork& w) {
   if (!in.factors.empty()) {
     throw std::invalid_argument("bezier_subpatches_of: patch carries postponed factors");
@@ -438,30 +450,50 @@ void bezier_bisect(const RationalPatch& in, bool along_u, RationalPatch* low,
   const int k = along_u ? in.order_u : in.order_v;
   const int curves = along_u ? in.count_v : in.count_u;
   const int stride = along_u ? in.count_v : 1;
-  const double weight = polynomial ? in.points[0].w : 1.0;
+  const double c = in.points.empty() ? 1.0 : in.points[0].w;
+  const auto run = [&](auto zero, auto four_lanes, double weight) {
+    using T = decltype(zero);
+    bool same = true;
+    for (int j = 0; j < curves; ++j) {
+      const std::size_t start = static_cast<std::size_t>(along_u ? j : j * in.count_v);
+      HPoint* lo = low ? &low->points[start] : nullptr;
+      HPoint* hi = high ? &high->points[start] : nullptr;
+      same &= casteljau_curve<T, decltype(four_lanes)::value>(k, &in.points[start], stride, lo,
+                                                               hi, stride, weight, c, w);
+    }
+    return same;
+  };
   // In fp64 the w lane of a polynomial curve (every w == c, c != 0 so the equality is bit
   // for bit) holds (c + c) / 2 = c exactly at every level unless c + c overflows: the
   // 4-lane kernel's output is then the 3-lane one bit for bit. It runs faster on the host:
   // with the w lane unused the compiler drops it and packs (x, y, z) across the lanes'
   // 16-byte pairs (shuffles and spills: perf, casteljau_curve<double, false> 1.5x the
-  // 4-lane time). The work still counts three lanes.
-  const bool four_lane_w = polynomial && weight != 0.0 && std::isfinite(weight + weight);
-  with_number_type(format, [&](auto zero) {
-    using T = decltype(zero);
-    for (int c = 0; c < curves; ++c) {
-      const std::size_t start = static_cast<std::size_t>(along_u ? c : c * in.count_v);
-      HPoint* lo = low ? &low->points[start] : nullptr;
-      HPoint* hi = high ? &high->points[start] : nullptr;
-      if (std::is_same_v<T, double> && four_lane_w) {
-        casteljau_curve<T, true, Lanes<T, false>::kLanes>(k, &in.points[start], stride, lo, hi,
-                                                          stride, weight, w);
-      } else if (polynomial) {
-        casteljau_curve<T, false>(k, &in.points[start], stride, lo, hi, stride, weight, w);
-      } else {
-        casteljau_curve<T, true>(k, &in.points[start], stride, lo, hi, stride, weight, w);
-      }
+  // 4-lane time). So fp64 runs the 4-lane kernel first and learns from its loads whether
+  // the patch is polynomial (takes_polynomial_path of a Bézier patch without factors: the
+  // switch on and every w == c), with no separate scan of the weights.
+  const bool four_lane_w = c != 0.0 && std::isfinite(c + c);
+  bool polynomial = path == PolyPath::yes;
+  if (options.arith.format == NumberFormat::fp64 && path != PolyPath::no && four_lane_w) {
+    const bool same = run(0.0, std::true_type{}, 1.0);
+    if (path == PolyPath::unknown) {
+      polynomial = options.polynomial_fast_path && !in.points.empty() && same;
     }
-  });
+  } else {
+    if (path == PolyPath::unknown) polynomial = takes_polynomial_path(in, options);
+    with_number_type(options.arith, [&](auto zero) {
+      if (polynomial) {
+        run(zero, std::false_type{}, c);
+      } else {
+        run(zero, std::true_type{}, 1.0);
+      }
+    });
+  }
+  // The chip's lanes: three on the polynomial path (the w lane is skipped).
+  const long lanes = polynomial ? Lanes<double, false>::kLanes : Lanes<double, true>::kLanes;
+  const long steps = static_cast<long>(curves) * k * (k - 1) / 2;  // sum of k - r, r = 1..k-1
+  w.adds += lanes * steps;
+  w.halvings += lanes * steps;
+  return polynomial;
 }
 
 void bezier_quadrants(const RationalPatch& patch, Quad& out, const SubdivisionOptions& options,
@@ -470,10 +502,10 @@ void bezier_quadrants(const RationalPatch& patch, Quad& out, const SubdivisionOp
   SubdivisionWork& w = work ? *work : local;
   Scratch& sc = scratch();
   // Halves of a polynomial patch are polynomial (same weight): one check for all three.
-  const bool poly = takes_polynomial_path(patch, options);
-  bezier_bisect(patch, true, &sc.low_u, &sc.high_u, options.arith, poly, w);
-  bezier_bisect(sc.low_u, false, &out[0], &out[1], options.arith, poly, w);
-  bezier_bisect(sc.high_u, false, &out[2], &out[3], options.arith, poly, w);
+  const PolyPath path =
+      poly_path(bezier_bisect(patch, true, &sc.low_u, &sc.high_u, options, PolyPath::unknown, w));
+  bezier_bisect(sc.low_u, false, &out[0], &out[1], options, path, w);
+  bezier_bisect(sc.high_u, false, &out[2], &out[3], options, path, w);
 }
 
 }  // namespace
@@ -582,14 +614,14 @@ void subpatch_of(const RationalPatch& patch, int digit, RationalPatch& out,
     // Bézier and polynomial properties, as in bezier_quadrants).
     SubdivisionWork local;
     SubdivisionWork& w = work ? *work : local;
-    const bool poly = takes_polynomial_path(patch, options);
     const auto half_of = [](Half h, RationalPatch& p, Half want) {
       return h == want ? &p : nullptr;
     };
-    bezier_bisect(patch, true, half_of(hu, scratch_patch, Half::low),
-                  half_of(hu, scratch_patch, Half::high), options.arith, poly, w);
+    const bool poly = bezier_bisect(patch, true, half_of(hu, scratch_patch, Half::low),
+                                    half_of(hu, scratch_patch, Half::high), options,
+                                    PolyPath::unknown, w);
     bezier_bisect(scratch_patch, false, half_of(hv, out, Half::low), half_of(hv, out, Half::high),
-                  options.arith, poly, w);
+                  options, poly_path(poly), w);
     return;
   }
   bisect_u(patch, hu, scratch_patch, options, work);
@@ -609,8 +641,7 @@ void bisect_halves(const RationalPatch& in, bool along_u, RationalPatch* low,
     SubdivisionWork local;
     SubdivisionWork& w = work ? *work : local;
     w.bezier_path = true;
-    w.polynomial_path = takes_polynomial_path(in, options);
-    bezier_bisect(in, along_u, low, high, options.arith, w.polynomial_path, w);
+    w.polynomial_path = bezier_bisect(in, along_u, low, high, options, PolyPath::unknown, w);
     return;
   }
   if (low) bisect(in, along_u, Half::low, *low, options, work);

@@ -27,9 +27,9 @@ std::int64_t BoxUnit::row_cycles(std::int64_t points, bool first_row, bool divid
 
 void BoxUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {
   BoxRequest& r = request_of<BoxRequest>(trans);
-  const bool divide = divides(*r.patch);  // one weight scan for the box and the cycles
+  bool divide = true;  // found in the box's own pass over the points (box_divides)
   arith_.begin();
-  r.box = box_of_decided(*r.patch, format_, divide);
+  r.box = box_of(*r.patch, format_, polynomial_, &divide);
   arith_.add();
   const auto n = static_cast<std::int64_t>(r.patch->points.size());
   r.cycles = cycles_for(n, divide);
