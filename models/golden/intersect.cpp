@@ -47,6 +47,7 @@ RayCounters& RayCounters::operator+=(const RayCounters& other) {
   adaptive_declined += other.adaptive_declined;
   early_exits += other.early_exits;
   early_exit_entries += other.early_exit_entries;
+  any_refinements_skipped += other.any_refinements_skipped;
   return *this;
 }
 
@@ -146,16 +147,22 @@ struct Search {
   // box estimate, or Newton converged.
   bool estimate(const RationalPatch& patch, double t_near, int depth, const Box& box,
                 PatchHit& h) const {
+    box_estimate(patch, t_near, depth, box, h);
+    return params.leaf != LeafEstimate::newton ||
+           refine_newton(root, ray, params, patch.u_min(), patch.u_max(), patch.v_min(),
+                         patch.v_max(), h);
+  }
+
+  // LeafEstimate::box: the box entry t_near; the leaf's knots are in the root's parameters,
+  // so its domain centre is (u, v).
+  static void box_estimate(const RationalPatch& patch, double t_near, int depth,
+                           const Box& box, PatchHit& h) {
     h.hit = true;
     h.t = t_near;
-    // The leaf's knots are in the root's parameters, so its domain centre is (u, v).
-    const double u0 = patch.u_min(), u1 = patch.u_max();
-    const double v0 = patch.v_min(), v1 = patch.v_max();
-    h.u = 0.5 * (u0 + u1);
-    h.v = 0.5 * (v0 + v1);
+    h.u = 0.5 * (patch.u_min() + patch.u_max());
+    h.v = 0.5 * (patch.v_min() + patch.v_max());
     h.depth = depth;
     h.leaf_box = box;
-    return params.leaf != LeafEstimate::newton || refine_newton(root, ray, params, u0, u1, v0, v1, h);
   }
 
   void accept(const PatchHit& h) {
@@ -172,7 +179,12 @@ struct Search {
 
   void leaf(const RationalPatch& patch, double t_near) {
     PatchHit h;
-    if (!estimate(patch, t_near, params.max_depth, exact_box(patch), h)) {
+    if (params.hit == HitPolicy::occlusion && params.leaf == LeafEstimate::newton) {
+      // The leaf is the answer whatever Newton does, and the caller asks no more than hit
+      // or miss (intersect.h): keep the box estimate.
+      box_estimate(patch, t_near, params.max_depth, exact_box(patch), h);
+      ++counters.any_refinements_skipped;
+    } else if (!estimate(patch, t_near, params.max_depth, exact_box(patch), h)) {
       ++counters.newton_fallbacks;
     }
     accept(h);

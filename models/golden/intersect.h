@@ -26,7 +26,16 @@ namespace rbsim {
 enum class HitPolicy {
   first,    // paper: the first leaf reached in sorted order
   nearest,  // keep popping while a stacked box's t_near is below the best hit
-  any       // stop at the first leaf (shadow rays)
+  any,      // stop at the first leaf
+  // `any` for a caller that asks only whether something is hit (the renderer's shadow rays
+  // under skip.any_hit): the same traversal, so the same hit or miss and the same chip
+  // work, but the full-depth leaf that ends it is not refined by Newton (a leaf is a hit
+  // whatever Newton does: it refines t, u, v or falls back to the leaf estimate) and the
+  // scene query evaluates no normal. Such a hit's t is the leaf box's entry t_near and
+  // (u, v) the leaf cell's centre (LeafEstimate::box), not the crossing, unless the
+  // traversal ended at an adaptive-depth stop (Newton decides those, so they stay refined);
+  // SceneHit::normal is left zero. Not a setting: intersect.hit any keeps refined hits.
+  occlusion
 };
 enum class LeafEstimate {
   box,    // t_near of the leaf box, (u, v) at the centre of the leaf's domain
@@ -90,6 +99,8 @@ struct RayCounters {
   // first/any: traversals that ended at their first leaf with path-stack entries left
   // pending (abandoned work; a skip.any_hit saving), and those entries.
   std::int64_t early_exits = 0, early_exit_entries = 0;
+  // occlusion (skip.any_hit): full-depth leaves whose Newton refinement was skipped.
+  std::int64_t any_refinements_skipped = 0;
 
   RayCounters& operator+=(const RayCounters& other);
 };

@@ -132,7 +132,10 @@ TileResult Renderer::render_tile(const Tile& tile) {
 
   // Shadow rays stop at their first hit unless skip.any_hit is off (same image: a shadow
   // ray only asks whether something blocks the light).
-  const HitPolicy shadow_policy = config_.settings.skip.any_hit ? HitPolicy::any : HitPolicy::nearest;
+  // `occlusion` is `any` without the refinement of the answering leaf and without its
+  // normal (intersect.h): the renderer reads nothing but results[i].hit of a shadow ray.
+  const HitPolicy shadow_policy =
+      config_.settings.skip.any_hit ? HitPolicy::occlusion : HitPolicy::nearest;
   std::vector<TraceResult> results;
   auto account = [&](const RayQuery& q, const TraceResult& r, int pixel) {
     out.stats.rays[static_cast<std::size_t>(q.kind)] += 1;
@@ -246,7 +249,7 @@ TileResult Renderer::render_tile(const Tile& tile) {
           ++out.stats.shadowed;
           // `any`: the query stopped at this first blocking patch, and its traversal at
           // the first leaf (RayCounters::early_exits counts the pending work left).
-          if (shadow_queries[i].policy == HitPolicy::any) ++out.stats.shadow_first_hit_exits;
+          if (shadow_queries[i].policy == HitPolicy::occlusion) ++out.stats.shadow_first_hit_exits;
         } else {
           radiance[static_cast<std::size_t>(shadow_states[i].pixel)] += shadow_states[i].contribution;
         }

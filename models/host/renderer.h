@@ -4,7 +4,7 @@
 // process, and merged into the same frame (--jobs, Ctrl-C partial frames).
 //
 // Per pixel: the primary ray (AOVs Z, N, patch, u, v come from it); at every hit an
-// ambient term, one shadow ray per light facing the surface (policy any; nearest with
+// ambient term, one shadow ray per light facing the surface (policy occlusion; nearest with
 // skip.any_hit off), and a mirror ray while the material reflects and the depth is below
 // render.max_depth; misses add the background. Rays carry cones (ray.h) for
 // skip.adaptive_depth: primary rays the pixel's footprint, secondary rays start with the
@@ -55,7 +55,7 @@ struct FrameStats {
   std::array<std::int64_t, 3> rays{};  // by RayKind
   std::int64_t primary_hits = 0;
   std::int64_t shadowed = 0;           // shadow rays that hit (light blocked)
-  // skip.any_hit: shadow rays whose query stopped at their first hit (policy any).
+  // skip.any_hit: shadow rays whose query stopped at their first hit (policy occlusion).
   std::int64_t shadow_first_hit_exits = 0;
   std::array<std::int64_t, 3> nodes_by_kind{};  // chip nodes subdivided, by RayKind
   RayCounters chip;                    // summed; stack depths are maxima

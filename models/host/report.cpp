@@ -29,7 +29,8 @@ nlohmann::json counters_json(const RayCounters& c) {
           {"adaptive_levels_skipped", c.adaptive_levels_skipped},
           {"adaptive_declined", c.adaptive_declined},
           {"early_exits", c.early_exits},
-          {"early_exit_entries", c.early_exit_entries}};
+          {"early_exit_entries", c.early_exit_entries},
+          {"any_refinements_skipped", c.any_refinements_skipped}};
 }
 
 // Every skip.* key of the registry with its value and its rows of skip_savings().
@@ -100,9 +101,14 @@ const std::vector<SkipSaving>& skip_savings() {
          return s.chip.adaptive_levels_skipped;
        }},
       {"skip.any_hit", "shadow_first_hit_exits",
-       "blocked shadow rays that stopped at their first hit (policy any)",
+       "blocked shadow rays that stopped at their first hit (policy occlusion)",
        [](const RunConfig&, const FrameStats& s, const EngineReport&) {
          return s.shadow_first_hit_exits;
+       }},
+      {"skip.any_hit", "any_refinements_skipped",
+       "answering leaves of shadow rays not refined by Newton (hit or miss only)",
+       [](const RunConfig&, const FrameStats& s, const EngineReport&) {
+         return s.chip.any_refinements_skipped;
        }},
       {"skip.any_hit", "pending_entries_abandoned",
        "path-stack entries left untraversed by first/any exits (all ray kinds)",

@@ -26,7 +26,7 @@ const char* to_string(RayKind kind);
 
 struct RayQuery {
   Ray ray;
-  HitPolicy policy = HitPolicy::nearest;  // shadow rays: any
+  HitPolicy policy = HitPolicy::nearest;  // shadow rays: occlusion
   RayKind kind = RayKind::primary;
 };
 

@@ -85,6 +85,8 @@ SceneHit intersect_scene(const Scene& scene, const Ray& ray, const IntersectPara
                          const QueryOptions& options, HostCounters* host) {
   HostCounters local;
   HostCounters& hc = host != nullptr ? *host : local;
+  // Both stop at the first patch hit (its traversal stopped at its first leaf).
+  const bool any = params.hit == HitPolicy::any || params.hit == HitPolicy::occlusion;
   SceneHit best;
   PatchHit best_patch;
   auto send = [&](int index) {
@@ -104,7 +106,7 @@ SceneHit intersect_scene(const Scene& scene, const Ray& ray, const IntersectPara
     // Every patch in scene order (also the path for a Scene whose BVH is stale or absent).
     for (std::size_t i = 0; i < scene.patches.size(); ++i) {
       send(static_cast<int>(i));
-      if (best.hit && params.hit == HitPolicy::any) break;
+      if (best.hit && any) break;
     }
   } else {
     const RayBoxTester tester(ray);
@@ -127,7 +129,7 @@ SceneHit intersect_scene(const Scene& scene, const Ray& ray, const IntersectPara
       if (best.hit && best.t < next.t_near) break;
       if (next.is_patch == 1) {
         send(next.index);
-        if (best.hit && params.hit == HitPolicy::any) break;
+        if (best.hit && any) break;
         continue;
       }
       ++hc.bvh_nodes;
@@ -154,8 +156,11 @@ SceneHit intersect_scene(const Scene& scene, const Ray& ray, const IntersectPara
     best.u = best_patch.u;
     best.v = best_patch.v;
     best.point = ray.at(best.t);
-    best.normal =
-        evaluate(scene.patches[static_cast<std::size_t>(best.patch)], best.u, best.v).normal;
+    // occlusion: the caller asks only hit or miss (intersect.h); the normal stays zero.
+    if (params.hit != HitPolicy::occlusion) {
+      best.normal =
+          evaluate(scene.patches[static_cast<std::size_t>(best.patch)], best.u, best.v).normal;
+    }
   }
   return best;
 }

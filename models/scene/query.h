@@ -59,8 +59,9 @@ struct QueryOptions {
   // true: the host BVH culls and orders candidates; false: every patch is sent in scene
   // order (the chip's root box test rejects the misses). Both give the same nearest hit.
   bool host_bvh = true;
-  // Renderer (not the query): shadow rays use HitPolicy::any, stopping at their first hit;
-  // false: nearest. Same image (a shadow ray only asks whether anything blocks it).
+  // Renderer (not the query): shadow rays use HitPolicy::occlusion (`any`, stopping at
+  // their first hit, which is not refined); false: nearest. Same image (a shadow ray only
+  // asks whether anything blocks it).
   bool any_hit = true;
   // The chip's AT pipeline is timed from its schedule, so waiting or idle units cost no
   // simulation events (models/tlm/subdivision_unit.h); false: one process per unit.
@@ -85,8 +86,9 @@ using PatchIntersector = std::function<PatchHit(int patch, const Ray& ray, RayCo
 // the next box; patches whose root box the ray misses are not sent (the chip's own root
 // box test would reject them with the same kernel). `first` and `nearest` keep the
 // per-patch hit with the smallest (t, patch index), so the result does not depend on the
-// order candidates are sent in; `any` stops at the first patch hit. Chip counters are
-// summed over the patches sent; host work goes to `host` when given.
+// order candidates are sent in; `any` and `occlusion` stop at the first patch hit (an
+// occlusion hit gets no normal). Chip counters are summed over the patches sent; host work
+// goes to `host` when given.
 SceneHit intersect_scene(const Scene& scene, const Ray& ray, const IntersectParams& params,
                          RayCounters& counters, const PatchIntersector& intersect,
                          const QueryOptions& options = {}, HostCounters* host = nullptr);

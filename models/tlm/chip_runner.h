@@ -43,8 +43,9 @@ class ChipSession {
   ChipSession& operator=(const ChipSession&) = delete;
 
   // Runs one batch: results[i] answers rays[i] (resized). `policies` is empty (every ray
-  // uses params.hit) or one hit policy per ray (shadow rays: any). A ray's result does not
-  // depend on the other rays of the batch: every root patch starts with empty stacks.
+  // uses params.hit) or one hit policy per ray (shadow rays: occlusion). A ray's result
+  // does not depend on the other rays of the batch: every root patch starts with empty
+  // stacks.
   void run(const std::vector<Ray>& rays, const std::vector<HitPolicy>& policies,
            std::vector<ChipRayResult>& results);
   std::vector<ChipRayResult> run(const std::vector<Ray>& rays);

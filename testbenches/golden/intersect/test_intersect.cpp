@@ -225,6 +225,39 @@ TEST(IntersectPolicies, NearestNeverFartherThanFirstAndAnyMatchesFirst) {
   std::printf("teapot patch hits %d, first farther than nearest %d\n", hits, first_not_nearest);
 }
 
+TEST(IntersectPolicies, OcclusionIsAnyWithTheLeafUnrefined) {
+  // skip.any_hit's shadow rays: the same traversal as `any` (hit or miss, counters, leaf),
+  // with the answering full-depth leaf's box estimate instead of Newton. Rays without a
+  // cone, so every hit is a full-depth leaf.
+  const auto patches = teapot();
+  RaySampler sampler(box_of_all(patches), 11);
+  int hits = 0;
+  for (int r = 0; r < 200; ++r) {
+    const Ray ray = sampler.next();
+    for (const RationalPatch& patch : patches) {
+      IntersectParams params;
+      params.max_depth = 8;
+      params.hit = HitPolicy::any;
+      RayCounters any_c, occ_c, box_c;
+      const PatchHit any = intersect_patch(patch, ray, params, any_c);
+      params.hit = HitPolicy::occlusion;
+      const PatchHit occ = intersect_patch(patch, ray, params, occ_c);
+      params.hit = HitPolicy::any;
+      params.leaf = LeafEstimate::box;
+      const PatchHit box = intersect_patch(patch, ray, params, box_c);
+      ASSERT_EQ(any.hit, occ.hit);
+      EXPECT_TRUE(identical(box, occ));
+      EXPECT_EQ(occ_c.nodes, any_c.nodes);
+      EXPECT_EQ(occ_c.box_tests, any_c.box_tests);
+      EXPECT_EQ(occ_c.path_pops, any_c.path_pops);
+      EXPECT_EQ(occ_c.any_refinements_skipped, occ.hit ? 1 : 0);
+      EXPECT_EQ(any_c.any_refinements_skipped, 0);
+      hits += occ.hit;
+    }
+  }
+  EXPECT_GT(hits, 50);
+}
+
 TEST(IntersectPolicies, NearestFindsBothSidesOfASphere) {
   // From inside the sphere the only hit is the exit; from outside, the near side: the
   // sorted traversal and pruning must never return the far side.
