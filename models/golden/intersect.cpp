@@ -57,15 +57,24 @@ void count_kernel_paths(const RationalPatch& patch, const SubdivisionOptions& op
   if (takes_bezier_path(patch, options)) counters.bezier_bisections += bisections;
 }
 
+void count_kernel_paths(const KernelPath& path, int bisections, RayCounters& counters) {
+  if (path.polynomial) counters.polynomial_bisections += bisections;
+  if (path.bezier) counters.bezier_bisections += bisections;
+}
+
 void Datapath::subdivide(const RationalPatch& patch, Quad& out, RayCounters& counters) {
-  subpatches_of(patch, out, options);
+  SubdivisionWork work;
+  subpatches_of(patch, out, options, &work);
   counters.bisections += 3;  // Fig. 8: one u bisection, then a v bisection of each half
+  count_kernel_paths({work.bezier_path, work.polynomial_path}, 3, counters);
 }
 
 void Datapath::restore(const RationalPatch& patch, int digit, RationalPatch& out,
                        RayCounters& counters) {
-  subpatch_of(patch, digit, out, scratch_, options);
+  SubdivisionWork work;
+  subpatch_of(patch, digit, out, scratch_, options, &work);
   counters.bisections += 2;  // the u half, then the v half of it
+  count_kernel_paths({work.bezier_path, work.polynomial_path}, 2, counters);
 }
 
 void Datapath::divide(const RationalPatch& patch, RationalPatch& out, RayCounters& counters) {
@@ -279,10 +288,8 @@ void visit_recursive(Search& s, std::vector<Quad>& levels, const RationalPatch& 
     RationalPatch& divided = (*s.divided_levels)[static_cast<std::size_t>(depth)];
     s.dp.divide(patch, divided, s.counters);
     s.dp.subdivide(divided, quad, s.counters);
-    count_kernel_paths(divided, s.dp.options, 3, s.counters);
   } else {
     s.dp.subdivide(patch, quad, s.counters);
-    count_kernel_paths(patch, s.dp.options, 3, s.counters);
   }
   std::array<Child, 4> children;
   int n = 0;
@@ -366,8 +373,6 @@ void run_staged(Search& s, double root_t_near) {
       ++c.nodes;
       Quad& out = w.regs[1 - active];
       dp.subdivide(*current, out, c);
-      // Counted here, not in Datapath: every datapath (the chip's too) runs these kernels.
-      count_kernel_paths(*current, dp.options, 3, c);
       active = 1 - active;
       std::array<Child, 4> children;
       int n = 0;
@@ -418,7 +423,6 @@ void run_staged(Search& s, double root_t_near) {
         const int digit = static_cast<int>((e.digits >> (2 * k)) & 3u);
         RationalPatch& dest = w.restored[k & 1];
         dp.restore(*source, digit, dest, c);
-        count_kernel_paths(*source, dp.options, 2, c);
         ++c.resubdivisions;
         source = &dest;
       }

@@ -118,7 +118,9 @@ struct PatchHit {
 class Datapath {
  public:
   virtual ~Datapath() = default;
-  // Subdivision unit (Fig. 8): three bisections giving the four quadrants.
+  // Subdivision unit (Fig. 8): three bisections giving the four quadrants. subdivide and
+  // restore add their bisections to counters.bisections and, by the kernels' report, to
+  // the fast-path counters (count_kernel_paths).
   virtual void subdivide(const RationalPatch& patch, Quad& out, RayCounters& counters);
   // Restores quadrant `digit` of `patch` (two bisections), for a patch popped from the
   // path stack whose control points are not on chip.
@@ -164,11 +166,11 @@ class Datapath {
   RationalPatch scratch_;
 };
 
-// Adds `bisections` bisections of `patch` to the fast-path counters of `counters`
-// (polynomial_bisections, bezier_bisections) when they take those paths; every bisection of
-// one subdivision or restore takes the path of its input (halves inherit the property).
-void count_kernel_paths(const RationalPatch& patch, const SubdivisionOptions& options,
-                        int bisections, RayCounters& counters);
+// Adds `bisections` bisections to the fast-path counters of `counters`
+// (polynomial_bisections, bezier_bisections) when the kernel call reports (SubdivisionWork)
+// it took those paths: every bisection of one subdivision or restore takes the path of its
+// input (halves inherit the property).
+void count_kernel_paths(const KernelPath& path, int bisections, RayCounters& counters);
 
 // Conservative box margin of a format (box.h RayBoxTester::margin): a bound on how far
 // the control points of a subpatch at `max_depth`, subdivided in options.arith's format,

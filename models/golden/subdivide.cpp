@@ -502,10 +502,12 @@ void bezier_quadrants(const RationalPatch& patch, Quad& out, const SubdivisionOp
   SubdivisionWork& w = work ? *work : local;
   Scratch& sc = scratch();
   // Halves of a polynomial patch are polynomial (same weight): one check for all three.
-  const PolyPath path =
-      poly_path(bezier_bisect(patch, true, &sc.low_u, &sc.high_u, options, PolyPath::unknown, w));
-  bezier_bisect(sc.low_u, false, &out[0], &out[1], options, path, w);
-  bezier_bisect(sc.high_u, false, &out[2], &out[3], options, path, w);
+  const bool polynomial =
+      bezier_bisect(patch, true, &sc.low_u, &sc.high_u, options, PolyPath::unknown, w);
+  bezier_bisect(sc.low_u, false, &out[0], &out[1], options, poly_path(polynomial), w);
+  bezier_bisect(sc.high_u, false, &out[2], &out[3], options, poly_path(polynomial), w);
+  w.bezier_path = true;
+  w.polynomial_path = polynomial;
 }
 
 }  // namespace
@@ -596,11 +598,16 @@ void subpatches_of(const RationalPatch& patch, Quad& out, const SubdivisionOptio
   }
   Scratch& sc = scratch();
   bisect_u(patch, Half::low, sc.low_u, options, work);
+  const bool polynomial = work && work->polynomial_path;  // of `patch` (bisect sets it)
   bisect_u(patch, Half::high, sc.high_u, options, work);
   bisect_v(sc.low_u, Half::low, out[0], options, work);
   bisect_v(sc.low_u, Half::high, out[1], options, work);
   bisect_v(sc.high_u, Half::low, out[2], options, work);
   bisect_v(sc.high_u, Half::high, out[3], options, work);
+  if (work) {
+    work->bezier_path = false;
+    work->polynomial_path = polynomial;
+  }
 }
 
 void subpatch_of(const RationalPatch& patch, int digit, RationalPatch& out,
@@ -622,10 +629,17 @@ void subpatch_of(const RationalPatch& patch, int digit, RationalPatch& out,
                                     PolyPath::unknown, w);
     bezier_bisect(scratch_patch, false, half_of(hv, out, Half::low), half_of(hv, out, Half::high),
                   options, poly_path(poly), w);
+    w.bezier_path = true;
+    w.polynomial_path = poly;
     return;
   }
   bisect_u(patch, hu, scratch_patch, options, work);
+  const bool polynomial = work && work->polynomial_path;  // of `patch` (bisect sets it)
   bisect_v(scratch_patch, hv, out, options, work);
+  if (work) {
+    work->bezier_path = false;
+    work->polynomial_path = polynomial;
+  }
 }
 
 void bezier_subpatches_of(const RationalPatch& patch, Quad& out, SubdivisionWork* work) {

@@ -51,6 +51,8 @@ struct SubdivisionWork {
   long rescales = 0;
   // Which kernel path the call took (skip.bezier, skip.polynomial), so a caller timing it
   // need not test the patch again (each test loops over the patch: perf).
+  // subpatches_of and subpatch_of report their input patch's path (the first bisection's:
+  // the halves inherit it), the unit every bisection of the step is counted under.
   bool bezier_path = false;
   bool polynomial_path = false;
   // Range of |f| over every factor a Fig. 6 triangle produced (docs/numerics.md), when

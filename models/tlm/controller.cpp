@@ -29,6 +29,7 @@ class Controller::TimedDatapath : public Datapath {
     r.quad = &out;
     send(r);
     counters.bisections += 3;
+    count_kernel_paths(r.path, 3, counters);
     cp_read_pending_ = false;
   }
 
@@ -58,6 +59,7 @@ class Controller::TimedDatapath : public Datapath {
     r.out = &out;
     send(r);
     counters.bisections += 2;
+    count_kernel_paths(r.path, 2, counters);
   }
 
   // FactorRemedy::stage_division (Fig. 4 push_cp): timed on bisect_u's divider.

@@ -311,6 +311,7 @@ void SubdivisionUnit::subdivide(SubdivisionRequest& r, sc_core::sc_time& delay) 
   // A Bézier patch's halves are Bézier with the same weights: decided once for the three
   // bisections, as the golden subpatches_of does.
   const KernelPath path{u.work.bezier_path, u.work.polynomial_path};
+  r.path = path;
   BisectRequest v0{&low_u_, false, &q[0], &q[1]};
   BisectRequest v1{&high_u_, false, &q[2], &q[3]};
   if (path.bezier) v0.known = v1.known = &path;
@@ -347,6 +348,7 @@ void SubdivisionUnit::restore(SubdivisionRequest& r, sc_core::sc_time& delay) {
   RationalPatch& half = u_high ? high_u_ : low_u_;
   BisectRequest u{r.patch, true, u_high ? nullptr : &half, u_high ? &half : nullptr};
   transport(to_bisect_u, u, delay);
+  r.path = KernelPath{u.work.bezier_path, u.work.polynomial_path};
   BisectRequest v{&half, false, v_high ? nullptr : r.out, v_high ? r.out : nullptr};
   transport(u_high ? to_bisect_v1 : to_bisect_v0, v, delay);
   if (mode_ == TimingMode::lt) return;

@@ -45,6 +45,7 @@ struct SubdivisionRequest {
   RayBoxHit hit;                         // box_test (out)
   SortRequest* sort = nullptr;           // sort, test_quad (hits by digit, then the order)
   const Quad* lanes = nullptr;           // test_quad: the quadrants to test
+  KernelPath path;                       // subdivide, restore (out): the input's kernel path
   sc_core::sc_time sort_state;           // test_quad: between the last lane and the sort
 };
 
