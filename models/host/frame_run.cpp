@@ -1,6 +1,7 @@
 #include "frame_run.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -9,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <new>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -16,6 +18,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/mman.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -156,14 +159,19 @@ EngineReport receive_end(int fd) {
   return r;
 }
 
-// Worker w of n renders the tiles (column c, row r) with (c + r) % n == w: a checkerboard
-// for two workers. Whole tile rows per worker left them uneven where a frame's cost sits
-// in a few rows (default frame, --jobs 2: 1.80x; checkerboard: see README).
-bool worker_owns(const Tile& tile, int tile_size, int w, int n) {
-  return (tile.x0 / tile_size + tile.y0 / tile_size) % n == w;
-}
+// Tiles are dealt as workers free up: each takes the next untaken tile index from a
+// counter in memory shared by the forks, so no worker idles while another still has a
+// queue of expensive tiles (a fixed checkerboard split left --jobs 2 at 1.79x once lt got
+// faster: README). Worker 0 starts with tile 0 (the counter starts at 1), so a VCD trace,
+// worker 0's first rays, begins where --jobs 1's does. Every tile's results are
+// independent of which worker renders it and of the tiles before it (each batch starts
+// with the chip idle), so the merged outputs equal --jobs 1 whatever the deal.
+struct TileDealer {
+  std::atomic<std::size_t> next{1};
+};
+static_assert(std::atomic<std::size_t>::is_always_lock_free, "a shared counter across forks");
 
-[[noreturn]] void worker_main(int fd, int w, int n, const RunConfig& config,
+[[noreturn]] void worker_main(int fd, int w, TileDealer& dealer, const RunConfig& config,
                               const EngineSetup& setup) {
   try {
     RenderModel used = RenderModel::golden;
@@ -172,11 +180,12 @@ bool worker_owns(const Tile& tile, int tile_size, int w, int n) {
     const std::unique_ptr<TraceEngine> engine = make_trace_engine(own, used);
     Renderer renderer(config, *engine);
     const RenderSettings& rs = config.settings.render;
-    for (const Tile& tile : make_tiles(config.settings.camera.width,
-                                       config.settings.camera.height, rs.tile_size)) {
-      if (!worker_owns(tile, rs.tile_size, w, n)) continue;
+    const std::vector<Tile> tiles =
+        make_tiles(config.settings.camera.width, config.settings.camera.height, rs.tile_size);
+    for (std::size_t i = w == 0 ? 0 : dealer.next.fetch_add(1); i < tiles.size();
+         i = dealer.next.fetch_add(1)) {
       if (g_stop.load()) break;
-      send_tile(fd, renderer.render_tile(tile));
+      send_tile(fd, renderer.render_tile(tiles[i]));
     }
     engine->finish();
     send_end(fd, engine->report());
@@ -232,6 +241,15 @@ void reap_workers(std::vector<Worker>& workers, std::vector<std::string>& failur
 void render_parallel(const RunConfig& config, const EngineSetup& setup, int jobs,
                      Progress* progress, FrameRun& run) {
   std::vector<Worker> workers(static_cast<std::size_t>(jobs));
+  void* shared = ::mmap(nullptr, sizeof(TileDealer), PROT_READ | PROT_WRITE,
+                        MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+  if (shared == MAP_FAILED)
+    throw std::runtime_error(std::string("cannot map the tile counter: ") + std::strerror(errno));
+  TileDealer* dealer = new (shared) TileDealer;
+  struct Unmap {
+    void* p;
+    ~Unmap() { ::munmap(p, sizeof(TileDealer)); }
+  } unmap{shared};
   std::fflush(stdout);  // a fork must not inherit unwritten output and print it twice
   std::fflush(stderr);
   for (int w = 0; w < jobs; ++w) {
@@ -248,7 +266,7 @@ void render_parallel(const RunConfig& config, const EngineSetup& setup, int jobs
       for (const Worker& other : workers) {
         if (other.fd >= 0) ::close(other.fd);
       }
-      worker_main(p[1], w, jobs, config, setup);
+      worker_main(p[1], w, *dealer, config, setup);
     }
     ::close(p[1]);
     if (pid < 0) {
