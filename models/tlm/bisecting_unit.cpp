@@ -1,6 +1,7 @@
 #include "bisecting_unit.h"
 
 #include <algorithm>
+#include <atomic>
 #include <stdexcept>
 #include <string>
 
@@ -139,7 +140,11 @@ void BisectingUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_t
   arith_.begin();
   bisect_halves(*r.in, r.along_u, r.low, r.high, options_, &r.work, r.known);
   arith_.add();
+  // Read one by one: the compiler merged the two flags into a 2-byte load over the kernel's
+  // two 1-byte stores, which cannot forward from the store buffer (perf: ~40 % of this
+  // function). The signal fence only stops that merge (no instruction).
   const bool bezier = r.work.bezier_path;
+  std::atomic_signal_fence(std::memory_order_seq_cst);
   const bool polynomial = r.work.polynomial_path;
   const Shape shape{bezier, polynomial, r.along_u ? r.in->order_u : r.in->order_v,
                     bezier ? (r.along_u ? r.in->count_v : r.in->count_u) : 0,

@@ -1,5 +1,8 @@
 #include "box_unit.h"
 
+#include <new>
+#include <type_traits>
+
 namespace rbsim::tlm {
 
 BoxUnit::BoxUnit(sc_core::sc_module_name name, const BoxUnitParams& params,
@@ -30,7 +33,10 @@ void BoxUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& d
   BoxRequest& r = request_of<BoxRequest>(trans);
   bool divide = true;  // found in the box's own pass over the points (box_divides)
   arith_.begin();
-  r.box = box_of(*r.patch, format_, polynomial_, &divide);
+  // Constructed in place (C++17 elision: box_of writes r.box itself); assigning its result
+  // copied the box right after its stores, a store-forwarding stall (perf).
+  static_assert(std::is_trivially_destructible_v<Box>, "r.box is overwritten, not destroyed");
+  ::new (static_cast<void*>(&r.box)) Box(box_of(*r.patch, format_, polynomial_, &divide));
   arith_.add();
   const auto n = static_cast<std::int64_t>(r.patch->points.size());
   r.cycles = cycles_for(n, divide);
