@@ -154,6 +154,38 @@ int decode_cp_entry(const std::uint8_t* entry, bool with_factors, const ArithFor
   return depth;
 }
 
+bool cp_entry_holds(const std::uint8_t* entry, bool with_factors, const ArithFormat& format,
+                    const RationalPatch& value) {
+  const EntryNumbers numbers{format};
+  Reader r(entry, numbers);
+  if (r.u16() != value.order_u || r.u16() != value.order_v || r.u16() != value.count_u ||
+      r.u16() != value.count_v)
+    return false;
+  const int depth_field = r.u16();  // read even without factors: the knots follow it
+  const bool factors = with_factors && (depth_field & kFactorsBit) != 0;
+  if (factors != !value.factors.empty() ||
+      value.knots_u.size() != static_cast<std::size_t>(value.count_u + value.order_u) ||
+      value.knots_v.size() != static_cast<std::size_t>(value.count_v + value.order_v) ||
+      value.points.size() !=
+          static_cast<std::size_t>(value.count_u) * static_cast<std::size_t>(value.count_v) ||
+      (factors && value.factors.size() != value.points.size()))
+    return false;
+  const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  for (double k : value.knots_u)
+    if (!same(r.knot(), k)) return false;
+  for (double k : value.knots_v)
+    if (!same(r.knot(), k)) return false;
+  for (const HPoint& p : value.points) {
+    if (!same(r.number(), p.x) || !same(r.number(), p.y) || !same(r.number(), p.z) ||
+        !same(r.number(), p.w))
+      return false;
+  }
+  if (factors)
+    for (double f : value.factors)
+      if (!same(r.number(), f)) return false;
+  return true;
+}
+
 RationalPatch cp_entry_value(const RationalPatch& patch, bool with_factors,
                              const ArithFormat& format) {
   const EntryNumbers numbers{format};

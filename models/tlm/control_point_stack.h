@@ -35,6 +35,10 @@ std::size_t cp_entry_bytes(const RationalPatch& root, bool with_factors,
 void encode_cp_entry(const RationalPatch& patch, int depth, bool with_factors,
                      const ArithFormat& format, std::size_t entry_bytes,
                      std::vector<std::uint8_t>& entry);
+// Whether `entry` decodes to `value` bit for bit (decode_cp_entry compared with value,
+// without building the patch; the entry's depth is not compared).
+bool cp_entry_holds(const std::uint8_t* entry, bool with_factors, const ArithFormat& format,
+                    const RationalPatch& value);
 // Returns the depth.
 int decode_cp_entry(const std::uint8_t* entry, bool with_factors, const ArithFormat& format,
                     RationalPatch& patch);

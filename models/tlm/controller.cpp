@@ -43,13 +43,13 @@ class Controller::TimedDatapath : public Datapath {
       c_.cp_stack->top(entry_.data(), d);
       advance(d);
       const bool with_factors = c_.parts_.cp->with_factors();
-      decode_cp_entry(entry_.data(), with_factors, options.arith, stacked_);
       // The entry holds the format's values: the golden patch rounded into the format
       // (the identity for kernel outputs; the root patch pushed at depth 0 is rounded).
       // (fp64 rounds nothing: compare the patch itself, without a copy.)
       const bool exact = options.arith.format == NumberFormat::fp64 &&
                          (with_factors || patch.factors.empty());
-      if (!same_patch(stacked_, exact ? patch : cp_entry_value(patch, with_factors, options.arith)))
+      if (!cp_entry_holds(entry_.data(), with_factors, options.arith,
+                          exact ? patch : cp_entry_value(patch, with_factors, options.arith)))
         throw std::logic_error("controller: control-point stack top differs from the golden entry");
     }
     SubdivisionRequest r;
@@ -138,7 +138,11 @@ class Controller::TimedDatapath : public Datapath {
     });
     const PathEntry back =
         decode_path_entry(entry_.data(), c_.parts_.path->path_length(), options.arith);
-    if (!(back == path_entry_value(PathEntry{digits, ndigits, depth, pl, t_near}, options.arith)))
+    const PathEntry golden{digits, ndigits, depth, pl, t_near};
+    // fp64 stores t_near as it is; the other formats round it down (path_entry_value).
+    if (!(back == (options.arith.format == NumberFormat::fp64
+                       ? golden
+                       : path_entry_value(golden, options.arith))))
       throw std::logic_error("controller: path stack entry differs from the golden entry");
   }
 
@@ -163,25 +167,12 @@ class Controller::TimedDatapath : public Datapath {
   static bool same(const void* a, const void* b, std::size_t n) {
     return std::memcmp(a, b, n) == 0;
   }
-  // Bit for bit (a knot or coordinate -0.0 vs 0.0 counts as a difference).
-  static bool same_patch(const RationalPatch& p, const RationalPatch& q) {
-    return p.order_u == q.order_u && p.order_v == q.order_v && p.count_u == q.count_u &&
-           p.count_v == q.count_v && p.knots_u.size() == q.knots_u.size() &&
-           p.knots_v.size() == q.knots_v.size() && p.points.size() == q.points.size() &&
-           p.factors.size() == q.factors.size() &&
-           same(p.knots_u.data(), q.knots_u.data(), p.knots_u.size() * sizeof(double)) &&
-           same(p.knots_v.data(), q.knots_v.data(), p.knots_v.size() * sizeof(double)) &&
-           same(p.points.data(), q.points.data(), p.points.size() * sizeof(HPoint)) &&
-           same(p.factors.data(), q.factors.data(), p.factors.size() * sizeof(double));
-  }
-
   // The chip computes on the registers' contents; they must be the host's operands bit for
   // bit (the register map round-trips every number).
-  void check_registers(const RationalPatch& root, const Ray& ray) {
-    c_.parts_.registers->patch_into(registers_, c_.unit_);
+  void check_registers(const RationalPatch& root, const Ray& ray) const {
     const Ray r = c_.parts_.registers->ray(c_.unit_);
     const bool ok =
-        same_patch(registers_, root) && same(&r.origin, &ray.origin, sizeof r.origin) &&
+        c_.parts_.registers->holds_patch(root, c_.unit_) && same(&r.origin, &ray.origin, sizeof r.origin) &&
         same(&r.direction, &ray.direction, sizeof r.direction) && r.t_min == ray.t_min &&
         (r.t_max == ray.t_max);
     if (!ok) throw std::logic_error("controller: host registers differ from the host's operands");
@@ -233,8 +224,6 @@ class Controller::TimedDatapath : public Datapath {
   SortRequest sort_;
   bool cp_read_pending_ = false;
   std::vector<std::uint8_t> entry_;
-  RationalPatch stacked_;
-  RationalPatch registers_;  // the patch registers read back (check_registers)
   int pending_pushes_ = 0;  // hits of the last sort not yet pushed
 };
 

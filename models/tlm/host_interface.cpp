@@ -122,14 +122,37 @@ sc_core::sc_time HostInterface::arbitrate(std::uint64_t bank, std::int64_t cycle
   return request.end - sc_core::sc_time_stamp();
 }
 
-RationalPatch HostInterface::patch(int bank) const {
-  RationalPatch p;
-  patch_into(p, bank);
-  return p;
+bool HostInterface::holds_patch(const RationalPatch& p, int bank) const {
+  const std::uint64_t base = bank_base(bank);
+  const bool factors = !p.factors.empty();
+  if (load<std::uint32_t>(base + reg::kOrderU) != static_cast<std::uint32_t>(p.order_u) ||
+      load<std::uint32_t>(base + reg::kOrderV) != static_cast<std::uint32_t>(p.order_v) ||
+      load<std::uint32_t>(base + reg::kCountU) != static_cast<std::uint32_t>(p.count_u) ||
+      load<std::uint32_t>(base + reg::kCountV) != static_cast<std::uint32_t>(p.count_v) ||
+      ((load<std::uint32_t>(base + reg::kFlags) & 1u) != 0) != factors)
+    return false;
+  if (p.knots_u.size() != static_cast<std::size_t>(p.count_u + p.order_u) ||
+      p.knots_v.size() != static_cast<std::size_t>(p.count_v + p.order_v) ||
+      p.points.size() != static_cast<std::size_t>(p.count_u) * static_cast<std::size_t>(p.count_v) ||
+      (factors && p.factors.size() != p.points.size()) ||
+      p.knots_u.size() > static_cast<std::size_t>(reg::kMaxKnots) ||
+      p.knots_v.size() > static_cast<std::size_t>(reg::kMaxKnots) ||
+      p.points.size() > static_cast<std::size_t>(reg::kMaxPoints))
+    return false;
+  // The registers hold the words in the patch's own order: knots, then x, y, z, w per point.
+  static_assert(sizeof(HPoint) == 32, "HPoint is four doubles");
+  const auto same = [&](std::uint64_t at, const void* data, std::size_t bytes) {
+    return bytes == 0 || std::memcmp(regs_.data() + base + at, data, bytes) == 0;
+  };
+  return same(reg::kKnotsU, p.knots_u.data(), p.knots_u.size() * 8) &&
+         same(reg::kKnotsV, p.knots_v.data(), p.knots_v.size() * 8) &&
+         same(reg::kPoints, p.points.data(), p.points.size() * 32) &&
+         (!factors || same(reg::kFactors, p.factors.data(), p.factors.size() * 8));
 }
 
-void HostInterface::patch_into(RationalPatch& p, int bank) const {
+RationalPatch HostInterface::patch(int bank) const {
   const std::uint64_t base = bank_base(bank);
+  RationalPatch p;
   p.order_u = static_cast<int>(load<std::uint32_t>(base + reg::kOrderU));
   p.order_v = static_cast<int>(load<std::uint32_t>(base + reg::kOrderV));
   p.count_u = static_cast<int>(load<std::uint32_t>(base + reg::kCountU));
@@ -138,10 +161,6 @@ void HostInterface::patch_into(RationalPatch& p, int bank) const {
   if (p.count_u + p.order_u > reg::kMaxKnots || p.count_v + p.order_v > reg::kMaxKnots ||
       p.count_u * p.count_v > reg::kMaxPoints || p.count_u < 0 || p.count_v < 0)
     throw std::runtime_error(std::string(name()) + ": patch registers exceed the register map");
-  p.knots_u.clear();
-  p.knots_v.clear();
-  p.points.clear();
-  p.factors.clear();
   for (int i = 0; i < p.count_u + p.order_u; ++i)
     p.knots_u.push_back(load<double>(base + reg::kKnotsU + 8u * static_cast<unsigned>(i)));
   for (int i = 0; i < p.count_v + p.order_v; ++i)
@@ -152,6 +171,7 @@ void HostInterface::patch_into(RationalPatch& p, int bank) const {
                           load<double>(at + 24));
     if (factors) p.factors.push_back(load<double>(base + reg::kFactors + 8u * static_cast<unsigned>(i)));
   }
+  return p;
 }
 
 Ray HostInterface::ray(int bank) const {

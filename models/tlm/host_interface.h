@@ -54,8 +54,9 @@ class HostInterface : public sc_core::sc_module {
 
   // Chip side: what the registers of unit `bank` hold now.
   RationalPatch patch(int bank = 0) const;
-  // The same into `p`, reusing its vectors' capacity.
-  void patch_into(RationalPatch& p, int bank = 0) const;
+  // Whether the patch registers hold `p` bit for bit (what patch() would return compared
+  // with p, without decoding it).
+  bool holds_patch(const RationalPatch& p, int bank = 0) const;
   Ray ray(int bank = 0) const;
   bool start_pending(int bank = 0) const { return start_[static_cast<std::size_t>(bank)] != 0; }
   void clear_start(int bank = 0) { start_[static_cast<std::size_t>(bank)] = 0; }

@@ -75,6 +75,37 @@ TEST(HostInterface, PatchAndRayRoundTripWithBusTiming) {
   EXPECT_EQ(g.scalar("bytes_written"), 20 + 64 + 64 + 512 + 64 + 4);
 }
 
+// The Controller's register check: holds_patch is patch() compared bit for bit, without
+// decoding; one flipped bit, a sign of zero, a shape field or the factor flag differs.
+TEST(HostInterface, HoldsPatchIsTheBitForBitComparison) {
+  auto bench = elaborate();
+  RationalPatch patch = teapot()[7];
+  sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
+  bench->driver.load_patch(patch, delay);
+  EXPECT_TRUE(bench->registers.holds_patch(patch));
+  RationalPatch other = patch;
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &other.points[5].y, 8);
+  bits ^= 1u;
+  std::memcpy(&other.points[5].y, &bits, 8);
+  EXPECT_FALSE(bench->registers.holds_patch(other));
+  other = patch;
+  other.knots_v.back() = -other.knots_v.back();
+  EXPECT_FALSE(bench->registers.holds_patch(other));
+  other = patch;
+  other.factors.assign(other.points.size(), 1.0);  // same values, but a factor register set
+  EXPECT_FALSE(bench->registers.holds_patch(other));
+  other = patch;
+  other.order_u = 3;
+  EXPECT_FALSE(bench->registers.holds_patch(other));
+  // Zero is loaded as +0.0 in the teapot's first knot; -0.0 compares equal but is not the
+  // same bits.
+  ASSERT_EQ(patch.knots_u.front(), 0.0);
+  other = patch;
+  other.knots_u.front() = -0.0;
+  EXPECT_FALSE(bench->registers.holds_patch(other));
+}
+
 TEST(HostInterface, ResultRegistersAndStatus) {
   auto bench = elaborate();
   sc_core::sc_time delay = sc_core::SC_ZERO_TIME;

@@ -3,6 +3,7 @@
 // entries through off-chip memory. Each TEST elaborates one StackBench.
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -117,6 +118,39 @@ TEST(CpEntryCodec, SizeFollowsOrdersCountsAndFactors) {
   sphere.count_u = 9;
   sphere.count_v = 5;
   EXPECT_EQ(cp_entry_bytes(sphere, false, kFp64), 10u + (12u + 8u + 4u * 45u) * 8u);
+}
+
+// The Controller's restore check: cp_entry_holds is decode_cp_entry compared bit for bit,
+// with and without a factor slot, fp64 and fp32; one flipped bit or a -0.0 differs.
+TEST(CpEntryCodec, HoldsIsTheDecodedBitForBitComparison) {
+  ArithFormat fp32;
+  fp32.format = NumberFormat::fp32;
+  for (const ArithFormat& format : {kFp64, fp32}) {
+    for (const bool slot : {false, true}) {
+      const RationalPatch p = numbered_patch(5, 3, 4, slot);
+      std::vector<std::uint8_t> bytes;
+      encode_cp_entry(p, 3, slot, format, cp_entry_bytes(p, slot, format), bytes);
+      RationalPatch back;
+      decode_cp_entry(bytes.data(), slot, format, back);
+      EXPECT_TRUE(cp_entry_holds(bytes.data(), slot, format, back));
+      RationalPatch other = back;
+      std::uint64_t bits = 0;
+      std::memcpy(&bits, &other.points[6].z, 8);
+      bits ^= std::uint64_t{1} << 40;  // a bit fp32 keeps too
+      std::memcpy(&other.points[6].z, &bits, 8);
+      EXPECT_FALSE(cp_entry_holds(bytes.data(), slot, format, other));
+      other = back;
+      other.knots_u.front() = other.knots_u.front() == 0.0 ? -0.0 : -other.knots_u.front();
+      EXPECT_FALSE(cp_entry_holds(bytes.data(), slot, format, other));
+      other = back;
+      if (slot) {
+        other.factors.clear();
+      } else {
+        other.factors.assign(other.points.size(), 1.0);
+      }
+      EXPECT_FALSE(cp_entry_holds(bytes.data(), slot, format, other));
+    }
+  }
 }
 
 TEST(CpEntryCodec, FactorlessRootInAFactorSlotComesBackFactorless) {
