@@ -64,20 +64,9 @@ std::int64_t BisectingUnit::schedule_cycles(bool casteljau, int order, long a, l
   return pick(casteljau ? t.casteljau(a, b) : t.timing(a, b));
 }
 
-std::uint64_t BisectingUnit::Shape::key() const {
-  constexpr long kField = 1L << 16;
-  if (order < 0 || order >= 64 || curves < 0 || curves >= kField || new_points < 0 ||
-      new_points >= kField || copied < 0 || copied >= kField)
-    return 0;
-  return 1u | (bezier ? 2u : 0u) | (polynomial ? 4u : 0u) |
-         static_cast<std::uint64_t>(order) << 3 | static_cast<std::uint64_t>(curves) << 9 |
-         static_cast<std::uint64_t>(new_points) << 25 | static_cast<std::uint64_t>(copied) << 41;
-}
-
-const BisectingUnit::ShapeCycles& BisectingUnit::shape_cycles(const Shape& k) {
-  const std::uint64_t key = k.key();
-  CycleMemo& m = memo_[(key ^ (key >> 9) ^ (key >> 25) ^ (key >> 41)) % memo_.size()];
-  if (key != 0 && m.key == key) return m.value;
+const BisectingUnit::ShapeCycles& BisectingUnit::shape_cycles_miss(const Shape& k,
+                                                                   std::uint64_t key,
+                                                                   CycleMemo& m) {
   const int coords = k.polynomial ? 3 : 4;
   ShapeCycles v;
   const std::int64_t oslo = schedule_cycles(false, k.order, k.new_points, k.copied, coords);

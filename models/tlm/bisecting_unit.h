@@ -82,7 +82,17 @@ class BisectingUnit : public Unit, public DirectTarget {
     long curves = 0, new_points = 0, copied = 0;
     // One integer (0: too large to memoize): comparing the fields one by one made the
     // compiler merge narrow stores into a wide load, a store-forwarding stall (perf).
-    std::uint64_t key() const;
+    std::uint64_t key() const {
+      constexpr long kField = 1L << 16;
+      if (order < 0 || order >= 64 || static_cast<unsigned long>(curves) >= kField ||
+          static_cast<unsigned long>(new_points) >= kField ||
+          static_cast<unsigned long>(copied) >= kField)
+        return 0;
+      return 1u | (bezier ? 2u : 0u) | (polynomial ? 4u : 0u) |
+             static_cast<std::uint64_t>(order) << 3 | static_cast<std::uint64_t>(curves) << 9 |
+             static_cast<std::uint64_t>(new_points) << 25 |
+             static_cast<std::uint64_t>(copied) << 41;
+    }
   };
   struct ShapeCycles {
     std::int64_t cycles = 0, bezier_saved = 0, polynomial_saved = 0;
@@ -92,7 +102,15 @@ class BisectingUnit : public Unit, public DirectTarget {
     ShapeCycles value;
   };
   std::array<CycleMemo, 64> memo_{};
-  const ShapeCycles& shape_cycles(const Shape& shape);
+  // Inline: a hit is a few instructions, every bisection asks (perf: ~2 % of an lt frame
+  // as a call); a miss computes the schedules (shape_cycles_miss).
+  const ShapeCycles& shape_cycles(const Shape& shape) {
+    const std::uint64_t key = shape.key();
+    CycleMemo& m = memo_[(key ^ (key >> 9) ^ (key >> 25) ^ (key >> 41)) % memo_.size()];
+    if (key != 0 && m.key == key) return m.value;
+    return shape_cycles_miss(shape, key, m);
+  }
+  const ShapeCycles& shape_cycles_miss(const Shape& shape, std::uint64_t key, CycleMemo& slot);
   std::int64_t schedule_cycles(bool casteljau, int order, long a, long b, int coords);
 
   stats::Scalar new_points_{stats_, "new_points", "count", "control points computed"};

@@ -313,7 +313,7 @@ void Controller::run_batch() {
     tracing_ = rays_before_ + index < static_cast<std::size_t>(traced_rays_);
     const sc_core::sc_time start = qk_.get_current_time();
     const ChipStackCounters cp_before = cp_probe.now(), path_before = path_probe.now();
-    ChipRayResult r;
+    ChipRayResult& r = results_.emplace_back();  // filled in place (no copy per ray)
     // The golden scene query with the chip behind its per-(ray, patch) callback: the same
     // candidates in the same order as intersect_scene(..., Datapath*), which wraps
     // intersect_patch exactly so.
@@ -335,7 +335,6 @@ void Controller::run_batch() {
     ++rays_done_;
     cycles_ += static_cast<std::int64_t>(r.cycles);
     cycles_per_ray_.sample(static_cast<std::int64_t>(r.cycles));
-    results_.push_back(r);
   }
   tracing_ = false;
   rays_before_ += rays_->size();
