@@ -159,16 +159,32 @@ EngineReport receive_end(int fd) {
   return r;
 }
 
-// Tiles are dealt as workers free up: each takes the next untaken tile index from a
-// counter in memory shared by the forks, so no worker idles while another still has a
-// queue of expensive tiles (a fixed checkerboard split left --jobs 2 at 1.79x once lt got
-// faster: README). Worker 0 starts with tile 0 (the counter starts at 1), so a VCD trace,
+// Tiles are dealt as workers free up: each takes the next untaken tile from a counter in
+// memory shared by the forks (centre tiles first: deal_order), so no worker idles while
+// another still has a queue of expensive tiles (a fixed checkerboard split left --jobs 2
+// at 1.79x once lt got faster: README). Worker 0 starts with tile 0, so a VCD trace,
 // worker 0's first rays, begins where --jobs 1's does. Every tile's results are
 // independent of which worker renders it and of the tiles before it (each batch starts
 // with the chip idle), so the merged outputs equal --jobs 1 whatever the deal.
 struct TileDealer {
-  std::atomic<std::size_t> next{1};
+  std::atomic<std::size_t> next{0};
 };
+
+// The order the counter deals tile 1 onwards in: centre first (a frame's expensive tiles
+// are where its subject is, usually the middle), so the last tiles dealt are cheap ones and
+// the workers finish together. Ties keep row-major order.
+std::vector<std::size_t> deal_order(const std::vector<Tile>& tiles, int width, int height) {
+  std::vector<std::size_t> order;
+  for (std::size_t i = 1; i < tiles.size(); ++i) order.push_back(i);
+  const auto distance = [&](std::size_t i) {
+    const double dx = 0.5 * (tiles[i].x0 + tiles[i].x1) - 0.5 * width;
+    const double dy = 0.5 * (tiles[i].y0 + tiles[i].y1) - 0.5 * height;
+    return dx * dx + dy * dy;
+  };
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return distance(a) < distance(b); });
+  return order;
+}
 static_assert(std::atomic<std::size_t>::is_always_lock_free, "a shared counter across forks");
 
 [[noreturn]] void worker_main(int fd, int w, TileDealer& dealer, const RunConfig& config,
@@ -180,12 +196,13 @@ static_assert(std::atomic<std::size_t>::is_always_lock_free, "a shared counter a
     const std::unique_ptr<TraceEngine> engine = make_trace_engine(own, used);
     Renderer renderer(config, *engine);
     const RenderSettings& rs = config.settings.render;
-    const std::vector<Tile> tiles =
-        make_tiles(config.settings.camera.width, config.settings.camera.height, rs.tile_size);
-    for (std::size_t i = w == 0 ? 0 : dealer.next.fetch_add(1); i < tiles.size();
-         i = dealer.next.fetch_add(1)) {
+    const int width = config.settings.camera.width, height = config.settings.camera.height;
+    const std::vector<Tile> tiles = make_tiles(width, height, rs.tile_size);
+    const std::vector<std::size_t> order = deal_order(tiles, width, height);
+    if (w == 0 && !tiles.empty() && !g_stop.load()) send_tile(fd, renderer.render_tile(tiles[0]));
+    for (std::size_t k = dealer.next.fetch_add(1); k < order.size(); k = dealer.next.fetch_add(1)) {
       if (g_stop.load()) break;
-      send_tile(fd, renderer.render_tile(tiles[i]));
+      send_tile(fd, renderer.render_tile(tiles[order[k]]));
     }
     engine->finish();
     send_end(fd, engine->report());

@@ -3,8 +3,9 @@
 //
 // --jobs N: the parent forks N workers before any engine exists (a chip engine elaborates
 // SystemC once per process, so each worker gets its own kernel). A worker takes the next
-// untaken tile whenever it finishes one (a counter shared by the forks; worker 0 starts
-// with tile 0), so expensive tiles spread over the workers, and streams each finished
+// untaken tile whenever it finishes one (a counter shared by the forks, centre tiles
+// first; worker 0 starts with tile 0), so expensive tiles spread over the workers and the
+// last ones dealt are cheap, and streams each finished
 // tile (pixels + FrameStats) and finally its EngineReport over a pipe. The parent merges
 // them exactly: pixels by position, integer counters by sum and max, engine reports by
 // merge_engine_reports, so every output except the wall-clock figures (host.wall_seconds,
