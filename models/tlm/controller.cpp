@@ -100,10 +100,8 @@ class Controller::TimedDatapath : public Datapath {
     r.tester = &tester;
     r.sort = &sort_;
     r.sort_state = state_time_;
-    c_.state_transitions_ += 5;
-    sc_core::sc_time d = c_.qk_.get_local_time() + state_time_;
-    transport(c_.subdivision, r, d);
-    advance(d);
+    c_.state_transitions_ += 4;  // send() counts the fifth (and waits the lanes' state)
+    send(r);
     for (std::size_t i = 0; i < 4; ++i) hits[i] = sort_.hits[i];
     // The golden algorithm sorts by the same rule and pushes the hits farthest first;
     // on_path_push_entry checks the Sorter's order against those pushes.

@@ -218,10 +218,9 @@ void SubdivisionUnit::configure(const SubdivisionOptions& options) {
 
 void SubdivisionUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {
   SubdivisionRequest& r = request_of<SubdivisionRequest>(trans);
-  // A pipelined lane takes no time here; test_quad waits for its sort itself.
-  const bool lane = (r.kind == SubdivisionRequest::Kind::box_test && r.pipelined) ||
-                    r.kind == SubdivisionRequest::Kind::test_quad;
-  if (mode_ == TimingMode::at && !lane) {
+  // test_quad's lanes take no time here (AT: the pipeline times them); it waits for its
+  // sort itself.
+  if (mode_ == TimingMode::at && r.kind != SubdivisionRequest::Kind::test_quad) {
     // AT: the request arrives at the caller's time; the unit's time passes here.
     sc_core::wait(delay);
     delay = sc_core::SC_ZERO_TIME;
@@ -377,12 +376,6 @@ void SubdivisionUnit::restore(SubdivisionRequest& r, sc_core::sc_time& delay) {
 
 void SubdivisionUnit::box_test(SubdivisionRequest& r, sc_core::sc_time& delay) {
   const std::size_t lane = static_cast<std::size_t>(r.lane);
-  if (r.pipelined) {
-    // AT lane: the arithmetic now, the time in box_process/ray_box_process.
-    sc_core::sc_time unused = sc_core::SC_ZERO_TIME;
-    lane_test(lane, *r.patch, *r.tester, unused, r.hit);
-    return;
-  }
   const sc_core::sc_time start = delay;
   BoxRequest b{r.patch};
   transport(to_box[lane], b, delay);

@@ -40,7 +40,6 @@ struct SubdivisionRequest {
   int digit = 0;                         // restore: quadrant digit 2 * u_half + v_half
   RationalPatch* out = nullptr;          // restore, divide (out)
   int lane = 0;                          // box_test: box/ray-box pair 0..3
-  bool pipelined = false;                // box_test, AT: a lane of the last subdivide
   const RayBoxTester* tester = nullptr;  // box_test
   RayBoxHit hit;                         // box_test (out)
   SortRequest* sort = nullptr;           // sort, test_quad (hits by digit, then the order)
