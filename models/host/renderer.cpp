@@ -26,7 +26,10 @@ void FrameStats::add(const FrameStats& o) {
   primary_hits += o.primary_hits;
   shadowed += o.shadowed;
   shadow_first_hit_exits += o.shadow_first_hit_exits;
-  for (std::size_t k = 0; k < nodes_by_kind.size(); ++k) nodes_by_kind[k] += o.nodes_by_kind[k];
+  for (std::size_t k = 0; k < nodes_by_kind.size(); ++k) {
+    nodes_by_kind[k] += o.nodes_by_kind[k];
+    cycles_by_kind[k] += o.cycles_by_kind[k];
+  }
   chip += o.chip;
   host += o.host;
   cycles += o.cycles;
@@ -140,6 +143,7 @@ TileResult Renderer::render_tile(const Tile& tile) {
   auto account = [&](const RayQuery& q, const TraceResult& r, int pixel) {
     out.stats.rays[static_cast<std::size_t>(q.kind)] += 1;
     out.stats.nodes_by_kind[static_cast<std::size_t>(q.kind)] += r.counters.nodes;
+    out.stats.cycles_by_kind[static_cast<std::size_t>(q.kind)] += r.cycles;
     out.stats.chip += r.counters;
     out.stats.host += r.host;
     out.stats.cycles += r.cycles;

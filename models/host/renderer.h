@@ -57,7 +57,8 @@ struct FrameStats {
   std::int64_t shadowed = 0;           // shadow rays that hit (light blocked)
   // skip.any_hit: shadow rays whose query stopped at their first hit (policy occlusion).
   std::int64_t shadow_first_hit_exits = 0;
-  std::array<std::int64_t, 3> nodes_by_kind{};  // chip nodes subdivided, by RayKind
+  std::array<std::int64_t, 3> nodes_by_kind{};    // chip nodes subdivided, by RayKind
+  std::array<std::uint64_t, 3> cycles_by_kind{};  // simulated chip cycles, by RayKind
   RayCounters chip;                    // summed; stack depths are maxima
   HostCounters host;
   std::uint64_t cycles = 0;            // simulated chip cycles over all rays

@@ -157,6 +157,21 @@ const std::vector<SkipSaving>& skip_savings() {
   return rows;
 }
 
+namespace {
+
+// Rays, chip nodes and simulated cycles of each kind of ray (they sum to the frame's).
+nlohmann::json by_kind_json(const FrameStats& s) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const RayKind k : {RayKind::primary, RayKind::shadow, RayKind::reflection}) {
+    const auto i = static_cast<std::size_t>(k);
+    j[to_string(k)] = {{"rays", s.rays[i]}, {"nodes", s.nodes_by_kind[i]},
+                       {"cycles", s.cycles_by_kind[i]}};
+  }
+  return j;
+}
+
+}  // namespace
+
 nlohmann::json make_report(const RunConfig& config, const Frame& frame,
                            const EngineReport& engine, const RunInfo& info) {
   const FrameStats& s = frame.stats;
@@ -179,6 +194,7 @@ nlohmann::json make_report(const RunConfig& config, const Frame& frame,
                  {{"primary", s.rays[static_cast<std::size_t>(RayKind::primary)]},
                   {"shadow", s.rays[static_cast<std::size_t>(RayKind::shadow)]},
                   {"reflection", s.rays[static_cast<std::size_t>(RayKind::reflection)]}}},
+                {"by_kind", by_kind_json(s)},
                 {"primary_hits", s.primary_hits},
                 {"shadow_rays_blocked", s.shadowed},
                 {"cycles", s.cycles},
@@ -260,6 +276,19 @@ std::string make_stats_text(const RunConfig& config, const Frame& frame,
   for (const auto& [name, value] : rows) o += fmt::format("{:<21}{}\n", name, value);
   o += fmt::format("cycles               {}\n", s.cycles);
   o += fmt::format("seconds simulated    {}\n", seconds_simulated(frame, engine));
+  // Where the chip's work goes: skip.any_hit acts on shadow rays only, skip.adaptive_depth
+  // on rays with a cone (all of a frame's), and a frame's cost splits very unevenly.
+  o += "\n[by ray kind]  (chip work of each kind of ray)\n";
+  o += fmt::format("{:<12}{:>10}{:>12}{:>14}{:>11}{:>12}\n", "kind", "rays", "nodes", "cycles",
+                   "nodes/ray", "cycles/ray");
+  for (const RayKind k : {RayKind::primary, RayKind::shadow, RayKind::reflection}) {
+    const auto i = static_cast<std::size_t>(k);
+    const double n = s.rays[i] > 0 ? static_cast<double>(s.rays[i]) : 1.0;
+    o += fmt::format("{:<12}{:>10}{:>12}{:>14}{:>11.2f}{:>12.1f}\n", to_string(k), s.rays[i],
+                     s.nodes_by_kind[i], s.cycles_by_kind[i],
+                     static_cast<double>(s.nodes_by_kind[i]) / n,
+                     static_cast<double>(s.cycles_by_kind[i]) / n);
+  }
   o += "\n[skip]  (each switch and what it saved in this run)\n";
   for (const SkipReport& r : skip_reports(config, s, engine)) {
     o += fmt::format("{:<21}{}\n", r.name, r.value);

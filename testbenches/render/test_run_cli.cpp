@@ -132,6 +132,19 @@ TEST_F(RunCli, DefaultSceneWritesEveryOutputAndTheReportHasTheRequiredKeys) {
   EXPECT_EQ(hits, j["frame"]["primary_hits"].get<long>());
   EXPECT_EQ(node_sum, j["counters"]["nodes"].get<long>());
   EXPECT_GT(hits, 64 * 48 / 4);
+  // The kinds split the frame's rays, nodes and cycles exactly; every kind is traced.
+  long rays_sum = 0, kind_nodes = 0, kind_cycles = 0;
+  for (const char* kind : {"primary", "shadow", "reflection"}) {
+    const auto& k = j["frame"]["by_kind"][kind];
+    EXPECT_EQ(k["rays"].get<long>(), j["frame"]["rays"][kind].get<long>()) << kind;
+    EXPECT_GT(k["nodes"].get<long>(), 0) << kind;
+    rays_sum += k["rays"].get<long>();
+    kind_nodes += k["nodes"].get<long>();
+    kind_cycles += k["cycles"].get<long>();
+  }
+  EXPECT_GT(rays_sum, 64 * 48);
+  EXPECT_EQ(kind_nodes, j["counters"]["nodes"].get<long>());
+  EXPECT_EQ(kind_cycles, j["frame"]["cycles"].get<long>());
 
   // The resolved config renders the same frame.
   const std::string resolved = slurp(out / "config.resolved.yaml");

@@ -177,6 +177,9 @@ def build(run_dir):
         ("simulated cycles", fr["cycles"]),
         ("seconds simulated", f"{fr['seconds_simulated']:.6g} s at {fr['clock_hz']:.6g} Hz"),
         ("cycles per ray", f"{fr['cycles'] / total_rays:.1f}" if total_rays else "-"),
+        ("cycles by ray kind", ", ".join(
+            f"{kind} {k['cycles']} ({100.0 * k['cycles'] / fr['cycles']:.1f} %)"
+            for kind, k in fr.get("by_kind", {}).items()) if fr["cycles"] else "-"),
         ("host wall time", f"{rep['host']['wall_seconds']:.2f} s with {rep['host']['jobs']} job(s)"),
         ("candidates sent to the chip", rep["host"]["candidates"]),
         ("host interface bytes", rep["host_interface"]["bytes"]),
