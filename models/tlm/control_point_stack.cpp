@@ -42,6 +42,7 @@ class Writer {
       at_ = numbers_.encode(v, at_);
     }
   }
+  std::uint8_t* at() const { return at_; }
 
  private:
   std::uint8_t* at_;
@@ -91,9 +92,8 @@ std::size_t cp_entry_bytes(const RationalPatch& root, bool with_factors,
                     EntryNumbers{format});
 }
 
-void encode_cp_entry(const RationalPatch& patch, int depth, bool with_factors,
-                     const ArithFormat& format, std::size_t entry_bytes,
-                     std::vector<std::uint8_t>& entry) {
+void check_cp_entry(const RationalPatch& patch, int depth, bool with_factors,
+                    const ArithFormat& format, std::size_t entry_bytes) {
   const EntryNumbers numbers{format};
   const std::size_t need = entry_size(patch.order_u, patch.order_v, patch.count_u,
                                       patch.count_v, with_factors, numbers);
@@ -103,8 +103,12 @@ void encode_cp_entry(const RationalPatch& patch, int depth, bool with_factors,
   if (depth < 0 || depth >= kFactorsBit)
     throw std::logic_error("control point stack: depth " + std::to_string(depth) +
                            " does not fit the 15-bit field");
-  entry.assign(entry_bytes, 0);
-  Writer w(entry.data(), numbers);
+}
+
+void encode_cp_entry(const RationalPatch& patch, int depth, bool with_factors,
+                     const ArithFormat& format, std::size_t entry_bytes, std::uint8_t* entry) {
+  const EntryNumbers numbers{format};
+  Writer w(entry, numbers);
   w.u16(patch.order_u);
   w.u16(patch.order_v);
   w.u16(patch.count_u);
@@ -122,6 +126,15 @@ void encode_cp_entry(const RationalPatch& patch, int depth, bool with_factors,
   if (has_factors)
     for (int i = 0; i < patch.count_u; ++i)
       for (int j = 0; j < patch.count_v; ++j) w.number(patch.factor(i, j));
+  std::memset(w.at(), 0, static_cast<std::size_t>(entry + entry_bytes - w.at()));
+}
+
+void encode_cp_entry(const RationalPatch& patch, int depth, bool with_factors,
+                     const ArithFormat& format, std::size_t entry_bytes,
+                     std::vector<std::uint8_t>& entry) {
+  check_cp_entry(patch, depth, with_factors, format, entry_bytes);
+  entry.resize(entry_bytes);
+  encode_cp_entry(patch, depth, with_factors, format, entry_bytes, entry.data());
 }
 
 int decode_cp_entry(const std::uint8_t* entry, bool with_factors, const ArithFormat& format,

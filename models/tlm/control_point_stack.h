@@ -35,6 +35,13 @@ std::size_t cp_entry_bytes(const RationalPatch& root, bool with_factors,
 void encode_cp_entry(const RationalPatch& patch, int depth, bool with_factors,
                      const ArithFormat& format, std::size_t entry_bytes,
                      std::vector<std::uint8_t>& entry);
+// The checks of encode_cp_entry alone (std::logic_error when the patch does not fit), and
+// the encoding into `entry_bytes` bytes at `entry` without them: the Controller checks,
+// then encodes straight into the stack's new top entry (SwapStack::push_slot).
+void check_cp_entry(const RationalPatch& patch, int depth, bool with_factors,
+                    const ArithFormat& format, std::size_t entry_bytes);
+void encode_cp_entry(const RationalPatch& patch, int depth, bool with_factors,
+                     const ArithFormat& format, std::size_t entry_bytes, std::uint8_t* entry);
 // Whether `entry` decodes to `value` bit for bit (decode_cp_entry compared with value,
 // without building the patch; the entry's depth is not compared).
 bool cp_entry_holds(const std::uint8_t* entry, bool with_factors, const ArithFormat& format,

@@ -38,19 +38,19 @@ class Controller::TimedDatapath : public Datapath {
     if (cp_read_pending_) {
       // The first resubdivision after a path pop starts from the control-point stack's top.
       cp_read_pending_ = false;
-      entry_.resize(c_.cp_stack->entry_bytes());
       sc_core::sc_time d = c_.qk_.get_local_time();
-      c_.cp_stack->top(entry_.data(), d);
-      advance(d);
+      // Read in place, before advance() can let another process run.
+      const std::uint8_t* entry = c_.cp_stack->top_entry(d);
       const bool with_factors = c_.parts_.cp->with_factors();
       // The entry holds the format's values: the golden patch rounded into the format
       // (the identity for kernel outputs; the root patch pushed at depth 0 is rounded).
       // (fp64 rounds nothing: compare the patch itself, without a copy.)
       const bool exact = options.arith.format == NumberFormat::fp64 &&
                          (with_factors || patch.factors.empty());
-      if (!cp_entry_holds(entry_.data(), with_factors, options.arith,
+      if (!cp_entry_holds(entry, with_factors, options.arith,
                           exact ? patch : cp_entry_value(patch, with_factors, options.arith)))
         throw std::logic_error("controller: control-point stack top differs from the golden entry");
+      advance(d);
     }
     SubdivisionRequest r;
     r.kind = SubdivisionRequest::Kind::restore;
@@ -109,9 +109,13 @@ class Controller::TimedDatapath : public Datapath {
   }
 
   void on_cp_push_entry(const RationalPatch& patch, int depth) override {
-    encode_cp_entry(patch, depth, c_.parts_.cp->with_factors(), options.arith,
-                    c_.cp_stack->entry_bytes(), entry_);
-    stack_op([&](sc_core::sc_time& d) { c_.cp_stack->push(entry_.data(), d); });
+    const bool with_factors = c_.parts_.cp->with_factors();
+    const std::size_t bytes = c_.cp_stack->entry_bytes();
+    check_cp_entry(patch, depth, with_factors, options.arith, bytes);
+    // Encoded straight into the new top entry (no copy of ~700 bytes per push).
+    stack_op([&](sc_core::sc_time& d) {
+      encode_cp_entry(patch, depth, with_factors, options.arith, bytes, c_.cp_stack->push_slot(d));
+    });
   }
   void on_cp_pop() override { stack_op([&](sc_core::sc_time& d) { c_.cp_stack->pop(d); }); }
   void on_path_push_entry(std::uint64_t digits, int ndigits, int depth, int pl,
@@ -121,21 +125,20 @@ class Controller::TimedDatapath : public Datapath {
       if (static_cast<int>(digits & 3u) != expected)
         throw std::logic_error("controller: the Sorter's order differs from the golden one");
     }
-    entry_.resize(c_.path_stack->entry_bytes());
-    encode_path_entry(PathEntry{digits, ndigits, depth, pl, t_near}, c_.parts_.path->path_length(),
-                      options.arith, entry_.data());
-    stack_op([&](sc_core::sc_time& d) { c_.path_stack->push(entry_.data(), d); });
+    stack_op([&](sc_core::sc_time& d) {
+      encode_path_entry(PathEntry{digits, ndigits, depth, pl, t_near},
+                        c_.parts_.path->path_length(), options.arith, c_.path_stack->push_slot(d));
+    });
   }
   void on_path_pop_entry(std::uint64_t digits, int ndigits, int depth, int pl,
                          double t_near) override {
     cp_read_pending_ = true;
-    entry_.resize(c_.path_stack->entry_bytes());
+    PathEntry back;
     stack_op([&](sc_core::sc_time& d) {
-      c_.path_stack->top(entry_.data(), d);
+      back = decode_path_entry(c_.path_stack->top_entry(d), c_.parts_.path->path_length(),
+                               options.arith);  // read in place, before the pop
       c_.path_stack->pop(d);
     });
-    const PathEntry back =
-        decode_path_entry(entry_.data(), c_.parts_.path->path_length(), options.arith);
     const PathEntry golden{digits, ndigits, depth, pl, t_near};
     // fp64 stores t_near as it is; the other formats round it down (path_entry_value).
     if (!(back == (options.arith.format == NumberFormat::fp64
@@ -221,7 +224,6 @@ class Controller::TimedDatapath : public Datapath {
   bool root_pending_ = false;
   SortRequest sort_;
   bool cp_read_pending_ = false;
-  std::vector<std::uint8_t> entry_;
   int pending_pushes_ = 0;  // hits of the last sort not yet pushed
 };
 

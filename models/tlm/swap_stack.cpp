@@ -113,20 +113,25 @@ void SwapStack::set_entry_bytes(std::size_t bytes) {
 }
 
 void SwapStack::reset() {
-  onchip_.clear();
-  onchip_count_ = 0;
+  onchip_count_ = 0;  // the buffer keeps its bytes: they are rewritten before they are read
   offchip_count_ = 0;
   prefetched_ = 0;
 }
 
 void SwapStack::push(const std::uint8_t* entry, sc_core::sc_time& delay) {
+  std::memcpy(push_slot(delay), entry, entry_bytes_);
+}
+
+std::uint8_t* SwapStack::push_slot(sc_core::sc_time& delay) {
   if (entry_bytes_ == 0) throw std::logic_error(std::string(name()) + ": entry size not set");
   if (onchip_count_ >= static_cast<std::size_t>(params_.high_watermark)) spill(delay);
-  onchip_.insert(onchip_.end(), entry, entry + entry_bytes_);
+  const std::size_t at = onchip_count_ * entry_bytes_;
+  if (onchip_.size() < at + entry_bytes_) onchip_.resize(at + entry_bytes_);
   ++onchip_count_;
   ++pushes_;
   max_depth_.sample_max(static_cast<std::int64_t>(depth()));
   max_onchip_depth_.sample_max(static_cast<std::int64_t>(onchip_count_));
+  return onchip_.data() + at;
 }
 
 void SwapStack::access_top(const char* what, sc_core::sc_time& delay) {
@@ -146,14 +151,17 @@ void SwapStack::access_top(const char* what, sc_core::sc_time& delay) {
 }
 
 void SwapStack::top(std::uint8_t* entry, sc_core::sc_time& delay) {
+  std::memcpy(entry, top_entry(delay), entry_bytes_);
+}
+
+const std::uint8_t* SwapStack::top_entry(sc_core::sc_time& delay) {
   access_top("top", delay);
-  std::memcpy(entry, onchip_.data() + (onchip_count_ - 1) * entry_bytes_, entry_bytes_);
+  return onchip_.data() + (onchip_count_ - 1) * entry_bytes_;
 }
 
 void SwapStack::pop(sc_core::sc_time& delay) {
   access_top("pop", delay);
   --onchip_count_;
-  onchip_.resize(onchip_count_ * entry_bytes_);
   ++pops_;
   if (onchip_count_ < static_cast<std::size_t>(params_.low_watermark) && offchip_count_ > 0) {
     const std::size_t room = static_cast<std::size_t>(params_.onchip_entries) - onchip_count_;
@@ -173,7 +181,8 @@ void SwapStack::spill(sc_core::sc_time& delay) {
   if (mode_ == TimingMode::lt ||
       params_.high_watermark >= params_.onchip_entries)
     stall_until(done, delay);
-  onchip_.erase(onchip_.begin(), onchip_.begin() + static_cast<std::ptrdiff_t>(n * entry_bytes_));
+  std::memmove(onchip_.data(), onchip_.data() + n * entry_bytes_,
+               (onchip_count_ - n) * entry_bytes_);
   onchip_count_ -= n;
   prefetched_ -= std::min(prefetched_, n);
   offchip_count_ += n;
@@ -195,7 +204,10 @@ void SwapStack::fill(std::size_t n, sc_core::sc_time& delay, bool prefetch) {
     stall_until(done, delay);
   }
   // The block holds the n entries just below the on-chip ones, oldest first.
-  onchip_.insert(onchip_.begin(), burst_.begin(), burst_.end());
+  if (onchip_.size() < (onchip_count_ + n) * entry_bytes_)
+    onchip_.resize((onchip_count_ + n) * entry_bytes_);
+  std::memmove(onchip_.data() + burst_.size(), onchip_.data(), onchip_count_ * entry_bytes_);
+  std::memcpy(onchip_.data(), burst_.data(), burst_.size());
   onchip_count_ += n;
   ++fills_;
   filled_entries_ += static_cast<std::int64_t>(n);

@@ -35,8 +35,14 @@ namespace rbsim::tlm {
 class StackIf : public virtual sc_core::sc_interface {
  public:
   virtual void push(const std::uint8_t* entry, sc_core::sc_time& delay) = 0;
+  // push() whose entry the caller writes in place: the returned entry_bytes() bytes are
+  // the new top entry, valid until the next operation on the stack (a cp entry is ~700
+  // bytes: encoding it elsewhere and copying it in was a visible share of an lt frame).
+  virtual std::uint8_t* push_slot(sc_core::sc_time& delay) = 0;
   // Copies the top entry (entry_bytes()) to `entry` (stack must not be empty).
   virtual void top(std::uint8_t* entry, sc_core::sc_time& delay) = 0;
+  // top() read in place: the top entry, valid until the next operation on the stack.
+  virtual const std::uint8_t* top_entry(sc_core::sc_time& delay) = 0;
   virtual void pop(sc_core::sc_time& delay) = 0;
   virtual std::size_t depth() const = 0;
   virtual std::size_t entry_bytes() const = 0;
@@ -80,7 +86,9 @@ class SwapStack : public sc_core::sc_module, public StackIf {
   void reset();
 
   void push(const std::uint8_t* entry, sc_core::sc_time& delay) override;
+  std::uint8_t* push_slot(sc_core::sc_time& delay) override;
   void top(std::uint8_t* entry, sc_core::sc_time& delay) override;
+  const std::uint8_t* top_entry(sc_core::sc_time& delay) override;
   void pop(sc_core::sc_time& delay) override;
   std::size_t depth() const override { return onchip_count_ + offchip_count_; }
   std::size_t entry_bytes() const override { return entry_bytes_; }
@@ -105,8 +113,10 @@ class SwapStack : public sc_core::sc_module, public StackIf {
   StackParams params_;
   sc_core::sc_time clock_period_;
   std::size_t entry_bytes_ = 0;
-  // The on-chip entries back to back, oldest first (one buffer: an allocation per entry
-  // was a visible share of an lt frame).
+  // The on-chip entries back to back, oldest first, in the first onchip_count_ *
+  // entry_bytes_ bytes (one buffer: an allocation per entry was a visible share of an lt
+  // frame). The buffer only grows: a pop or reset keeps its bytes, so a push writes its
+  // entry without first zeroing it.
   std::vector<std::uint8_t> onchip_;
   std::size_t onchip_count_ = 0;
   std::size_t offchip_count_ = 0;

@@ -306,6 +306,56 @@ TEST(ControlPointStack, PatchesRoundTripBitExactThroughOffchipMemory) {
   EXPECT_EQ(bench->path.stats().scalar("pushes"), 0);
 }
 
+// push_slot / top_entry (the Controller's in-place path) are push / top: the same entries
+// through spills and fills, the same counts and stalls as DemandSpillAndFill above, and a
+// slot written over a popped entry's bytes holds only the new entry.
+TEST(PathStack, InPlaceSlotsAreThePushAndTopOfTheSameEntries) {
+  auto bench = elaborate(stack_params(2, 1, 2, 0, 0), stack_params(4, 2, 4, 0, 4096));
+  PathStack& s = bench->path;
+  s.configure(4, 12, kFp64);
+  sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
+  // Stale bytes first: push and pop entries the slots below are then written over.
+  for (int i = 20; i < 24; ++i) encode_path_entry(path_entry(i), 4, kFp64, s.push_slot(delay));
+  for (int i = 0; i < 4; ++i) s.pop(delay);
+  for (int i = 1; i <= 10; ++i) encode_path_entry(path_entry(i), 4, kFp64, s.push_slot(delay));
+  EXPECT_EQ(s.onchip_depth(), 4u);
+  EXPECT_EQ(s.offchip_depth(), 6u);
+  for (int i = 10; i >= 1; --i) {
+    SCOPED_TRACE(i);
+    EXPECT_TRUE(decode_path_entry(s.top_entry(delay), 4, kFp64) == path_entry(i));
+    s.pop(delay);
+  }
+  const stats::Group& g = s.stats();
+  EXPECT_EQ(g.scalar("pushes"), 14);
+  EXPECT_EQ(g.scalar("spills"), 3);
+  EXPECT_EQ(g.scalar("fills"), 3);
+  EXPECT_EQ(g.scalar("misses"), 3);
+  EXPECT_EQ(g.scalar("onchip_hits"), 4 + 17);
+  EXPECT_EQ(g.scalar("stall_cycles"), 96);
+  EXPECT_EQ(delay, kPeriod * 96.0);
+}
+
+TEST(ControlPointStack, InPlaceEncodingIsTheEncodingWithItsZeroTail) {
+  auto bench = elaborate(stack_params(2, 1, 2, 0, 0), stack_params(4, 2, 4, 0, 32768));
+  ControlPointStack& s = bench->cp;
+  s.configure(numbered_patch(0, 3, 5, false), false, kFp64);
+  sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
+  // A full 5 x 5 entry, popped; a 3 x 3 half written in place over its bytes.
+  const std::size_t n = s.entry_bytes();
+  encode_cp_entry(numbered_patch(1, 3, 5, false), 2, false, kFp64, n, s.push_slot(delay));
+  s.pop(delay);
+  encode_cp_entry(numbered_patch(7, 3, 3, false), 8, false, kFp64, n, s.push_slot(delay));
+  std::vector<std::uint8_t> expected;
+  encode_cp_entry(numbered_patch(7, 3, 3, false), 8, false, kFp64, n, expected);
+  const std::uint8_t* top = s.top_entry(delay);
+  EXPECT_EQ(std::vector<std::uint8_t>(top, top + n), expected);
+  EXPECT_TRUE(cp_entry_holds(top, false, kFp64, numbered_patch(7, 3, 3, false)));
+  // The check the in-place path runs first rejects what the vector form rejects.
+  EXPECT_THROW(check_cp_entry(numbered_patch(1, 3, 6, false), 0, false, kFp64, n),
+               std::logic_error);
+  EXPECT_NO_THROW(check_cp_entry(numbered_patch(7, 3, 3, false), 8, false, kFp64, n));
+}
+
 TEST(ControlPointStack, SmallerSubpatchFitsAndLargerIsRejected) {
   auto bench = elaborate(stack_params(2, 1, 2, 0, 0), stack_params(4, 2, 4, 0, 32768));
   ControlPointStack& s = bench->cp;
