@@ -51,7 +51,7 @@ class Controller : public sc_core::sc_module {
   Controller(sc_core::sc_module_name name, const ControllerParams& params,
              sc_core::sc_time clock_period);
 
-  tlm_utils::simple_initiator_socket<Controller> subdivision;
+  UnitSocket<Controller> subdivision;
   sc_core::sc_port<StackIf> cp_stack;
   sc_core::sc_port<StackIf> path_stack;
 

@@ -50,7 +50,7 @@ struct SubdivisionRequest {
 
 class SubdivisionUnit : public sc_core::sc_module, public DirectTarget {
  public:
-  using InitiatorSocket = tlm_utils::simple_initiator_socket<SubdivisionUnit>;
+  using InitiatorSocket = UnitSocket<SubdivisionUnit>;
 
   SC_HAS_PROCESS(SubdivisionUnit);
   SubdivisionUnit(sc_core::sc_module_name name, const SubdivisionUnitParams& params,

@@ -16,6 +16,7 @@
 
 #include <systemc>
 #include <tlm>
+#include <tlm_utils/simple_initiator_socket.h>
 
 #include "arch_params.h"
 #include "busy_trace.h"
@@ -133,14 +134,40 @@ class PooledPayload {
   ::tlm::tlm_generic_payload* p_;
 };
 
+// The initiator socket of a unit request: it owns the one payload its requests travel in.
+// A socket's requests never overlap (its owner waits for each, LT or AT: a unit request
+// starts nothing that sends on the same socket), so the payload's constant fields are set
+// once and a request writes only its data pointer and length (a pooled payload per request
+// initialised every field: ~14 requests per lt node). transport() checks the no-overlap
+// rule.
+template <typename Owner>
+class UnitSocket : public tlm_utils::simple_initiator_socket<Owner> {
+ public:
+  explicit UnitSocket(const char* name) : tlm_utils::simple_initiator_socket<Owner>(name) {
+    init_payload(payload_, ::tlm::TLM_WRITE_COMMAND, 0, nullptr, 0);
+  }
+  ::tlm::tlm_generic_payload& payload() { return payload_; }
+  bool in_flight = false;
+
+ private:
+  ::tlm::tlm_generic_payload payload_;
+};
+
 // Sends `request` through `socket` (LT: b_transport, delay annotated).
-template <typename Socket, typename Request>
-void transport(Socket& socket, Request& request, sc_core::sc_time& delay) {
-  PooledPayload trans;
-  init_payload(*trans, ::tlm::TLM_WRITE_COMMAND, 0, &request, sizeof(Request));
-  socket->b_transport(*trans, delay);
-  if (trans->is_response_error())
-    throw std::runtime_error(std::string(socket.name()) + ": " + trans->get_response_string());
+template <typename Owner, typename Request>
+void transport(UnitSocket<Owner>& socket, Request& request, sc_core::sc_time& delay) {
+  if (socket.in_flight)
+    throw std::logic_error(std::string(socket.name()) + ": overlapping unit requests");
+  socket.in_flight = true;
+  ::tlm::tlm_generic_payload& trans = socket.payload();
+  trans.set_data_ptr(reinterpret_cast<unsigned char*>(&request));
+  trans.set_data_length(sizeof(Request));
+  trans.set_streaming_width(sizeof(Request));
+  trans.set_response_status(::tlm::TLM_INCOMPLETE_RESPONSE);
+  socket->b_transport(trans, delay);
+  socket.in_flight = false;
+  if (trans.is_response_error())
+    throw std::runtime_error(std::string(socket.name()) + ": " + trans.get_response_string());
 }
 
 }  // namespace rbsim::tlm

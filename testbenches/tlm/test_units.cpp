@@ -18,7 +18,7 @@ namespace {
 
 struct UnitBench : sc_core::sc_module {
   SubdivisionUnit unit;
-  tlm_utils::simple_initiator_socket<UnitBench> socket{"socket"};
+  UnitSocket<UnitBench> socket{"socket"};
   UnitBench(sc_core::sc_module_name name, const SubdivisionUnitParams& p)
       : sc_core::sc_module(name), unit("subdivision", p, 20.0) {
     socket.bind(unit.target);
@@ -192,8 +192,8 @@ TEST(SubdivisionUnit, SorterOrdersByTnearWithTiesInDigitOrder) {
 struct TwoUnitBench : sc_core::sc_module {
   SubdivisionUnit parallel_cu;
   SubdivisionUnit serial_cu;
-  tlm_utils::simple_initiator_socket<TwoUnitBench> to_parallel{"to_parallel"};
-  tlm_utils::simple_initiator_socket<TwoUnitBench> to_serial{"to_serial"};
+  UnitSocket<TwoUnitBench> to_parallel{"to_parallel"};
+  UnitSocket<TwoUnitBench> to_serial{"to_serial"};
   TwoUnitBench(sc_core::sc_module_name name, const SubdivisionUnitParams& serial)
       : sc_core::sc_module(name),
         parallel_cu("parallel_cu", SubdivisionUnitParams{}, 20.0),
