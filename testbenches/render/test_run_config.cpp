@@ -155,6 +155,11 @@ TEST(RunConfig, ShippedConfigsLoadAndDefaultIsTheEmbeddedRun) {
   EXPECT_EQ(quick.settings.camera.width, 64);
   EXPECT_EQ(quick.scene.shapes.size(), 4u);  // from default.yaml
   EXPECT_EQ(quick.settings.camera.fov_degrees, 34.0);
+  // low_light.yaml (tools/bench-frame's shadows group) replaces the default's one light.
+  const RunConfig low = load_run_config((dir / "low_light.yaml").string());
+  ASSERT_EQ(low.lights.size(), 1u);
+  EXPECT_EQ(low.lights[0].position, Vec3(16.0, 1.6, 2.2));
+  EXPECT_EQ(low.scene.shapes.size(), 4u);
 }
 
 }  // namespace
