@@ -125,6 +125,8 @@ class Controller::TimedDatapath : public Datapath {
       if (static_cast<int>(digits & 3u) != expected)
         throw std::logic_error("controller: the Sorter's order differs from the golden one");
     }
+    // Encoded straight into the new top entry (encode_path_entry checks nothing, so the
+    // slot is never left half written).
     stack_op([&](sc_core::sc_time& d) {
       encode_path_entry(PathEntry{digits, ndigits, depth, pl, t_near},
                         c_.parts_.path->path_length(), options.arith, c_.path_stack->push_slot(d));

@@ -36,8 +36,10 @@ class StackIf : public virtual sc_core::sc_interface {
  public:
   virtual void push(const std::uint8_t* entry, sc_core::sc_time& delay) = 0;
   // push() whose entry the caller writes in place: the returned entry_bytes() bytes are
-  // the new top entry, valid until the next operation on the stack (a cp entry is ~700
-  // bytes: encoding it elsewhere and copying it in was a visible share of an lt frame).
+  // the new top entry, valid until the next operation on the stack. They hold stale bytes
+  // of earlier entries: the caller writes all of them (they are what a spill sends off
+  // chip). A cp entry is ~700 bytes: encoding it elsewhere and copying it in was a visible
+  // share of an lt frame.
   virtual std::uint8_t* push_slot(sc_core::sc_time& delay) = 0;
   // Copies the top entry (entry_bytes()) to `entry` (stack must not be empty).
   virtual void top(std::uint8_t* entry, sc_core::sc_time& delay) = 0;

@@ -120,7 +120,9 @@ class PayloadPool {
   std::vector<::tlm::tlm_generic_payload*> free_;
 };
 
-// A payload from the pool for the scope of one transaction (every initiator uses one).
+// A payload from the pool for the scope of one transaction (initiators whose transactions
+// can overlap: the HostDriver serves every unit, a SwapStack's bursts; unit requests use
+// UnitSocket's own payload).
 class PooledPayload {
  public:
   PooledPayload() : p_(PayloadPool::instance().acquire()) {}
@@ -138,34 +140,47 @@ class PooledPayload {
 // A socket's requests never overlap (its owner waits for each, LT or AT: a unit request
 // starts nothing that sends on the same socket), so the payload's constant fields are set
 // once and a request writes only its data pointer and length (a pooled payload per request
-// initialised every field: ~14 requests per lt node). transport() checks the no-overlap
-// rule.
+// initialised every field: ~14 requests per lt node). transport() holds the payload for
+// the request (UnitSocket::Held) and so checks the no-overlap rule.
 template <typename Owner>
 class UnitSocket : public tlm_utils::simple_initiator_socket<Owner> {
  public:
   explicit UnitSocket(const char* name) : tlm_utils::simple_initiator_socket<Owner>(name) {
     init_payload(payload_, ::tlm::TLM_WRITE_COMMAND, 0, nullptr, 0);
   }
-  ::tlm::tlm_generic_payload& payload() { return payload_; }
-  bool in_flight = false;
+  // The payload for one request, held until the returned guard goes (also when the target
+  // throws); std::logic_error while another request holds it.
+  class Held {
+   public:
+    explicit Held(UnitSocket& s) : s_(s) {
+      if (s_.in_flight_)
+        throw std::logic_error(std::string(s_.name()) + ": overlapping unit requests");
+      s_.in_flight_ = true;
+    }
+    ~Held() { s_.in_flight_ = false; }
+    Held(const Held&) = delete;
+    Held& operator=(const Held&) = delete;
+    ::tlm::tlm_generic_payload& operator*() const { return s_.payload_; }
+
+   private:
+    UnitSocket& s_;
+  };
 
  private:
   ::tlm::tlm_generic_payload payload_;
+  bool in_flight_ = false;
 };
 
 // Sends `request` through `socket` (LT: b_transport, delay annotated).
 template <typename Owner, typename Request>
 void transport(UnitSocket<Owner>& socket, Request& request, sc_core::sc_time& delay) {
-  if (socket.in_flight)
-    throw std::logic_error(std::string(socket.name()) + ": overlapping unit requests");
-  socket.in_flight = true;
-  ::tlm::tlm_generic_payload& trans = socket.payload();
+  const typename UnitSocket<Owner>::Held held(socket);
+  ::tlm::tlm_generic_payload& trans = *held;
   trans.set_data_ptr(reinterpret_cast<unsigned char*>(&request));
   trans.set_data_length(sizeof(Request));
   trans.set_streaming_width(sizeof(Request));
   trans.set_response_status(::tlm::TLM_INCOMPLETE_RESPONSE);
   socket->b_transport(trans, delay);
-  socket.in_flight = false;
   if (trans.is_response_error())
     throw std::runtime_error(std::string(socket.name()) + ": " + trans.get_response_string());
 }

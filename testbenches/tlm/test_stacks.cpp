@@ -307,14 +307,15 @@ TEST(ControlPointStack, PatchesRoundTripBitExactThroughOffchipMemory) {
 }
 
 // push_slot / top_entry (the Controller's in-place path) are push / top: the same entries
-// through spills and fills, the same counts and stalls as DemandSpillAndFill above, and a
-// slot written over a popped entry's bytes holds only the new entry.
+// through spills and fills, the same counts and stalls as DemandSpillAndFill above, with
+// the slots of popped entries reused (a path entry writes all its bytes; the cp test below
+// covers an entry with an unused tail).
 TEST(PathStack, InPlaceSlotsAreThePushAndTopOfTheSameEntries) {
   auto bench = elaborate(stack_params(2, 1, 2, 0, 0), stack_params(4, 2, 4, 0, 4096));
   PathStack& s = bench->path;
   s.configure(4, 12, kFp64);
   sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
-  // Stale bytes first: push and pop entries the slots below are then written over.
+  // Popped entries first, whose slots the pushes below reuse.
   for (int i = 20; i < 24; ++i) encode_path_entry(path_entry(i), 4, kFp64, s.push_slot(delay));
   for (int i = 0; i < 4; ++i) s.pop(delay);
   for (int i = 1; i <= 10; ++i) encode_path_entry(path_entry(i), 4, kFp64, s.push_slot(delay));
@@ -333,6 +334,32 @@ TEST(PathStack, InPlaceSlotsAreThePushAndTopOfTheSameEntries) {
   EXPECT_EQ(g.scalar("onchip_hits"), 4 + 17);
   EXPECT_EQ(g.scalar("stall_cycles"), 96);
   EXPECT_EQ(delay, kPeriod * 96.0);
+}
+
+// The on-chip buffer only grows: a reset keeps its bytes, and entries of a new, larger size
+// still go off chip and come back whole.
+TEST(PathStack, ResetAndLargerEntriesReuseTheBuffer) {
+  auto bench = elaborate(stack_params(2, 1, 2, 0, 0), stack_params(4, 2, 4, 0, 4096));
+  PathStack& s = bench->path;
+  s.configure(4, 12, kFp64);
+  sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
+  for (int i = 1; i <= 3; ++i) push_path(s, path_entry(i), delay);
+  s.reset();
+  EXPECT_EQ(s.depth(), 0u);
+  s.configure(8, 12, kFp64);  // 16-bit digit field: one byte more per entry
+  ASSERT_EQ(s.entry_bytes(), 13u);
+  std::vector<std::uint8_t> bytes(s.entry_bytes());
+  for (int i = 1; i <= 10; ++i) {
+    encode_path_entry(path_entry(i), 8, kFp64, bytes.data());
+    s.push(bytes.data(), delay);
+  }
+  EXPECT_EQ(s.offchip_depth(), 6u);
+  for (int i = 10; i >= 1; --i) {
+    SCOPED_TRACE(i);
+    EXPECT_TRUE(decode_path_entry(s.top_entry(delay), 8, kFp64) == path_entry(i));
+    s.pop(delay);
+  }
+  EXPECT_EQ(s.stats().scalar("fills"), 3);
 }
 
 TEST(ControlPointStack, InPlaceEncodingIsTheEncodingWithItsZeroTail) {

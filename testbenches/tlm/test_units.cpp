@@ -3,15 +3,18 @@
 // one UnitBench.
 #include <array>
 #include <cstring>
+#include <functional>
 #include <memory>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 #include <systemc>
-#include <tlm_utils/simple_initiator_socket.h>
 
+#include "direct_target.h"
 #include "schedule.h"
 #include "subdivision_unit.h"
 #include "teaset.h"
+#include "unit.h"
 
 namespace rbsim::tlm {
 namespace {
@@ -26,6 +29,68 @@ struct UnitBench : sc_core::sc_module {
 };
 
 const sc_core::sc_time kPeriod(50.0, sc_core::SC_NS);  // 20 MHz
+
+// UnitSocket's own rules, against a target that does what the test says with each request.
+struct ProbeTarget : sc_core::sc_module, DirectTarget {
+  DirectTargetSocket target{"target"};
+  std::function<void(::tlm::tlm_generic_payload&)> on_request;
+  explicit ProbeTarget(sc_core::sc_module_name name) : sc_core::sc_module(name) {
+    target.bind(*this);
+  }
+  void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time&) override {
+    on_request(trans);
+  }
+};
+
+struct SocketBench : sc_core::sc_module {
+  ProbeTarget probe{"probe"};
+  UnitSocket<SocketBench> socket{"socket"};
+  explicit SocketBench(sc_core::sc_module_name name) : sc_core::sc_module(name) {
+    socket.bind(probe.target);
+  }
+};
+
+TEST(UnitSocket, OneRequestAtATimeAndFreeAgainAfterAnyEnd) {
+  SocketBench bench("bench");
+  sc_core::sc_start(sc_core::SC_ZERO_TIME);
+  sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
+  int request = 7;
+  const auto ok = [](::tlm::tlm_generic_payload& t) { t.set_response_status(::tlm::TLM_OK_RESPONSE); };
+  // The payload carries the request itself.
+  bench.probe.on_request = [&](::tlm::tlm_generic_payload& t) {
+    EXPECT_EQ(t.get_data_ptr(), reinterpret_cast<unsigned char*>(&request));
+    EXPECT_EQ(t.get_data_length(), sizeof request);
+    EXPECT_EQ(t.get_command(), ::tlm::TLM_WRITE_COMMAND);
+    ok(t);
+  };
+  EXPECT_NO_THROW(transport(bench.socket, request, delay));
+  // An error response is an exception naming the socket; the socket is free afterwards.
+  bench.probe.on_request = [](::tlm::tlm_generic_payload& t) {
+    t.set_response_status(::tlm::TLM_GENERIC_ERROR_RESPONSE);
+  };
+  EXPECT_THROW(transport(bench.socket, request, delay), std::runtime_error);
+  bench.probe.on_request = ok;
+  EXPECT_NO_THROW(transport(bench.socket, request, delay));
+  // So it is after a target that throws.
+  bench.probe.on_request = [](::tlm::tlm_generic_payload&) { throw std::logic_error("unit"); };
+  EXPECT_THROW(transport(bench.socket, request, delay), std::logic_error);
+  bench.probe.on_request = ok;
+  EXPECT_NO_THROW(transport(bench.socket, request, delay));
+  // A request on the socket while one is in flight is refused (the payload is shared).
+  bool refused = false;
+  bench.probe.on_request = [&](::tlm::tlm_generic_payload& t) {
+    int inner = 0;
+    sc_core::sc_time d = sc_core::SC_ZERO_TIME;
+    try {  // refused before it reaches the target
+      transport(bench.socket, inner, d);
+    } catch (const std::logic_error&) {
+      refused = true;
+    }
+    ok(t);
+  };
+  EXPECT_NO_THROW(transport(bench.socket, request, delay));
+  EXPECT_TRUE(refused);
+}
 
 std::unique_ptr<UnitBench> elaborate(const SubdivisionUnitParams& p = {}) {
   auto bench = std::make_unique<UnitBench>("bench", p);

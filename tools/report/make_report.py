@@ -179,7 +179,7 @@ def build(run_dir):
         ("cycles per ray", f"{fr['cycles'] / total_rays:.1f}" if total_rays else "-"),
         ("cycles by ray kind", ", ".join(
             f"{kind} {k['cycles']} ({100.0 * k['cycles'] / fr['cycles']:.1f} %)"
-            for kind, k in fr.get("by_kind", {}).items()) if fr["cycles"] else "-"),
+            for kind, k in fr["by_kind"].items()) if fr["cycles"] and fr.get("by_kind") else "-"),
         ("host wall time", f"{rep['host']['wall_seconds']:.2f} s with {rep['host']['jobs']} job(s)"),
         ("candidates sent to the chip", rep["host"]["candidates"]),
         ("host interface bytes", rep["host_interface"]["bytes"]),
