@@ -133,11 +133,16 @@ TEST(EntrySizes, PathEntriesPerFormat) {
   EXPECT_EQ(back.digits, 0x9Bu);
 }
 
+// Empty vectors may have null data(), which memcmp must not get even for 0 bytes (UBSan).
+bool same_bytes(const void* a, const void* b, std::size_t n) {
+  return n == 0 || std::memcmp(a, b, n) == 0;
+}
+
 bool same_patch_bits(const RationalPatch& a, const RationalPatch& b) {
   return a.points.size() == b.points.size() && a.factors.size() == b.factors.size() &&
          a.knots_u == b.knots_u && a.knots_v == b.knots_v &&
-         std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(HPoint)) == 0 &&
-         std::memcmp(a.factors.data(), b.factors.data(), a.factors.size() * sizeof(double)) == 0;
+         same_bytes(a.points.data(), b.points.data(), a.points.size() * sizeof(HPoint)) &&
+         same_bytes(a.factors.data(), b.factors.data(), a.factors.size() * sizeof(double));
 }
 
 // A subpatch the format's kernels computed is held exactly; the root (doubles such as the
