@@ -15,8 +15,8 @@ struct Ray {
   // Ray cone (skip.adaptive_depth, intersect.h): the width of the ray's footprint at
   // distance s = t·|d| from the origin is cone_width + cone_spread · s (cone_spread: the
   // spread angle in radians, small-angle). Both 0 (rays CSV, tests): no footprint, the
-  // traversal always goes to max_depth. Not part of the chip's ray registers: the host
-  // keeps it, the Controller's traversal reads it from the host's Ray.
+  // traversal always goes to max_depth. The chip has it in its CONE registers, written
+  // with the ray when its adaptive depth uses it (HostInterface, docs/tlm.md).
   double cone_width = 0.0;
   double cone_spread = 0.0;
 

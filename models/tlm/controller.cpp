@@ -155,10 +155,14 @@ class Controller::TimedDatapath : public Datapath {
     ++c_.patches_;
     sc_core::sc_time d = c_.qk_.get_local_time();
     c_.parts_.host->load_patch(root, d, c_.unit_);
-    c_.parts_.host->load_ray(ray, d, c_.unit_);
-    c_.parts_.host->start(d, c_.unit_);
+    // The cone goes to the chip when its adaptive depth will use it (a ray without one, or
+    // with skip.adaptive_depth off, costs no CONE write).
+    const bool cone = c_.intersect_.adaptive_depth &&
+                      (ray.cone_width > 0.0 || ray.cone_spread > 0.0);
+    c_.parts_.host->load_ray(ray, d, c_.unit_, cone);
+    c_.parts_.host->start(d, c_.unit_, cone);
     advance(d);
-    check_registers(root, ray);
+    check_registers(root, ray, cone);
     c_.parts_.cp->reset();
     const bool postpone =
         options.oslo == OsloVariant::modified && options.postpone_division;
@@ -172,12 +176,16 @@ class Controller::TimedDatapath : public Datapath {
   }
   // The chip computes on the registers' contents; they must be the host's operands bit for
   // bit (the register map round-trips every number).
-  void check_registers(const RationalPatch& root, const Ray& ray) const {
+  // With the cone, its registers too: the traversal below reads the host's Ray, which is
+  // then the chip's bit for bit (without, the traversal takes no adaptive-depth stop).
+  void check_registers(const RationalPatch& root, const Ray& ray, bool cone) const {
     const Ray r = c_.parts_.registers->ray(c_.unit_);
     const bool ok =
         c_.parts_.registers->holds_patch(root, c_.unit_) && same(&r.origin, &ray.origin, sizeof r.origin) &&
         same(&r.direction, &ray.direction, sizeof r.direction) && r.t_min == ray.t_min &&
-        (r.t_max == ray.t_max);
+        (r.t_max == ray.t_max) &&
+        (!cone || (same(&r.cone_width, &ray.cone_width, sizeof r.cone_width) &&
+                   same(&r.cone_spread, &ray.cone_spread, sizeof r.cone_spread)));
     if (!ok) throw std::logic_error("controller: host registers differ from the host's operands");
     c_.parts_.registers->clear_start(c_.unit_);
   }

@@ -53,14 +53,21 @@ void HostDriver::load_patch(const RationalPatch& p, sc_core::sc_time& delay, int
   }
 }
 
-void HostDriver::load_ray(const Ray& r, sc_core::sc_time& delay, int unit) {
-  double words[8] = {r.origin.x,    r.origin.y,    r.origin.z, r.direction.x,
-                     r.direction.y, r.direction.z, r.t_min,    r.t_max};
-  access(::tlm::TLM_WRITE_COMMAND, reg::kRay, words, sizeof words, delay, unit);
+void HostDriver::load_ray(const Ray& r, sc_core::sc_time& delay, int unit, bool with_cone) {
+  // CONE lies right below RAY: with the cone, one burst from CONE.
+  double words[10] = {r.cone_width,   r.cone_spread,  r.origin.x, r.origin.y,
+                      r.origin.z,     r.direction.x,  r.direction.y,
+                      r.direction.z,  r.t_min,        r.t_max};
+  static_assert(reg::kCone + 16 == reg::kRay, "CONE is the 16 bytes below RAY");
+  if (with_cone) {
+    access(::tlm::TLM_WRITE_COMMAND, reg::kCone, words, sizeof words, delay, unit);
+  } else {
+    access(::tlm::TLM_WRITE_COMMAND, reg::kRay, words + 2, sizeof words - 16, delay, unit);
+  }
 }
 
-void HostDriver::start(sc_core::sc_time& delay, int unit) {
-  std::uint32_t control = 1;
+void HostDriver::start(sc_core::sc_time& delay, int unit, bool with_cone) {
+  std::uint32_t control = with_cone ? 3u : 1u;
   access(::tlm::TLM_WRITE_COMMAND, reg::kControl, &control, sizeof control, delay, unit);
 }
 

@@ -34,8 +34,10 @@ class HostDriver : public sc_core::sc_module {
   // Throws std::invalid_argument when the patch exceeds the register map. `unit` selects
   // the intersection unit's register bank (reg::kBankStride apart).
   void load_patch(const RationalPatch& patch, sc_core::sc_time& delay, int unit = 0);
-  void load_ray(const Ray& ray, sc_core::sc_time& delay, int unit = 0);
-  void start(sc_core::sc_time& delay, int unit = 0);
+  // with_cone: also the CONE registers (the chip's adaptive depth uses the ray's cone),
+  // and the start that follows must say so (start's with_cone).
+  void load_ray(const Ray& ray, sc_core::sc_time& delay, int unit = 0, bool with_cone = false);
+  void start(sc_core::sc_time& delay, int unit = 0, bool with_cone = false);
   std::uint32_t status(sc_core::sc_time& delay, int unit = 0);
   HostResult read_result(sc_core::sc_time& delay, int unit = 0);
 

@@ -15,6 +15,7 @@ HostInterface::HostInterface(sc_core::sc_module_name name, const HostInterfacePa
       clock_period_(clock_period),
       regs_(static_cast<std::size_t>(banks < 1 ? 1 : banks) * reg::kBankStride, 0),
       start_(static_cast<std::size_t>(banks < 1 ? 1 : banks), 0),
+      cone_valid_(start_.size(), 0),
       stats_(this->name()) {
   socket.register_b_transport(this, &HostInterface::b_transport);
   for (int b = 0; b < this->banks(); ++b)
@@ -65,7 +66,10 @@ void HostInterface::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_t
     if (a == reg::kControl) {
       std::uint32_t control = 0;
       std::memcpy(&control, trans.get_data_ptr(), std::min<std::uint64_t>(n, 4));
-      if (control & 1u) start_[bank] = 1;
+      if (control & 1u) {
+        start_[bank] = 1;
+        cone_valid_[bank] = (control & 2u) != 0 ? 1 : 0;
+      }
     } else {
       std::memcpy(regs_.data() + address, trans.get_data_ptr(), n);
     }
@@ -183,6 +187,10 @@ Ray HostInterface::ray(int bank) const {
   }
   r.t_min = load<double>(base + reg::kRay + 48);
   r.t_max = load<double>(base + reg::kRay + 56);
+  if (cone_valid_[static_cast<std::size_t>(bank)] != 0) {
+    r.cone_width = load<double>(base + reg::kCone);
+    r.cone_spread = load<double>(base + reg::kCone + 8);
+  }
   return r;
 }
 

@@ -22,13 +22,14 @@ namespace rbsim::tlm {
 // Byte addresses of the register map (docs/tlm.md).
 namespace reg {
 inline constexpr std::uint64_t kId = 0x0000;        // RO 32-bit: 'RBSP'
-inline constexpr std::uint64_t kControl = 0x0004;   // WO 32-bit: bit 0 start
+inline constexpr std::uint64_t kControl = 0x0004;   // WO 32-bit: bit 0 start, bit 1 cone valid
 inline constexpr std::uint64_t kStatus = 0x0008;    // RO 32-bit: bit 0 busy, 1 done, 2 hit
 inline constexpr std::uint64_t kOrderU = 0x000C;    // RW 32-bit each
 inline constexpr std::uint64_t kOrderV = 0x0010;
 inline constexpr std::uint64_t kCountU = 0x0014;
 inline constexpr std::uint64_t kCountV = 0x0018;
 inline constexpr std::uint64_t kFlags = 0x001C;     // RW 32-bit: bit 0 factors present
+inline constexpr std::uint64_t kCone = 0x0030;      // RW 2 doubles: ray cone width, spread
 inline constexpr std::uint64_t kRay = 0x0040;       // RW 8 doubles: origin, direction, t_min, t_max
 inline constexpr std::uint64_t kResult = 0x0080;    // RO: hit (u64), t, u, v (doubles)
 inline constexpr std::uint64_t kCounters = 0x00A0;  // RO 5 x u64: nodes, leaves, box tests, bisections, cycles
@@ -57,6 +58,8 @@ class HostInterface : public sc_core::sc_module {
   // Whether the patch registers hold `p` bit for bit (what patch() would return compared
   // with p, without decoding it).
   bool holds_patch(const RationalPatch& p, int bank = 0) const;
+  // The ray registers; the cone (skip.adaptive_depth) only when the last start said it is
+  // valid (CONTROL bit 1), otherwise zero: a ray without a cone.
   Ray ray(int bank = 0) const;
   bool start_pending(int bank = 0) const { return start_[static_cast<std::size_t>(bank)] != 0; }
   void clear_start(int bank = 0) { start_[static_cast<std::size_t>(bank)] = 0; }
@@ -80,6 +83,7 @@ class HostInterface : public sc_core::sc_module {
   sc_core::sc_time clock_period_;
   std::vector<std::uint8_t> regs_;
   std::vector<char> start_;
+  std::vector<char> cone_valid_;  // CONTROL bit 1 of each bank's last start
   TimingMode mode_ = TimingMode::lt;
   sc_core::sc_time bus_free_;  // AT: when the bus finishes its last access
   // AT, several banks: the bus is granted to the requests of one evaluation phase in bank

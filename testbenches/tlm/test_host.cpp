@@ -106,6 +106,36 @@ TEST(HostInterface, HoldsPatchIsTheBitForBitComparison) {
   EXPECT_FALSE(bench->registers.holds_patch(other));
 }
 
+// skip.adaptive_depth's ray cone: written to CONE with RAY in one burst (16 bytes, 4 beats
+// more) and valid for the chip only when the start says so (CONTROL bit 1); a later start
+// without it means a ray without a cone, whatever CONE still holds.
+TEST(HostInterface, ConeRegistersAreTheRaysWhenTheStartSaysSo) {
+  auto bench = elaborate();
+  Ray ray;
+  ray.direction = Vec3(0.0, 1.0, 0.0);
+  ray.cone_width = 1e-3;
+  ray.cone_spread = 0.0021816615649929;
+  sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
+  bench->driver.load_ray(ray, delay, 0, true);
+  EXPECT_EQ(cycles_of(delay), 2 * (16 + 4));
+  bench->driver.start(delay, 0, true);
+  Ray r = bench->registers.ray();
+  EXPECT_EQ(std::memcmp(&r.cone_width, &ray.cone_width, sizeof r.cone_width), 0);
+  EXPECT_EQ(std::memcmp(&r.cone_spread, &ray.cone_spread, sizeof r.cone_spread), 0);
+  bench->registers.clear_start();
+  // The next pair's ray has no cone: RAY only, a plain start.
+  delay = sc_core::SC_ZERO_TIME;
+  bench->driver.load_ray(Ray{}, delay);
+  EXPECT_EQ(cycles_of(delay), 2 * 16);
+  bench->driver.start(delay);
+  r = bench->registers.ray();
+  EXPECT_EQ(r.cone_width, 0.0);
+  EXPECT_EQ(r.cone_spread, 0.0);
+  EXPECT_TRUE(bench->registers.start_pending());
+  EXPECT_EQ(bench->registers.stats().scalar("bytes_written"), 80 + 4 + 64 + 4);
+  EXPECT_EQ(bench->registers.stats().scalar("writes"), 4);
+}
+
 TEST(HostInterface, ResultRegistersAndStatus) {
   auto bench = elaborate();
   sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
