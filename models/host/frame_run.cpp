@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <future>
 #include <memory>
 #include <new>
 #include <stdexcept>
@@ -432,8 +433,17 @@ FrameRun render_run(const RunConfig& config, const EngineSetup& setup, int jobs,
 void write_run_outputs(const std::string& dir, const RunConfig& config, const FrameRun& run,
                        const RunInfo& info) {
   const fs::path d(dir);
-  write_exr((d / "frame.exr").string(), run.frame);
-  write_png((d / "frame.png").string(), run.frame);
+  // Writing the images is the serial end of a frame: with --jobs N (the workers are done)
+  // the EXR is compressed on N threads and the PNG written beside it.
+  if (info.jobs > 1) {
+    auto png = std::async(std::launch::async,
+                          [&] { write_png((d / "frame.png").string(), run.frame); });
+    write_exr((d / "frame.exr").string(), run.frame, info.jobs);
+    png.get();
+  } else {
+    write_exr((d / "frame.exr").string(), run.frame);
+    write_png((d / "frame.png").string(), run.frame);
+  }
   write_pixels_bin((d / "pixels.bin").string(), run.frame);
   write_text((d / "report.json").string(),
              make_report(config, run.frame, run.engine, info).dump(2) + "\n");

@@ -17,6 +17,7 @@
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfOutputFile.h>
+#include <ImfThreading.h>
 #include <half.h>
 #include <png.h>
 
@@ -50,7 +51,7 @@ const std::vector<std::string>& exr_channel_names() {
   return names;
 }
 
-void write_exr(const std::string& path, const Frame& frame) {
+void write_exr(const std::string& path, const Frame& frame, int threads) {
   const std::size_t n = frame.pixels.size();
   std::vector<half> rgb(3 * n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -84,7 +85,8 @@ void write_exr(const std::string& path, const Frame& frame) {
   add("nodes", Imf::UINT, offsetof(PixelSample, nodes));
   add("stack_depth", Imf::UINT, offsetof(PixelSample, stack_depth));
   write_atomically(path, [&](const std::string& temp) {
-    Imf::OutputFile file(temp.c_str(), header);
+    if (threads > 1 && Imf::globalThreadCount() < threads) Imf::setGlobalThreadCount(threads);
+    Imf::OutputFile file(temp.c_str(), header, threads > 1 ? threads : 0);
     file.setFrameBuffer(fb);
     file.writePixels(frame.height);
   });

@@ -15,7 +15,9 @@ namespace rbsim {
 // stack_depth (uint). Misses: Z = +inf, patch = -1.
 const std::vector<std::string>& exr_channel_names();
 
-void write_exr(const std::string& path, const Frame& frame);
+// threads > 1: line blocks are compressed on that many of OpenEXR's worker threads (the
+// same file, byte for byte; it is written in line order either way).
+void write_exr(const std::string& path, const Frame& frame, int threads = 1);
 // Clamp to [0, 1], sRGB transfer curve, 8-bit RGB.
 void write_png(const std::string& path, const Frame& frame);
 // pixels.bin: the per-pixel cost AOVs for tools/report/make_report.py (numpy.fromfile
