@@ -145,7 +145,7 @@ void add_run_command(CLI::App& app, std::function<int()>& run) {
                   "(repeatable)");
   sub->add_option("--out", options->out, "run folder (default out/<config name>/)");
   sub->add_option("--jobs", options->jobs,
-                  "worker processes, each rendering interleaved tile rows (default 1)")
+                  "worker processes taking tiles as they finish, and threads for the EXR (default 1)")
       ->check(CLI::Range(1, 256));
   sub->add_flag("--no-html", options->no_html, "do not make report.html");
   sub->add_flag("--no-progress", options->no_progress, "no progress output on stderr");
