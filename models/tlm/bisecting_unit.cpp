@@ -86,16 +86,6 @@ const BisectingUnit::ShapeCycles& BisectingUnit::shape_cycles_miss(const Shape& 
   return m.value;
 }
 
-std::int64_t BisectingUnit::cycles_for(int order, long new_points, long copied_points,
-                                       int coords) {
-  return schedule_cycles(false, order, new_points, copied_points, coords);
-}
-
-std::int64_t BisectingUnit::casteljau_cycles(int order, long curves, long copied_points,
-                                             int coords) {
-  return schedule_cycles(true, order, curves, copied_points, coords);
-}
-
 std::int64_t BisectingUnit::stage_division_cycles(long points) const {
   if (points <= 0) return 0;
   const datapath::DatapathParams& d = params_.datapath;

@@ -53,15 +53,10 @@ class BisectingUnit : public Unit, public DirectTarget {
   static void check_options(const BisectingUnitParams& params, const SubdivisionOptions& options,
                             const std::string& who);
   const SubdivisionOptions& options() const { return options_; }
-  // Cycles of one bisection with these counts (the schedule, memoized per order and
-  // coordinate count: 4, or 3 on the polynomial path).
-  std::int64_t cycles_for(int order, long new_points, long copied_points, int coords = 4);
   // Cycles of a stage division of `points` control points: one division per coordinate
   // lane (4 per point, ceil(4 / lanes) passes of the unit's `lanes` dividers), of
   // div_latency each, issued every cycle when pipelined, else one after the other.
   std::int64_t stage_division_cycles(long points) const;
-  // Cycles of a de Casteljau bisection of `curves` curves (both halves or one).
-  std::int64_t casteljau_cycles(int order, long curves, long copied_points, int coords = 4);
 
  private:
   void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) override;
@@ -111,6 +106,8 @@ class BisectingUnit : public Unit, public DirectTarget {
     return shape_cycles_miss(shape, key, m);
   }
   const ShapeCycles& shape_cycles_miss(const Shape& shape, std::uint64_t key, CycleMemo& slot);
+  // One bisection's cycles by the datapath schedule: Oslo (a, b: new and copied points) or
+  // de Casteljau (a: curves, b: copied points).
   std::int64_t schedule_cycles(bool casteljau, int order, long a, long b, int coords);
 
   stats::Scalar new_points_{stats_, "new_points", "count", "control points computed"};
