@@ -505,7 +505,7 @@ PatchHit search_patch(const RationalPatch& patch, const Ray& ray, const Intersec
                       RayCounters& counters, Datapath& dp, const RayBoxTester& tester) {
   Search s{patch, ray, params, counters, dp, tester, PatchHit{}, false};
   s.direction_length = std::sqrt(glm::dot(ray.direction, ray.direction));
-  s.cone = params.adaptive_depth && (ray.cone_width > 0.0 || ray.cone_spread > 0.0) &&
+  s.cone = params.adaptive_depth && ray.has_cone() &&
            std::isfinite(s.direction_length);
   const RayBoxHit root = dp.box_test(patch, s.tester, counters);
   if (!root.hit) return PatchHit{};

@@ -21,6 +21,7 @@ struct Ray {
   double cone_spread = 0.0;
 
   Vec3 at(double t) const { return origin + t * direction; }
+  bool has_cone() const { return cone_width > 0.0 || cone_spread > 0.0; }
 };
 
 }  // namespace rbsim

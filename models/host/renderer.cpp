@@ -234,7 +234,7 @@ TileResult Renderer::render_tile(const Tile& tile) {
         Ray ray;
         ray.origin = origin;
         ray.direction = d - 2.0 * glm::dot(d, n) * n;
-        if (in.cone_width > 0.0 || in.cone_spread > 0.0) {
+        if (in.has_cone()) {
           const double turn = std::min(
               1.0, curvature(config_.scene.patches[static_cast<std::size_t>(h.patch)], h.u, h.v) *
                        footprint);

@@ -157,8 +157,7 @@ class Controller::TimedDatapath : public Datapath {
     c_.parts_.host->load_patch(root, d, c_.unit_);
     // The cone goes to the chip when its adaptive depth will use it (a ray without one, or
     // with skip.adaptive_depth off, costs no CONE write).
-    const bool cone = c_.intersect_.adaptive_depth &&
-                      (ray.cone_width > 0.0 || ray.cone_spread > 0.0);
+    const bool cone = c_.intersect_.adaptive_depth && ray.has_cone();
     c_.parts_.host->load_ray(ray, d, c_.unit_, cone);
     c_.parts_.host->start(d, c_.unit_, cone);
     advance(d);
