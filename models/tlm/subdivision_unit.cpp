@@ -293,9 +293,10 @@ void SubdivisionUnit::test_quad(SubdivisionRequest& r, sc_core::sc_time& delay) 
 
 void SubdivisionUnit::lane_test(std::size_t lane, const RationalPatch& patch,
                                 const RayBoxTester& tester, sc_core::sc_time& delay,
-                                RayBoxHit& hit) {
+                                RayBoxHit& hit, sc_core::sc_time* boxed) {
   BoxRequest b{&patch};
   transport(to_box[lane], b, delay);
+  if (boxed) *boxed = delay;
   RayBoxRequest rb{&b.box, &tester};
   transport(to_ray_box[lane], rb, delay);
   assign_hit(hit, rb.hit);
@@ -377,12 +378,8 @@ void SubdivisionUnit::restore(SubdivisionRequest& r, sc_core::sc_time& delay) {
 void SubdivisionUnit::box_test(SubdivisionRequest& r, sc_core::sc_time& delay) {
   const std::size_t lane = static_cast<std::size_t>(r.lane);
   const sc_core::sc_time start = delay;
-  BoxRequest b{r.patch};
-  transport(to_box[lane], b, delay);
-  const sc_core::sc_time boxed = delay;
-  RayBoxRequest rb{&b.box, r.tester};
-  transport(to_ray_box[lane], rb, delay);
-  r.hit = rb.hit;
+  sc_core::sc_time boxed;
+  lane_test(lane, *r.patch, *r.tester, delay, r.hit, &boxed);
   if (mode_ == TimingMode::at) {
     // AT root box test: the caller waits `delay`; the units are busy in that window.
     const sc_core::sc_time now = sc_core::sc_time_stamp();

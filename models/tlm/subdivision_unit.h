@@ -86,9 +86,9 @@ class SubdivisionUnit : public sc_core::sc_module, public DirectTarget {
   void test_quad(SubdivisionRequest& r, sc_core::sc_time& delay);
   void sort(SortRequest& s, sc_core::sc_time& delay);
   // Box unit then ray-box unit of `lane` on `patch` into `hit` (LT: their latency added
-  // to `delay`).
+  // to `delay`; `boxed`, when given, receives `delay` between the two).
   void lane_test(std::size_t lane, const RationalPatch& patch, const RayBoxTester& tester,
-                 sc_core::sc_time& delay, RayBoxHit& hit);
+                 sc_core::sc_time& delay, RayBoxHit& hit, sc_core::sc_time* boxed = nullptr);
 
   InitiatorSocket to_bisect_u;
   InitiatorSocket to_bisect_v0;
