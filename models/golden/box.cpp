@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -85,11 +84,8 @@ bool unit_weight_box(const RationalPatch& patch, Box& box) {
   const std::size_t n = pts.size();
   if (!patch.factors.empty() || n == 0) return n == 0 && patch.factors.empty();
   const auto xyz = [&](std::size_t i) { return Vec3(pts[i].x, pts[i].y, pts[i].z); };
-  const auto off_one = [&](std::size_t i) {  // non-zero unless w is exactly 1
-    std::uint64_t b;
-    std::memcpy(&b, &pts[i].w, sizeof b);
-    return b ^ 0x3ff0000000000000u;
-  };
+  const std::uint64_t one = bits_of(1.0);
+  const auto off_one = [&](std::size_t i) { return bits_of(pts[i].w) ^ one; };  // 0: w is 1
   if (off_one(0) != 0) return false;
   box.lo = box.hi = xyz(0);
   std::size_t i = 1;

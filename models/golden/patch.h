@@ -71,6 +71,14 @@ struct RationalPatch {
   bool is_polynomial() const;
 };
 
+// The bits of x: the weight scans below and box_of's unit-weight pass compare weights by
+// their bits (no branch per point).
+inline std::uint64_t bits_of(double x) {
+  std::uint64_t b;
+  std::memcpy(&b, &x, sizeof b);
+  return b;
+}
+
 // True when every point's w == c (skip.polynomial's weight scans: takes_polynomial_path,
 // box_divides). For c neither zero nor NaN, w == c exactly when the bits are equal, so the
 // scan ORs the bits' differences, four points per step: no branch per point (about twice
@@ -83,20 +91,15 @@ inline bool all_weights_equal(const std::vector<HPoint>& points, double c) {
     }
     return true;
   }
-  const auto bits = [](double x) {
-    std::uint64_t b;
-    std::memcpy(&b, &x, sizeof b);
-    return b;
-  };
-  const std::uint64_t cb = bits(c);
+  const std::uint64_t cb = bits_of(c);
   std::size_t i = 0;
   for (; i + 4 <= n; i += 4) {
-    const std::uint64_t diff = (bits(points[i].w) ^ cb) | (bits(points[i + 1].w) ^ cb) |
-                               (bits(points[i + 2].w) ^ cb) | (bits(points[i + 3].w) ^ cb);
+    const std::uint64_t diff = (bits_of(points[i].w) ^ cb) | (bits_of(points[i + 1].w) ^ cb) |
+                               (bits_of(points[i + 2].w) ^ cb) | (bits_of(points[i + 3].w) ^ cb);
     if (diff != 0) return false;
   }
   for (; i < n; ++i) {
-    if (bits(points[i].w) != cb) return false;
+    if (bits_of(points[i].w) != cb) return false;
   }
   return true;
 }
