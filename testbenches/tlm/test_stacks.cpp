@@ -77,9 +77,10 @@ PathEntry path_entry(int i) {
   return e;
 }
 
-void push_path(SwapStack& stack, const PathEntry& e, sc_core::sc_time& delay) {
+void push_path(SwapStack& stack, const PathEntry& e, sc_core::sc_time& delay,
+               int path_length = 4) {
   std::vector<std::uint8_t> bytes(stack.entry_bytes());
-  encode_path_entry(e, 4, kFp64, bytes.data());
+  encode_path_entry(e, path_length, kFp64, bytes.data());
   stack.push(bytes.data(), delay);
 }
 
@@ -348,11 +349,7 @@ TEST(PathStack, ResetAndLargerEntriesReuseTheBuffer) {
   EXPECT_EQ(s.depth(), 0u);
   s.configure(8, 12, kFp64);  // 16-bit digit field: one byte more per entry
   ASSERT_EQ(s.entry_bytes(), 13u);
-  std::vector<std::uint8_t> bytes(s.entry_bytes());
-  for (int i = 1; i <= 10; ++i) {
-    encode_path_entry(path_entry(i), 8, kFp64, bytes.data());
-    s.push(bytes.data(), delay);
-  }
+  for (int i = 1; i <= 10; ++i) push_path(s, path_entry(i), delay, 8);
   EXPECT_EQ(s.offchip_depth(), 6u);
   for (int i = 10; i >= 1; --i) {
     SCOPED_TRACE(i);
