@@ -60,7 +60,7 @@ void BM_Intersect(benchmark::State& state) {
   const auto& patches = scene_patches(static_cast<int>(state.range(0)));
   IntersectParams params;
   params.max_depth = static_cast<int>(state.range(1));
-  params.algorithm = state.range(2) == 0 ? Algorithm::recursive : Algorithm::staged;
+  params.algorithm = state.range(2) == 0 ? Traversal::recursive : Traversal::staged;
   params.subdivision.oslo = state.range(3) == 0 ? OsloVariant::classic : OsloVariant::modified;
   params.hit = HitPolicy::nearest;
   params.leaf = LeafEstimate::newton;

@@ -19,8 +19,8 @@ namespace {
 
 namespace dp = rbsim::datapath;
 
-const std::map<std::string, dp::Algorithm> kAlgorithms{{"serial", dp::Algorithm::serial},
-                                                         {"parallel", dp::Algorithm::parallel}};
+const std::map<std::string, dp::BisectionAlgorithm> kAlgorithms{{"serial", dp::BisectionAlgorithm::serial},
+                                                         {"parallel", dp::BisectionAlgorithm::parallel}};
 const std::map<std::string, dp::UnitKind> kUnits{{"serial", dp::UnitKind::serial},
                                                  {"parallel", dp::UnitKind::parallel},
                                                  {"classic", dp::UnitKind::classic}};

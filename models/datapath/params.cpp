@@ -31,7 +31,7 @@ void validate(const DatapathParams& p, int order) {
   require(p.cus >= 0 && p.cus <= order,
           "cus must be 1..order (" + std::to_string(order) + ") or 0 for the algorithm's "
           "default, got " + std::to_string(p.cus));
-  require(p.algorithm != Algorithm::parallel || p.cus == 0 || p.cus == order,
+  require(p.algorithm != BisectionAlgorithm::parallel || p.cus == 0 || p.cus == order,
           "the parallel algorithm (Fig. 9) has exactly order = " + std::to_string(order) +
               " CUs, got cus = " + std::to_string(p.cus));
   require_latency(p.mul_latency, "mul_latency");
@@ -55,11 +55,11 @@ void validate(const DatapathParams& p, int order) {
 DatapathParams resolve(const DatapathParams& p, int order) {
   validate(p, order);
   DatapathParams r = p;
-  if (r.cus == 0) r.cus = r.algorithm == Algorithm::parallel ? order : 1;
+  if (r.cus == 0) r.cus = r.algorithm == BisectionAlgorithm::parallel ? order : 1;
   return r;
 }
 
-std::string to_string(Algorithm a) { return a == Algorithm::serial ? "serial" : "parallel"; }
+std::string to_string(BisectionAlgorithm a) { return a == BisectionAlgorithm::serial ? "serial" : "parallel"; }
 
 std::string to_string(UnitKind u) {
   switch (u) {

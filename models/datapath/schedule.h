@@ -21,7 +21,7 @@ namespace rbsim::datapath {
 
 // Fig. 10 (serial: one or a few CUs share the register field) or Fig. 9 (parallel: CU_i
 // owns R_i, f_i; k CUs).
-enum class Algorithm { serial, parallel };
+enum class BisectionAlgorithm { serial, parallel };
 // Fig. 12 (serial: 2 multipliers, 2 adders), Fig. 11 (parallel: 6 multipliers, 2 adders)
 // or the classic Oslo CU of Table 2 (2 multipliers, 2 adders, 1 divider).
 enum class UnitKind { serial, parallel, classic };
@@ -35,7 +35,7 @@ enum class Accounting { paper, cycles };
 
 // Resources and timing of one bisecting unit. Latencies are in clock cycles.
 struct DatapathParams {
-  Algorithm algorithm = Algorithm::serial;
+  BisectionAlgorithm algorithm = BisectionAlgorithm::serial;
   UnitKind unit = UnitKind::parallel;
   int cus = 0;  // computational units; 0 = resolved: 1 for serial, k for parallel
   int mul_latency = 3;
@@ -67,7 +67,7 @@ void validate(const DatapathParams& p, int order);
 // cus filled in from the algorithm; validates first.
 DatapathParams resolve(const DatapathParams& p, int order);
 
-std::string to_string(Algorithm a);
+std::string to_string(BisectionAlgorithm a);
 std::string to_string(UnitKind u);
 std::string to_string(LoadPath l);
 std::string to_string(Accounting a);

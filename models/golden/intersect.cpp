@@ -62,14 +62,14 @@ void count_kernel_paths(const KernelPath& path, int bisections, RayCounters& cou
   if (path.bezier) counters.bezier_bisections += bisections;
 }
 
-void Datapath::subdivide(const RationalPatch& patch, Quad& out, RayCounters& counters) {
+void Units::subdivide(const RationalPatch& patch, Quad& out, RayCounters& counters) {
   SubdivisionWork work;
   subpatches_of(patch, out, options, &work);
   counters.bisections += 3;  // Fig. 8: one u bisection, then a v bisection of each half
   count_kernel_paths({work.bezier_path, work.polynomial_path}, 3, counters);
 }
 
-void Datapath::restore(const RationalPatch& patch, int digit, RationalPatch& out,
+void Units::restore(const RationalPatch& patch, int digit, RationalPatch& out,
                        RayCounters& counters) {
   SubdivisionWork work;
   subpatch_of(patch, digit, out, scratch_, options, &work);
@@ -77,19 +77,19 @@ void Datapath::restore(const RationalPatch& patch, int digit, RationalPatch& out
   count_kernel_paths({work.bezier_path, work.polynomial_path}, 2, counters);
 }
 
-void Datapath::divide(const RationalPatch& patch, RationalPatch& out, RayCounters& counters) {
+void Units::divide(const RationalPatch& patch, RationalPatch& out, RayCounters& counters) {
   divide_factors(patch, out, options);
   ++counters.stage_divisions;
 }
 
-RayBoxHit Datapath::box_test(const RationalPatch& patch, const RayBoxTester& tester,
+RayBoxHit Units::box_test(const RationalPatch& patch, const RayBoxTester& tester,
                              RayCounters& counters) {
   ++counters.box_tests;
   // The box unit's x / w in the datapath's format (box.h; fp64: box_of(patch) bit for bit).
   return tester.test(box_of(patch, options.arith, options.polynomial_fast_path));
 }
 
-void Datapath::test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4],
+void Units::test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4],
                          RayCounters& counters) {
   for (int digit = 0; digit < 4; ++digit) hits[digit] = box_test(quad[digit], tester, counters);
 }
@@ -141,7 +141,7 @@ struct Search {
   const Ray& ray;
   const IntersectParams& params;
   RayCounters& counters;
-  Datapath& dp;
+  Units& dp;
   RayBoxTester tester;
   PatchHit best;
   bool done = false;
@@ -240,8 +240,8 @@ struct Search {
 
 // Reused buffers: after the first rays of a thread no node allocates (vectors and the
 // patches' point vectors keep their capacity; copy-assignment reuses it; asserted by
-// IntersectAllocation). One workspace per (thread, Datapath::workspace slot), so a
-// Datapath must not call intersect_patch from inside its hooks with its own slot.
+// IntersectAllocation). One workspace per (thread, Units::workspace slot), so a
+// Units must not call intersect_patch from inside its hooks with its own slot.
 struct PathEntry {
   std::uint64_t digits;  // 2 bits per level below the control-point entry, last level low
   double t_near;         // box entry, for ordering and `nearest` pruning
@@ -321,7 +321,7 @@ void run_recursive(Search& s, double root_t_near) {
 void run_staged(Search& s, double root_t_near) {
   Workspace& w = workspace(s.dp.workspace);
   RayCounters& c = s.counters;
-  Datapath& dp = s.dp;
+  Units& dp = s.dp;
   const int max_depth = s.params.max_depth;
   const int path_length = s.params.path_length;
   w.cp_size = 0;
@@ -502,14 +502,14 @@ bool refine_newton(const RationalPatch& root, const Ray& ray, const IntersectPar
 namespace {
 
 PatchHit search_patch(const RationalPatch& patch, const Ray& ray, const IntersectParams& params,
-                      RayCounters& counters, Datapath& dp, const RayBoxTester& tester) {
+                      RayCounters& counters, Units& dp, const RayBoxTester& tester) {
   Search s{patch, ray, params, counters, dp, tester, PatchHit{}, false};
   s.direction_length = std::sqrt(glm::dot(ray.direction, ray.direction));
   s.cone = params.adaptive_depth && ray.has_cone() &&
            std::isfinite(s.direction_length);
   const RayBoxHit root = dp.box_test(patch, s.tester, counters);
   if (!root.hit) return PatchHit{};
-  if (params.algorithm == Algorithm::recursive) {
+  if (params.algorithm == Traversal::recursive) {
     run_recursive(s, root.t_near);
   } else {
     run_staged(s, root.t_near);
@@ -526,7 +526,7 @@ PatchHit search_patch(const RationalPatch& patch, const Ray& ray, const Intersec
 // inside the scaled range; t = t_entry + lambda · t' maps the scaled ray's parameter back.
 PatchHit intersect_prescaled(const RationalPatch& patch, const Ray& ray,
                              const IntersectParams& params, RayCounters& counters,
-                             Datapath& dp) {
+                             Units& dp) {
   const ArithFormat& format = dp.options.arith;
   validate(format);
   const Box box = box_of(patch);
@@ -671,7 +671,7 @@ PatchHit nearest_patch_hit(const std::vector<RationalPatch>& patches, const Ray&
 
 PatchHit intersect_patch(const RationalPatch& patch, const Ray& ray,
                          const IntersectParams& params, RayCounters& counters,
-                         Datapath* datapath) {
+                         Units* units) {
   if (params.max_depth < 0) {
     throw std::invalid_argument("max_depth: " + std::to_string(params.max_depth) +
                                 ", expected >= 0");
@@ -681,8 +681,8 @@ PatchHit intersect_patch(const RationalPatch& patch, const Ray& ray,
     throw std::invalid_argument("path_length: " + std::to_string(params.path_length) +
                                 ", expected 1..32");
   }
-  thread_local Datapath golden;
-  Datapath* dp = datapath;
+  thread_local Units golden;
+  Units* dp = units;
   if (dp == nullptr) {
     golden.options = params.subdivision;
     dp = &golden;

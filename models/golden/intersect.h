@@ -7,9 +7,10 @@
 // subpatches are path-stack entries holding quadrant digits relative to the nearest
 // control-point entry, the remaining depth, the stage counter and the box t_near.
 //
-// All arithmetic goes through a Datapath (default: the golden kernels). The SystemC model
-// plugs in a Datapath whose calls are timed transactions to its units, so the control flow
-// here is the Controller's state machine and results are bit-identical by construction.
+// All arithmetic goes through `Units`, the processor's units as the algorithm sees them
+// (default: the golden kernels). The SystemC model plugs in units whose calls are timed
+// transactions (Controller::TimedUnits), so the control flow here is the Controller's
+// state machine and results are bit-identical by construction.
 #pragma once
 
 #include <array>
@@ -41,7 +42,7 @@ enum class LeafEstimate {
   box,    // t_near of the leaf box, (u, v) at the centre of the leaf's domain
   newton  // Newton on the exact surface from the leaf; falls back to `box`
 };
-enum class Algorithm { recursive, staged };
+enum class Traversal { recursive, staged };
 // Where a converged Newton solution is accepted (leaf estimate `newton`).
 enum class NewtonDomain {
   root,  // anywhere in the root patch's domain (default: boxes over-estimate, see .cpp)
@@ -53,7 +54,7 @@ struct IntersectParams {
   int path_length = 4;   // Fig. 4: control points are pushed every path_length levels
   HitPolicy hit = HitPolicy::nearest;
   LeafEstimate leaf = LeafEstimate::newton;
-  Algorithm algorithm = Algorithm::staged;
+  Traversal algorithm = Traversal::staged;
   SubdivisionOptions subdivision;
   int newton_iterations = 8;
   // Newton has converged when the step in (u, v) is below this times the leaf's domain
@@ -115,9 +116,9 @@ struct PatchHit {
 };
 
 // The units the algorithm drives. Each call is one unit operation of the processor.
-class Datapath {
+class Units {
  public:
-  virtual ~Datapath() = default;
+  virtual ~Units() = default;
   // Subdivision unit (Fig. 8): three bisections giving the four quadrants. subdivide and
   // restore add their bisections to counters.bisections and, by the kernels' report, to
   // the fast-path counters (count_kernel_paths).
@@ -180,8 +181,8 @@ void count_kernel_paths(const KernelPath& path, int bisections, RayCounters& cou
 double format_box_margin(const RationalPatch& root, const SubdivisionOptions& options,
                          int max_depth, int path_length = 4);
 
-// Intersects one ray with one root patch. `datapath` may be null (golden kernels with
-// params.subdivision); a given datapath uses its own `options`. Throws
+// Intersects one ray with one root patch. `units` may be null (golden kernels with
+// params.subdivision); given units use its own `options`. Throws
 // std::invalid_argument for max_depth < 0 or path_length outside 1..32 (2-bit digits in a
 // 64-bit path word). A full traversal (nearest, or no leaf reached) ends with both stacks
 // popped empty; an early exit (first/any) abandons them uncounted, like a stack reset.
@@ -190,7 +191,7 @@ double format_box_margin(const RationalPatch& root, const SubdivisionOptions& op
 // into the format's range); the hit's t and leaf box are mapped back, (u, v) is invariant.
 PatchHit intersect_patch(const RationalPatch& patch, const Ray& ray,
                          const IntersectParams& params, RayCounters& counters,
-                         Datapath* datapath = nullptr);
+                         Units* units = nullptr);
 
 // The nearest hit of `ray` over `patches`, each intersected in turn (no host culling or
 // ordering: the brute-force reference of the scene query). Ties keep the earlier patch.

@@ -1,5 +1,5 @@
 // Exact quadrics and surfaces of revolution as rational B-spline patches (Piegl & Tiller,
-// "The NURBS Book", §7.5 circles and §8.5 Algorithm A8.1 surfaces of revolution).
+// "The NURBS Book", §7.5 circles and §8.5 Traversal A8.1 surfaces of revolution).
 //
 // Orientation convention: u runs counter-clockwise about the axis and v runs along the
 // profile towards +axis (or outward for the torus), so du x dv points away from the axis

@@ -166,11 +166,11 @@ SceneHit intersect_scene(const Scene& scene, const Ray& ray, const IntersectPara
 }
 
 SceneHit intersect_scene(const Scene& scene, const Ray& ray, const IntersectParams& params,
-                         RayCounters& counters, Datapath* datapath) {
+                         RayCounters& counters, Units* units) {
   return intersect_scene(scene, ray, params, counters,
                          [&](int patch, const Ray& r, RayCounters& c) {
                            return intersect_patch(scene.patches[static_cast<std::size_t>(patch)],
-                                                  r, params, c, datapath);
+                                                  r, params, c, units);
                          });
 }
 

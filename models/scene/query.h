@@ -93,8 +93,8 @@ SceneHit intersect_scene(const Scene& scene, const Ray& ray, const IntersectPara
                          RayCounters& counters, const PatchIntersector& intersect,
                          const QueryOptions& options = {}, HostCounters* host = nullptr);
 
-// The golden chip: intersect_patch with `datapath` (null: golden kernels), default options.
+// The golden chip: intersect_patch with `units` (null: golden kernels), default options.
 SceneHit intersect_scene(const Scene& scene, const Ray& ray, const IntersectParams& params,
-                         RayCounters& counters, Datapath* datapath = nullptr);
+                         RayCounters& counters, Units* units = nullptr);
 
 }  // namespace rbsim

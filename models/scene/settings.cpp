@@ -215,10 +215,10 @@ namespace {
 
 SettingRegistry make_registry() {
   SettingRegistry r;
-  r.add(choice_setting<Algorithm>(
+  r.add(choice_setting<Traversal>(
       "intersect.algorithm", "recursive (Fig. 3) or iterative in stages (Fig. 4)",
-      {{"recursive", Algorithm::recursive}, {"staged", Algorithm::staged}},
-      [](Settings& s) -> Algorithm& { return s.intersect.algorithm; }));
+      {{"recursive", Traversal::recursive}, {"staged", Traversal::staged}},
+      [](Settings& s) -> Traversal& { return s.intersect.algorithm; }));
   r.add(int_setting("intersect.max_depth", "subdivisions from a root patch to a leaf", 0, 40,
                     [](Settings& s) -> int& { return s.intersect.max_depth; }));
   r.add(int_setting("intersect.path_length",

@@ -138,8 +138,8 @@ void read_stack(MapReader& r, StackParams& s) {
 void read_bisecting_unit(MapReader& r, BisectingUnitParams& b) {
   using namespace datapath;
   DatapathParams& d = b.datapath;
-  r.choice<Algorithm>("algorithm", d.algorithm,
-                      {{"serial", Algorithm::serial}, {"parallel", Algorithm::parallel}});
+  r.choice<BisectionAlgorithm>("algorithm", d.algorithm,
+                      {{"serial", BisectionAlgorithm::serial}, {"parallel", BisectionAlgorithm::parallel}});
   r.choice<UnitKind>("unit", d.unit, {{"serial", UnitKind::serial},
                                       {"parallel", UnitKind::parallel},
                                       {"classic", UnitKind::classic}});

@@ -38,7 +38,7 @@ bool g_elaborated = false;
 
 void check_chip_run(const Scene& scene, const IntersectParams& params, const ArchParams& arch,
                     TimingMode /*mode: lt and at both run*/) {
-  if (params.algorithm != Algorithm::staged)
+  if (params.algorithm != Traversal::staged)
     throw std::invalid_argument("the chip runs the staged algorithm (Fig. 4), not 'recursive'");
   validate(arch, arch.name);
   // Refuse before elaborating what the chip cannot hold (an exception inside the SystemC

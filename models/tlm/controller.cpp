@@ -7,14 +7,14 @@
 
 namespace rbsim::tlm {
 
-// The golden algorithm's Datapath with every call a timed transaction. The golden
+// The golden algorithm's Units with every call a timed transaction. The golden
 // algorithm keeps its own stacks (intersect.cpp); the entry hooks copy every entry into the
 // stack modules, which store them on chip or off chip, and every entry that comes back
 // (a path pop, the control-point top a resubdivision starts from) is checked bit for bit
 // against the golden one: the swap model's storage is exercised, not only its timing.
-class Controller::TimedDatapath : public Datapath {
+class Controller::TimedUnits : public Units {
  public:
-  explicit TimedDatapath(Controller& c) : c_(c) {}
+  explicit TimedUnits(Controller& c) : c_(c) {}
 
   // The host sends one (ray, root patch) pair: the next box test is the root's.
   void start_patch(const RationalPatch& root, const Ray& ray) {
@@ -69,7 +69,7 @@ class Controller::TimedDatapath : public Datapath {
     r.patch = &patch;
     r.out = &out;
     send(r);
-    ++counters.stage_divisions;  // as the golden Datapath::divide counts
+    ++counters.stage_divisions;  // as the golden Units::divide counts
   }
 
   // The root patch's box test (the host's pair starts with it), on lane 0.
@@ -308,7 +308,7 @@ void Controller::set_unit(int index, int count) {
 }
 
 void Controller::run_batch() {
-  TimedDatapath dp(*this);
+  TimedUnits dp(*this);
   const StackProbe cp_probe(*parts_.cp), path_probe(*parts_.path);
   dp.options = intersect_.subdivision;
   // Each unit's golden traversal state apart: the Controllers are coroutines on one thread.
@@ -324,7 +324,7 @@ void Controller::run_batch() {
     const ChipStackCounters cp_before = cp_probe.now(), path_before = path_probe.now();
     ChipRayResult& r = results_.emplace_back();  // filled in place (no copy per ray)
     // The golden scene query with the chip behind its per-(ray, patch) callback: the same
-    // candidates in the same order as intersect_scene(..., Datapath*), which wraps
+    // candidates in the same order as intersect_scene(..., Units*), which wraps
     // intersect_patch exactly so.
     HostCounters& host = r.host;
     const SceneHit h = intersect_scene(

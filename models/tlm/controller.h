@@ -1,6 +1,6 @@
 // Controller (Fig. 7): the subdivision-in-stages state machine of Fig. 4. Its SC_THREAD
 // runs the golden staged algorithm (intersect_scene / intersect_patch of the golden model)
-// with a TimedDatapath whose every call is a timed transaction to the SubdivisionUnit or
+// with a TimedUnits whose every call is a timed transaction to the SubdivisionUnit or
 // a stack, so the control flow cannot diverge from the golden model and the results are
 // bit-identical by construction. LT: delays accumulate in a tlm_quantumkeeper.
 //
@@ -93,7 +93,7 @@ class Controller : public sc_core::sc_module {
   const bool* tracing() const { return &tracing_; }
 
  private:
-  class TimedDatapath;
+  class TimedUnits;
   void run();
   void run_batch();
 

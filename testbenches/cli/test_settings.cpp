@@ -47,7 +47,7 @@ TEST(Settings, SetsEveryTypeIntoItsField) {
   EXPECT_EQ(s.intersect.path_length, 1);
   EXPECT_EQ(s.intersect.hit, HitPolicy::any);
   EXPECT_EQ(s.intersect.leaf, LeafEstimate::box);
-  EXPECT_EQ(s.intersect.algorithm, Algorithm::recursive);
+  EXPECT_EQ(s.intersect.algorithm, Traversal::recursive);
   EXPECT_EQ(s.intersect.subdivision.oslo, OsloVariant::classic);
   EXPECT_TRUE(s.intersect.subdivision.postpone_division);
   EXPECT_FALSE(s.intersect.subdivision.bezier_fast_path);

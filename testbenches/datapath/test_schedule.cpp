@@ -19,7 +19,7 @@ std::size_t at(int i) { return static_cast<std::size_t>(i); }
 
 std::vector<DatapathParams> configurations() {
   std::vector<DatapathParams> out;
-  for (Algorithm alg : {Algorithm::serial, Algorithm::parallel})
+  for (BisectionAlgorithm alg : {BisectionAlgorithm::serial, BisectionAlgorithm::parallel})
     for (UnitKind unit : {UnitKind::serial, UnitKind::parallel, UnitKind::classic})
       for (int lanes : {1, 3, 4})
         for (bool pipelined : {true, false})
@@ -325,7 +325,7 @@ TEST(Params, BadValuesAreRejected) {
   bad([](DatapathParams& p) { p.lanes = 0; });
   bad([](DatapathParams& p) { p.lanes = 5; });
   bad([](DatapathParams& p) { p.cus = 5; });
-  bad([](DatapathParams& p) { p.algorithm = Algorithm::parallel; p.cus = 2; });
+  bad([](DatapathParams& p) { p.algorithm = BisectionAlgorithm::parallel; p.cus = 2; });
   bad([](DatapathParams& p) { p.mul_latency = 0; });
   bad([](DatapathParams& p) { p.clock_mhz = 0.0; });
   bad([](DatapathParams& p) { p.register_fields = 0; });
@@ -333,7 +333,7 @@ TEST(Params, BadValuesAreRejected) {
   DatapathParams ok;
   EXPECT_NO_THROW(validate(ok, 4));
   EXPECT_EQ(resolve(ok, 4).cus, 1);
-  ok.algorithm = Algorithm::parallel;
+  ok.algorithm = BisectionAlgorithm::parallel;
   EXPECT_EQ(resolve(ok, 4).cus, 4);
   EXPECT_THROW(build_dag(ok, 4, 0), std::invalid_argument);
   EXPECT_THROW(time_bisection(ok, 4, -1, 0), std::invalid_argument);
@@ -358,7 +358,7 @@ TEST(Casteljau, BicubicBisectionIsAddsOnlyAndFasterThanOslo) {
   EXPECT_GE(c.compute_cycles, 12);
   // More adders (the parallel algorithm: k CUs) shorten it; the row chain bounds it below.
   DatapathParams par = p;
-  par.algorithm = Algorithm::parallel;
+  par.algorithm = BisectionAlgorithm::parallel;
   const BisectionTiming cp = time_casteljau(par, 4, 4, 8);
   EXPECT_LT(cp.compute_cycles, c.compute_cycles);
   EXPECT_GE(cp.compute_cycles, 3 * p.add_latency);

@@ -12,19 +12,19 @@ namespace rbsim::datapath {
 namespace {
 
 struct Table1Entry {
-  Algorithm algorithm;
+  BisectionAlgorithm algorithm;
   UnitKind unit;
   long m, a, s;  // paper's M, A, S for the given k
 };
 
-Table1Entry paper_table1(Algorithm alg, UnitKind unit, long k) {
-  if (alg == Algorithm::serial && unit == UnitKind::serial) return {alg, unit, 2, 2, 2 * k * (k + 1)};
-  if (alg == Algorithm::serial) return {alg, unit, 6, 2, k * (k + 1) / 2};
+Table1Entry paper_table1(BisectionAlgorithm alg, UnitKind unit, long k) {
+  if (alg == BisectionAlgorithm::serial && unit == UnitKind::serial) return {alg, unit, 2, 2, 2 * k * (k + 1)};
+  if (alg == BisectionAlgorithm::serial) return {alg, unit, 6, 2, k * (k + 1) / 2};
   if (unit == UnitKind::serial) return {alg, unit, 2 * k, 2 * k, 4 * k};
   return {alg, unit, 6 * k, 2 * k, k};
 }
 
-class Table1 : public ::testing::TestWithParam<std::tuple<Algorithm, UnitKind, int>> {};
+class Table1 : public ::testing::TestWithParam<std::tuple<BisectionAlgorithm, UnitKind, int>> {};
 
 TEST_P(Table1, MultipliersAddersStepsAndProduct) {
   const auto [alg, unit, k] = GetParam();
@@ -40,14 +40,14 @@ TEST_P(Table1, MultipliersAddersStepsAndProduct) {
   EXPECT_EQ(d.units.multipliers * d.paper.length, want.m * want.s);
   // M·S column: 4k(k+1), 3k(k+1), 8k², 6k².
   const long kk = k;
-  const long ms = alg == Algorithm::serial ? (unit == UnitKind::serial ? 4 : 3) * kk * (kk + 1)
+  const long ms = alg == BisectionAlgorithm::serial ? (unit == UnitKind::serial ? 4 : 3) * kk * (kk + 1)
                                            : (unit == UnitKind::serial ? 8 : 6) * kk * kk;
   EXPECT_EQ(d.units.multipliers * d.paper.length, ms);
 }
 
 INSTANTIATE_TEST_SUITE_P(
     Paper, Table1,
-    ::testing::Combine(::testing::Values(Algorithm::serial, Algorithm::parallel),
+    ::testing::Combine(::testing::Values(BisectionAlgorithm::serial, BisectionAlgorithm::parallel),
                        ::testing::Values(UnitKind::serial, UnitKind::parallel),
                        ::testing::Values(2, 3, 4, 5)),
     [](const auto& test) {
@@ -73,7 +73,7 @@ TEST(Table1, OneParallelCuHasTheSmallestProduct) {
   for (int k = 2; k <= 5; ++k) {
     long best = -1;
     std::string best_name;
-    for (Algorithm alg : {Algorithm::serial, Algorithm::parallel}) {
+    for (BisectionAlgorithm alg : {BisectionAlgorithm::serial, BisectionAlgorithm::parallel}) {
       for (UnitKind unit : {UnitKind::serial, UnitKind::parallel}) {
         DatapathParams p;
         p.algorithm = alg;

@@ -25,7 +25,7 @@ std::string error_of(const std::string& yaml) {
   return "no error";
 }
 
-using Alg = datapath::Algorithm;
+using Alg = datapath::BisectionAlgorithm;
 using Unit = datapath::UnitKind;
 
 TEST(ArchParams, BaselineSpellsOutTheDefaults) {

@@ -158,7 +158,7 @@ TEST(Chip, ParallelAlgorithmArchitectureIsBitIdentical) {
 
 TEST(Chip, UnsupportedRunsAreRefusedBeforeElaboration) {
   IntersectParams recursive;
-  recursive.algorithm = Algorithm::recursive;  // the chip runs Fig. 4 only
+  recursive.algorithm = Traversal::recursive;  // the chip runs Fig. 4 only
   EXPECT_THROW(run_chip({}, {}, recursive, ArchParams{}, TimingMode::at, ""),
                std::invalid_argument);
   RationalPatch big = teapot()[0];

@@ -187,7 +187,7 @@ TEST(ConservativeBoxes, StagedEqualsRecursiveInEveryFormat) {
     staged.path_length = 3;
     staged.leaf = LeafEstimate::box;
     IntersectParams recursive = staged;
-    recursive.algorithm = Algorithm::recursive;
+    recursive.algorithm = Traversal::recursive;
     std::int64_t divisions = 0;
     for (const Aim& a : rays) {
       for (const RationalPatch& p : patches) {

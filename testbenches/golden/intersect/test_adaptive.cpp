@@ -104,8 +104,8 @@ TEST(AdaptiveDepth, RecursiveAndStagedAgreeBitForBit) {
       rec.max_depth = staged.max_depth = 11;
       rec.hit = staged.hit = policy;
       rec.leaf = staged.leaf = leaf;
-      rec.algorithm = Algorithm::recursive;
-      staged.algorithm = Algorithm::staged;
+      rec.algorithm = Traversal::recursive;
+      staged.algorithm = Traversal::staged;
       staged.path_length = 3;
       const Totals a = trace(sphere, fan(0.01, 0.004), rec);
       const Totals b = trace(sphere, fan(0.01, 0.004), staged);

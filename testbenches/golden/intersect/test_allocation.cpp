@@ -49,7 +49,7 @@ TEST(IntersectAllocation, SteadyStateAllocatesNothing) {
     testing::RaySampler sampler(testing::box_of_all(patches), 21);
     std::vector<Ray> rays;
     for (int i = 0; i < 200; ++i) rays.push_back(sampler.next());
-    for (Algorithm algorithm : {Algorithm::recursive, Algorithm::staged}) {
+    for (Traversal algorithm : {Traversal::recursive, Traversal::staged}) {
       for (LeafEstimate leaf : {LeafEstimate::box, LeafEstimate::newton}) {
         IntersectParams params;
         params.max_depth = 12;

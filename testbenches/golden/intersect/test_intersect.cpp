@@ -95,9 +95,9 @@ Sweep sweep(const std::vector<RationalPatch>& patches, unsigned seed, int rays_p
             const Ray ray = samplers[pi].next();
             const RationalPatch& patch = patches[pi];
             RayCounters rc, sc;
-            params.algorithm = Algorithm::recursive;
+            params.algorithm = Traversal::recursive;
             const PatchHit a = intersect_patch(patch, ray, params, rc);
-            params.algorithm = Algorithm::staged;
+            params.algorithm = Traversal::staged;
             const PatchHit b = intersect_patch(patch, ray, params, sc);
             ++s.rays;
             s.hits += a.hit;
@@ -283,7 +283,7 @@ TEST(IntersectPolicies, FirstVisitsNearestBoxFirst) {
   IntersectParams params;
   params.max_depth = 10;
   params.hit = HitPolicy::first;
-  for (Algorithm algorithm : {Algorithm::recursive, Algorithm::staged}) {
+  for (Traversal algorithm : {Traversal::recursive, Traversal::staged}) {
     params.algorithm = algorithm;
     const Ray ray = ray_from(Vec3(0.3, 0.1, 3.0), Vec3(0.0, 0.0, -1.0));
     RayCounters c;
@@ -368,19 +368,19 @@ TEST(IntersectParamsCheck, RejectsBadPathLengthAndDepth) {
 
 // Delegates to the golden kernels and counts every unit operation, as the SystemC
 // Controller's datapath would see them.
-class CountingDatapath : public Datapath {
+class CountingUnits : public Units {
  public:
   void subdivide(const RationalPatch& p, Quad& out, RayCounters& c) override {
     ++subdivides;
-    Datapath::subdivide(p, out, c);
+    Units::subdivide(p, out, c);
   }
   void restore(const RationalPatch& p, int digit, RationalPatch& out, RayCounters& c) override {
     ++restores;
-    Datapath::restore(p, digit, out, c);
+    Units::restore(p, digit, out, c);
   }
   RayBoxHit box_test(const RationalPatch& p, const RayBoxTester& t, RayCounters& c) override {
     ++box_tests;
-    return Datapath::box_test(p, t, c);
+    return Units::box_test(p, t, c);
   }
   void on_cp_push(const RationalPatch& p) override {
     ++cp_pushes;
@@ -405,7 +405,7 @@ TEST(IntersectDatapath, HooksSeeEveryUnitOperation) {
   for (int r = 0; r < 200; ++r) {
     const RationalPatch& patch = patches[static_cast<std::size_t>(r) % patches.size()];
     const Ray ray = RaySampler(box_of(patch), 9u + static_cast<unsigned>(r)).next();
-    CountingDatapath dp;
+    CountingUnits dp;
     dp.options = params.subdivision;
     RayCounters c, golden_c;
     const PatchHit h = intersect_patch(patch, ray, params, c, &dp);
