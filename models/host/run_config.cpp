@@ -12,7 +12,9 @@
 
 #include "camera.h"
 #include "input_error.h"
+#include "resource_limits.h"
 #include "scene.h"
+#include "yaml_input.h"
 
 namespace rbsim {
 namespace {
@@ -130,12 +132,7 @@ class ConfigLoader {
 
   void apply(const std::string& text, const std::string& source) {
     const Reader r(source);
-    YAML::Node root;
-    try {
-      root = YAML::Load(text);
-    } catch (const YAML::Exception& e) {
-      throw InputError::at(source, e.mark.line + 1, "YAML syntax: " + e.msg);
-    }
+    const YAML::Node root = load_yaml(text, source);
     if (root.IsNull()) return;  // an empty file changes nothing
     std::vector<std::string> allowed = {"include", "arch", "arch_set", "scene", "shapes",
                                         "lights", "materials"};
@@ -209,6 +206,7 @@ class ConfigLoader {
       const std::string key = kv.first.Scalar();
       if (settings_registry().has_group(key)) {
         read_settings_group(key, kv.second, source, config_.settings);
+        if (key == "camera") camera_where = InputError::at(source, line_of(kv.first), "").where();
       }
     }
     if (const YAML::Node a = root["arch"]) {
@@ -245,6 +243,8 @@ class ConfigLoader {
   }
 
   std::vector<std::string> stack_;
+  // "FILE:LINE" of the last `camera:` map read, for errors of the camera as a whole.
+  std::string camera_where;
 
  private:
   RunConfig& config_;
@@ -295,15 +295,28 @@ RunConfig parse_run_config(const std::string& text, const std::string& source,
   ConfigLoader loader(config);
   if (source != "<default>") loader.stack_.push_back(fs::weakly_canonical(source).string());
   loader.apply(text, source);
-  for (const std::string& s : sets) settings_registry().apply_assignment(config.settings, s);
+  // Camera problems name the last place that set a camera key: a --set, else the file.
+  std::string camera_where = loader.camera_where.empty() ? source : loader.camera_where;
+  for (const std::string& s : sets) {
+    settings_registry().apply_assignment(config.settings, s);
+    if (s.rfind("camera.", 0) == 0) camera_where = "--set " + s;
+  }
   if (config.scene.patches.empty()) {
     throw InputError(source, "no scene: give `scene: FILE` or `shapes: [...]`");
   }
   bind_materials(config);
+  const CameraSettings& cam = config.settings.camera;
+  const std::uint64_t pixels = static_cast<std::uint64_t>(cam.width) * cam.height;
+  if (pixels > limit(LimitId::frame_pixels)) {
+    throw InputError(camera_where,
+                     limit_problem(LimitId::frame_pixels,
+                                   fmt::format("camera: a {} x {} frame", cam.width, cam.height),
+                                   pixels));
+  }
   try {
-    Camera camera(config.settings.camera);  // fail at load time, before any output exists
+    Camera camera(cam);  // fail at load time, before any output exists
   } catch (const std::invalid_argument& e) {
-    throw InputError(source, e.what());
+    throw InputError(camera_where, e.what());
   }
   return config;
 }

@@ -1,6 +1,8 @@
 # Scene description, settings and ray files: the input side of every command.
 add_library(rbsim_scene STATIC
   input_error.cpp
+  resource_limits.cpp
+  yaml_input.cpp
   settings.cpp
   scene.cpp
   query.cpp

@@ -13,6 +13,7 @@
 #include <glm/mat4x4.hpp>
 
 #include "input_error.h"
+#include "resource_limits.h"
 #include "shapes.h"
 
 namespace rbsim {
@@ -416,6 +417,10 @@ class IgesReader {
     const std::size_t n_s = count_u + static_cast<std::size_t>(m1) + 1;
     const std::size_t n_t = count_v + static_cast<std::size_t>(m2) + 1;
     const std::size_t n_w = count_u * count_v;
+    if (n_w > limit(LimitId::patch_points)) {
+      fail(d.line, limit_problem(LimitId::patch_points,
+                                 fmt::format("entity 128: a {} x {} net", count_u, count_v), n_w));
+    }
     const std::size_t needed = 9 + n_s + n_t + 4 * n_w + 4;
     if (p.size() < needed) {
       p.at(needed, "U0..V1");  // throws naming the record's last line

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace rbsim {
 
@@ -24,8 +25,17 @@ class InputError : public std::runtime_error {
   std::string problem_;
 };
 
-// Reads a whole input file; throws InputError(path, "cannot read: ...") when it cannot.
+// Reads a whole input file; throws InputError(path, problem) when it cannot, when it is a
+// folder, or when it is larger than limit(LimitId::input_bytes) (checked before reading a
+// regular file; a pipe or device is cut off at the limit).
 std::string read_text_file(const std::string& path);
+
+// Every path read_text_file has read in this process (outputs must not replace them).
+std::vector<std::string> input_files_read();
+
+// `text` with control characters and bytes that are not UTF-8 shown as \xNN, so that an
+// error line quoting a binary file stays one readable line.
+std::string printable(std::string_view text);
 
 // Strict number parsing shared by every input file: the whole text must be one finite
 // decimal number ("1e-3", "-2", "0.5"); no leading blanks, no trailing characters, no

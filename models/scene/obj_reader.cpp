@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "input_error.h"
+#include "resource_limits.h"
 
 namespace rbsim {
 namespace {
@@ -229,6 +230,10 @@ class ObjReader {
       s.vertices.push_back(t);
       s.indices.push_back(index);
     }
+    if (surfs_.size() >= limit(LimitId::scene_patches)) {
+      fail(line, limit_problem(LimitId::scene_patches, "surf: surfaces in this file",
+                               surfs_.size() + 1));
+    }
     surfs_.push_back(std::move(s));
     block_ = Block::surf;
     block_line_ = line;
@@ -297,7 +302,13 @@ class ObjReader {
                                breaks[k], breaks[k - 1]));
       }
     }
-    count = static_cast<int>(breaks.size() - 1) * deg + 1;
+    // Checked before the knot vector is built: deg x breakpoints can be billions.
+    const std::uint64_t points = static_cast<std::uint64_t>(breaks.size() - 1) * deg + 1;
+    if (points > limit(LimitId::patch_points)) {
+      fail(line, limit_problem(LimitId::patch_points,
+                               fmt::format("parm {}: control points along {}", dir, dir), points));
+    }
+    count = static_cast<int>(points);
     std::vector<double> out;
     for (std::size_t k = 0; k < breaks.size(); ++k) {
       const bool end = k == 0 || k + 1 == breaks.size();
@@ -320,10 +331,18 @@ class ObjReader {
     if (s.basis == Basis::none) fail(s.line, "surf: missing cstype (bezier or bspline) before it");
     if (s.deg_u < 0 || s.deg_v < 0) fail(s.line, "surf: missing 'deg du dv' before it");
     if (s.deg_u < 1 || s.deg_v < 1) fail(s.line, "surf: degree 0 is not supported (min 1)");
+    if (s.deg_u >= kMaxOrder || s.deg_v >= kMaxOrder) {
+      fail(s.line, fmt::format("surf: degree {} x {} above the maximum {} (order {})", s.deg_u,
+                               s.deg_v, kMaxOrder - 1, kMaxOrder));
+    }
     int count_u = 0, count_v = 0;
     std::vector<double> ku = knots(s, s.parm_u, s.deg_u, 'u', count_u);
     std::vector<double> kv = knots(s, s.parm_v, s.deg_v, 'v', count_v);
     const std::size_t needed = static_cast<std::size_t>(count_u) * count_v;
+    if (needed > limit(LimitId::patch_points)) {
+      fail(s.line, limit_problem(LimitId::patch_points,
+                                 fmt::format("surf: a {} x {} net", count_u, count_v), needed));
+    }
     if (s.indices.size() != needed) {
       fail(s.line, fmt::format("surf: {} control vertices, degrees {}x{} and the parm vectors "
                                "need {} x {} = {}",

@@ -12,9 +12,11 @@
 
 #include "iges_reader.h"
 #include "input_error.h"
+#include "resource_limits.h"
 #include "obj_reader.h"
 #include "shapes.h"
 #include "teaset.h"
+#include "yaml_input.h"
 
 namespace rbsim {
 namespace {
@@ -190,6 +192,15 @@ RationalPatch read_patch(const Parser& parser, MapReader& shape) {
   std::vector<double> knots_u = knots("knots_u");
   std::vector<double> knots_v = knots("knots_v");
   const YAML::Node points = parser.list(shape.take("points"), "points");
+  // The net's size is known from the list lengths (aliases share nodes): checked before
+  // any point is read.
+  const std::uint64_t rows = points.size();
+  const std::uint64_t cols = rows > 0 && points[0].IsSequence() ? points[0].size() : 0;
+  if (rows * cols > limit(LimitId::patch_points)) {
+    parser.fail(points, limit_problem(LimitId::patch_points,
+                                      fmt::format("points: a {} x {} net", rows, cols),
+                                      rows * cols));
+  }
   std::vector<std::vector<glm::dvec4>> net;
   for (const auto& row : points) {
     parser.list(row, "points[i]");
@@ -289,6 +300,24 @@ bool shape_kind_of(const std::string& name, ShapeKind& kind) {
   return false;
 }
 
+// Coordinates bounded so that a sum or difference of two box bounds (BVH centroids,
+// extents, the chip's box midpoints) stays finite; the run config's vectors use the same.
+constexpr double kMaxCoordinate = 1e300;
+
+void check_extent(const Parser& parser, int line, const std::string& name,
+                  const std::vector<RationalPatch>& patches) {
+  for (const RationalPatch& p : patches) {
+    const Box box = box_of(p);
+    for (int a = 0; a < 3; ++a) {
+      if (!(std::abs(box.lo[a]) <= kMaxCoordinate && std::abs(box.hi[a]) <= kMaxCoordinate)) {
+        parser.fail(line, fmt::format("{}: coordinates beyond +-{:g} (the box spans {:g} .. {:g} "
+                                      "along {})",
+                                      name, kMaxCoordinate, box.lo[a], box.hi[a], "xyz"[a]));
+      }
+    }
+  }
+}
+
 void read_shapes(const Parser& parser, const YAML::Node& shapes, Scene& scene) {
   parser.list(shapes, "shapes");
   if (shapes.size() == 0) parser.fail(shapes, "shapes: the list is empty");
@@ -322,6 +351,13 @@ void read_shapes(const Parser& parser, const YAML::Node& shapes, Scene& scene) {
     } catch (const std::exception& e) {
       // GeometryError from validate (weights, knots, non-finite), or a builder's own check.
       parser.fail(line, fmt::format("{}: {}", name, e.what()));
+    }
+    check_extent(parser, line, name, patches);
+    const std::uint64_t total = scene.patches.size() + patches.size();
+    if (total > limit(LimitId::scene_patches)) {
+      parser.fail(line, limit_problem(LimitId::scene_patches,
+                                      fmt::format("{}: the scene's patches with this shape", name),
+                                      total));
     }
     std::string material;
     if (reader.has("material")) {
@@ -370,12 +406,7 @@ void read_settings_map(const Parser& parser, const std::string& group, const YAM
 
 Scene parse_scene(const std::string& text, const std::string& source_name, Settings* settings) {
   const Parser parser(source_name);
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    parser.fail(e.mark.line + 1, "YAML syntax: " + e.msg);
-  }
+  const YAML::Node root = load_yaml(text, source_name);
   if (root.IsNull()) parser.fail(1, "empty scene (expected a map with `shapes:`)");
   if (!root.IsMap()) {
     parser.fail(root, fmt::format("expected a map with `shapes:`, got {}", kind_name(root)));

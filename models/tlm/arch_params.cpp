@@ -1,7 +1,6 @@
 #include "arch_params.h"
 
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <set>
@@ -12,7 +11,9 @@
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "input_error.h"
 #include "patch.h"
+#include "yaml_input.h"
 
 namespace rbsim::tlm {
 
@@ -25,6 +26,12 @@ class MapReader {
   MapReader(const YAML::Node& node, std::string file, std::string path)
       : node_(node), file_(std::move(file)), path_(std::move(path)) {
     if (!node_.IsMap()) fail(node_, (path_.empty() ? "document" : path_) + " must be a mapping");
+    std::set<std::string> seen;
+    for (auto it = node_.begin(); it != node_.end(); ++it) {
+      if (!it->first.IsScalar()) fail(it->first, "keys must be names");
+      if (!seen.insert(it->first.Scalar()).second)
+        fail(it->first, "duplicate key '" + qualified(it->first.Scalar()) + "'");
+    }
   }
 
   [[noreturn]] void fail(const YAML::Node& at, const std::string& problem) const {
@@ -189,9 +196,9 @@ const char* to_string(TimingMode mode) { return mode == TimingMode::lt ? "lt" : 
 ArchParams parse_arch_params(const std::string& yaml_text, const std::string& source_name) {
   YAML::Node root;
   try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw ArchError(source_name + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    root = load_yaml(yaml_text, source_name);
+  } catch (const InputError& e) {
+    throw ArchError(e.what());
   }
   ArchParams p;
   if (!root.IsDefined() || root.IsNull()) return p;
@@ -239,11 +246,13 @@ ArchParams parse_arch_params(const std::string& yaml_text, const std::string& so
 }
 
 ArchParams load_arch_params(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw ArchError(file + ":1: cannot open file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_arch_params(text.str(), file);
+  std::string text;
+  try {
+    text = read_text_file(file);
+  } catch (const InputError& e) {
+    throw ArchError(e.what());
+  }
+  return parse_arch_params(text, file);
 }
 
 void validate(const ArchParams& p, const std::string& source_name) {

@@ -42,11 +42,11 @@ std::string read_arch_text(const std::string& spec, const std::string& source) {
                       "; or an arch YAML file)");
     }
   }
-  std::ifstream in(source);
-  if (!in) throw ArchError(source + ":1: cannot open file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
+  try {
+    return read_text_file(source);
+  } catch (const InputError& e) {
+    throw ArchError(e.what());
+  }
 }
 
 // The overlaid tree is re-emitted before parsing, so a line number in the parser's message
