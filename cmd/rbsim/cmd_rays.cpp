@@ -2,10 +2,13 @@
 // SystemC chip (--model lt|at, issue 3 item 3). Input and output formats are in
 // models/scene/rays_csv.h, scene files in models/scene/scene.h, keys in settings.h, the
 // architecture keys in models/tlm/arch_params.h (README "Architecture configuration").
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -61,6 +64,40 @@ void write_text(const std::string& path, const std::string& text) {
   file.commit();
 }
 
+// The files `--stats DIR` holds; a folder of only these, with our config.resolved.yaml,
+// is an earlier --stats output and is replaced without --force.
+constexpr const char* kStatsFiles[] = {"stats.json", "stats.txt", "config.json",
+                                       "config.resolved.yaml"};
+constexpr const char* kStatsConfigPrefix = "# rbsim rays --model";
+
+void check_stats_folder(const std::string& dir, bool force) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return;
+  if (!fs::is_directory(dir, ec)) throw InputError("--stats " + dir, "exists and is not a folder");
+  check_output_folder(dir);
+  // The folder is replaced as a whole: never one holding other files, --force or not.
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (std::find_if(std::begin(kStatsFiles), std::end(kStatsFiles),
+                     [&](const char* f) { return name == f; }) == std::end(kStatsFiles)) {
+      throw InputError("--stats " + dir, "holds '" + name + "', which is not an rbsim --stats "
+                                         "file; choose another folder");
+    }
+  }
+  if (force) return;
+  bool ours = fs::is_regular_file(fs::path(dir) / "config.resolved.yaml", ec);
+  if (ours) {
+    std::ifstream in(fs::path(dir) / "config.resolved.yaml");
+    std::string first;
+    std::getline(in, first);
+    ours = first.rfind(kStatsConfigPrefix, 0) == 0;
+  }
+  if (!ours) {
+    throw InputError("--stats " + dir, "exists and is not an rbsim --stats folder; use --force "
+                                       "to replace it");
+  }
+}
+
 int run_rays(const RaysOptions& o) {
   const SettingRegistry& registry = settings_registry();
   if (o.list_keys) {
@@ -71,6 +108,8 @@ int run_rays(const RaysOptions& o) {
     std::cout << tlm::arch_keys_markdown();
     return kExitOk;
   }
+  // A stop signal removes the temporary --out file: no truncated o.csv.tmp-* is left.
+  install_cleanup_handlers();
   try {
     // Defaults, then the scene's settings maps, then --set (highest priority); arch.* keys
     // overlay the architecture file instead.
@@ -99,8 +138,10 @@ int run_rays(const RaysOptions& o) {
     } catch (const tlm::ArchError& e) {
       throw tlm::input_error(e);
     }
-    check_output_path(o.out, {o.scene, o.rays}, kRaysOutputPrefix, o.force);
     const std::vector<Ray> rays = load_rays_csv(o.rays);
+    // After every input is read: --out must be none of them (scene, CAD files, arch, rays).
+    check_output_path(o.out, {o.scene, o.rays}, kRaysOutputPrefix, o.force);
+    if (!o.stats.empty()) check_stats_folder(o.stats, o.force);
     if (chip) {
       try {
         tlm::check_chip_run(scene, settings.intersect, arch, mode);
@@ -113,6 +154,8 @@ int run_rays(const RaysOptions& o) {
 
     const auto start = std::chrono::steady_clock::now();
     AtomicOutputFile out(o.out);
+    std::unique_ptr<OutputFolder> stats;
+    std::optional<SignalBlock> whole;
     std::string buffer = std::string(kRaysOutputHeader) + (chip ? kChipColumns : "") + "\n";
     std::int64_t hits = 0;
     std::uint64_t cycles = 0;
@@ -133,12 +176,13 @@ int run_rays(const RaysOptions& o) {
       }
       cycles = session.cycles();
       if (!o.stats.empty()) {
-        fs::create_directories(o.stats);
-        session.write_stats(o.stats);
-        write_text((fs::path(o.stats) / "config.resolved.yaml").string(),
-                   fmt::format("# rbsim rays --model {}: settings and architecture of the run\n"
+        whole.emplace();  // from the stats folder's creation to the commit of both outputs
+        stats = std::make_unique<OutputFolder>(o.stats);
+        session.write_stats(stats->path());
+        write_text((fs::path(stats->path()) / "config.resolved.yaml").string(),
+                   fmt::format("{} {}: settings and architecture of the run\n"
                                "model: {}\n{}arch:\n{}",
-                               o.model, o.model, registry.to_yaml(settings),
+                               kStatsConfigPrefix, o.model, o.model, registry.to_yaml(settings),
                                tlm::arch_yaml(arch, 2)));
       }
     } else {
@@ -156,7 +200,10 @@ int run_rays(const RaysOptions& o) {
       }
     }
     out.write(buffer);
+    if (!whole) whole.emplace();  // both outputs or neither
     out.commit();
+    if (stats) stats->commit();
+    whole.reset();
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::cout << fmt::format("rbsim rays: {} rays, {} hits, {} patches, {:.3f} s", rays.size(),

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,7 @@
 #include "commands.h"
 #include "frame_run.h"
 #include "input_error.h"
+#include "output_file.h"
 #include "progress.h"
 #include "renderer.h"
 #include "report.h"
@@ -70,6 +72,14 @@ int run_run(const RunOptions& o) {
     if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec)) {
       throw InputError(out_dir, "exists and is not a folder");
     }
+    check_output_folder(out_dir);
+    // --force replaces the whole folder: only an earlier run folder (or an empty one), so
+    // that `--out ~ --force` cannot take a user's files with it.
+    if (fs::is_directory(out_dir, ec) && !fs::is_empty(out_dir, ec) &&
+        !fs::exists(fs::path(out_dir) / "report.json", ec)) {
+      throw InputError(out_dir, "exists and is not an rbsim run folder (no report.json); "
+                                "--force replaces only run folders");
+    }
     // A bad architecture or a run the chip cannot do is found before the run folder exists.
     const tlm::ArchParams arch =
         tlm::check_chip_engine(config.scene, config.settings, config.arch, config.arch_sets);
@@ -82,14 +92,12 @@ int run_run(const RunOptions& o) {
   // From here a stop signal means "write what there is": installed before the run folder
   // exists, so whoever sees the folder can already stop the run cleanly.
   install_stop_handlers();
-  fs::create_directories(out_dir);
-  // Traces left by an earlier run (--force) would describe another frame.
-  for (const char* stale : {"trace.json", "trace.vcd"}) {
-    std::error_code ignored;
-    fs::remove(fs::path(out_dir) / stale, ignored);
-  }
+  // The folder is built whole beside out_dir and renamed over it at the end: an error or a
+  // kill leaves the old folder (or none), never half of one.
+  OutputFolder folder(out_dir);
+  const std::string& dir = folder.path();
 
-  const EngineSetup setup{config.scene, config.settings, config.arch, out_dir, config.arch_sets};
+  const EngineSetup setup{config.scene, config.settings, config.arch, dir, config.arch_sets};
   const RenderModel used = has_trace_engine(config.settings.render.model)
                                ? config.settings.render.model
                                : RenderModel::golden;
@@ -110,14 +118,20 @@ int run_run(const RunOptions& o) {
   Progress progress(stderr, isatty(STDERR_FILENO) != 0);
   const FrameRun result = render_run(config, setup, o.jobs, o.no_progress ? nullptr : &progress);
   info.wall_seconds = result.wall_seconds;
-  write_run_outputs(out_dir, config, result, info);
-  // A page left by an earlier run (--force) would describe another frame.
-  std::error_code ignored;
-  fs::remove(fs::path(out_dir) / "report.html", ignored);
+  try {
+    write_run_outputs(dir, config, result, info);
+  } catch (const std::exception& e) {
+    // Name the run folder the user asked for, not its temporary.
+    std::string message = e.what();
+    for (std::size_t at = message.find(dir); at != std::string::npos; at = message.find(dir))
+      message.replace(at, dir.size(), out_dir);
+    throw std::runtime_error(message);
+  }
   std::string html_problem;
-  if (!o.no_html && !write_report_html(out_dir, html_problem)) {
+  if (!o.no_html && !write_report_html(dir, html_problem)) {
     std::cerr << "rbsim: warning: report.html skipped: " << html_problem << "\n";
   }
+  folder.commit();
 
   const Frame& frame = result.frame;
   const FrameStats& s = frame.stats;

@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <functional>
 #include <iostream>
 
@@ -11,6 +12,7 @@
 
 #include "chip_engine.h"
 #include "commands.h"
+#include "input_error.h"
 
 namespace {
 // libsystemc prints its copyright banner to stderr before sc_main unless this is set;
@@ -36,13 +38,22 @@ int sc_main(int argc, char* argv[]) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : rbsim::cmd::kExitBadInput;
+    // --help and --version print and succeed; a bad command line is one error line.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "rbsim: error: " << rbsim::printable(e.what()) << " (see rbsim --help)\n";
+    return rbsim::cmd::kExitBadInput;
   }
   try {
     return run ? run() : rbsim::cmd::kExitOk;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // An environment failure (unwritable folder, a file where a folder should be): the
+    // path and the reason, not the library's "filesystem error: ..." text.
+    const std::string where = e.path1().empty() ? std::string("rbsim") : e.path1().string();
+    std::cerr << "rbsim: error: " << rbsim::printable(where) << ": " << e.code().message()
+              << "\n";
+    return rbsim::cmd::kExitFailure;
   } catch (const std::exception& e) {
-    std::cerr << "rbsim: error: " << e.what() << "\n";
+    std::cerr << "rbsim: error: " << rbsim::printable(e.what()) << "\n";
     return rbsim::cmd::kExitFailure;
   }
 }

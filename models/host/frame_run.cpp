@@ -20,6 +20,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <sys/mman.h>
+#include <sys/prctl.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -270,6 +271,7 @@ void render_parallel(const RunConfig& config, const EngineSetup& setup, int jobs
   } unmap{shared};
   std::fflush(stdout);  // a fork must not inherit unwritten output and print it twice
   std::fflush(stderr);
+  const pid_t parent = ::getpid();
   for (int w = 0; w < jobs; ++w) {
     int p[2];
     if (::pipe(p) != 0) {
@@ -280,6 +282,10 @@ void render_parallel(const RunConfig& config, const EngineSetup& setup, int jobs
     }
     const pid_t pid = ::fork();
     if (pid == 0) {
+      // A worker dies with the parent (even a kill -9 of it), and at once: its tiles have
+      // nobody to go to. The getppid check closes the race with a parent that died before.
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (::getppid() != parent) std::_Exit(1);
       ::close(p[0]);
       for (const Worker& other : workers) {
         if (other.fd >= 0) ::close(other.fd);
@@ -400,6 +406,7 @@ void install_stop_handlers() {
   sa.sa_flags = SA_RESTART;
   ::sigaction(SIGINT, &sa, nullptr);
   ::sigaction(SIGTERM, &sa, nullptr);
+  ::sigaction(SIGHUP, &sa, nullptr);  // a closed terminal: finish the folder, not half of it
 }
 
 FrameRun render_run(const RunConfig& config, const EngineSetup& setup, int jobs,

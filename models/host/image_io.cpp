@@ -38,9 +38,15 @@ void write_atomically(const std::string& path,
     if (std::rename(temp.c_str(), path.c_str()) != 0) {
       throw std::runtime_error(path + ": cannot rename output: " + std::strerror(errno));
     }
-  } catch (...) {
+  } catch (const std::exception& e) {
     std::remove(temp.c_str());
-    throw;
+    // "PATH: reason", naming the output rather than its temporary (OpenEXR and libpng
+    // quote the file they were given).
+    std::string reason = e.what();
+    for (std::size_t at = reason.find(temp); at != std::string::npos; at = reason.find(temp))
+      reason.replace(at, temp.size(), path);
+    if (reason.rfind(path + ": ", 0) == 0) throw std::runtime_error(reason);
+    throw std::runtime_error(path + ": " + reason);
   }
 }
 

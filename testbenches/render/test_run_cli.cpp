@@ -164,14 +164,19 @@ TEST_F(RunCli, RefusesAnExistingRunFolderWithoutForce) {
   EXPECT_NE(r.err.find("busy"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("--force"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "busy" / "report.json"));
-  const Result forced = run("--set camera.width=8 --set camera.height=6 --out busy --force --no-html");
+  // --force replaces a folder as a whole, so only a run folder: not this one.
+  const Result refused = run("--set camera.width=8 --set camera.height=6 --out busy --force --no-html");
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.err.find("not an rbsim run folder"), std::string::npos) << refused.err;
+  EXPECT_EQ(slurp(dir_ / "busy" / "keep.txt"), "mine\n");
+  ASSERT_EQ(run("--set camera.width=8 --set camera.height=6 --out frame --no-html").code, 0);
+  const Result forced = run("--set camera.width=8 --set camera.height=6 --out frame --force --no-html");
   ASSERT_EQ(forced.code, 0) << forced.err;
-  EXPECT_TRUE(fs::exists(dir_ / "busy" / "report.json"));
-  EXPECT_TRUE(fs::exists(dir_ / "busy" / "keep.txt"));
+  EXPECT_TRUE(fs::exists(dir_ / "frame" / "report.json"));
   // A page of an earlier frame does not survive a forced run that makes none.
-  std::ofstream(dir_ / "busy" / "report.html") << "<html>old frame</html>\n";
-  ASSERT_EQ(run("--set camera.width=8 --set camera.height=6 --out busy --force --no-html").code, 0);
-  EXPECT_FALSE(fs::exists(dir_ / "busy" / "report.html"));
+  std::ofstream(dir_ / "frame" / "report.html") << "<html>old frame</html>\n";
+  ASSERT_EQ(run("--set camera.width=8 --set camera.height=6 --out frame --force --no-html").code, 0);
+  EXPECT_FALSE(fs::exists(dir_ / "frame" / "report.html"));
 }
 
 TEST_F(RunCli, DefaultOutFolderIsOutSlashConfigName) {
@@ -349,7 +354,15 @@ int run_and_signal(const fs::path& dir, const std::vector<std::string>& args, in
     execv(argv[0], argv.data());
     _exit(98);
   }
-  for (int i = 0; i < 3000 && !fs::exists(out); ++i) {
+  // The run has begun once its folder's temporary sibling (OUT.tmp-PID-XXXXXX) exists.
+  const auto started = [&] {
+    const std::string prefix = out.filename().string() + ".tmp-";
+    for (const auto& e : fs::directory_iterator(dir)) {
+      if (e.path().filename().string().rfind(prefix, 0) == 0) return true;
+    }
+    return fs::exists(out);
+  };
+  for (int i = 0; i < 3000 && !started(); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   std::this_thread::sleep_for(after);
