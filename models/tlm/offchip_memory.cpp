@@ -11,7 +11,6 @@ OffchipMemory::OffchipMemory(sc_core::sc_module_name name, const OffchipMemoryPa
       socket("socket"),
       params_(params),
       clock_period_(clock_period),
-      storage_(static_cast<std::size_t>(params.size_bytes), 0),
       stats_(this->name()) {
   socket.register_b_transport(this, &OffchipMemory::b_transport);
 }
@@ -27,22 +26,39 @@ void OffchipMemory::b_transport(int /*initiator*/, ::tlm::tlm_generic_payload& t
     trans.set_response_status(::tlm::TLM_BYTE_ENABLE_ERROR_RESPONSE);
     return;
   }
-  if (address > storage_.size() || length > storage_.size() - address) {
+  const auto size = static_cast<std::uint64_t>(params_.size_bytes);
+  if (address > size || length > size - address) {
     trans.set_response_status(::tlm::TLM_ADDRESS_ERROR_RESPONSE);
     return;
   }
-  std::uint8_t* cell = storage_.data() + address;
-  if (trans.is_read()) {
-    std::memcpy(trans.get_data_ptr(), cell, length);
-    ++reads_;
-    bytes_read_ += static_cast<std::int64_t>(length);
-  } else if (trans.is_write()) {
-    std::memcpy(cell, trans.get_data_ptr(), length);
-    ++writes_;
-    bytes_written_ += static_cast<std::int64_t>(length);
-  } else {
+  if (!trans.is_read() && !trans.is_write()) {
     trans.set_response_status(::tlm::TLM_COMMAND_ERROR_RESPONSE);
     return;
+  }
+  std::uint8_t* data = trans.get_data_ptr();
+  for (std::uint64_t at = address, end = address + length; at < end;) {
+    const std::uint64_t page = at / kPageBytes, offset = at % kPageBytes;
+    const std::uint64_t n = std::min(end - at, kPageBytes - offset);
+    auto it = pages_.find(page);
+    if (trans.is_write() && it == pages_.end()) {
+      it = pages_.emplace(page, std::make_unique<std::uint8_t[]>(kPageBytes)).first;  // zeroed
+    }
+    if (trans.is_write()) {
+      std::memcpy(it->second.get() + offset, data, n);
+    } else if (it != pages_.end()) {
+      std::memcpy(data, it->second.get() + offset, n);
+    } else {
+      std::memset(data, 0, n);
+    }
+    data += n;
+    at += n;
+  }
+  if (trans.is_read()) {
+    ++reads_;
+    bytes_read_ += static_cast<std::int64_t>(length);
+  } else {
+    ++writes_;
+    bytes_written_ += static_cast<std::int64_t>(length);
   }
   const std::int64_t cycles = burst_cycles(static_cast<std::int64_t>(length));
   busy_cycles_ += cycles;

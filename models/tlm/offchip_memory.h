@@ -6,7 +6,8 @@
 #pragma once
 
 #include <cstdint>
-#include <vector>
+#include <memory>
+#include <unordered_map>
 
 #include <systemc>
 #include <tlm>
@@ -37,7 +38,10 @@ class OffchipMemory : public sc_core::sc_module {
 
   OffchipMemoryParams params_;
   sc_core::sc_time clock_period_;
-  std::vector<std::uint8_t> storage_;
+  // Sparse: size_bytes is the address range, not an allocation. A page is allocated on its
+  // first write; bytes never written read as zeros (timing does not depend on either).
+  static constexpr std::uint64_t kPageBytes = 4096;
+  std::unordered_map<std::uint64_t, std::unique_ptr<std::uint8_t[]>> pages_;
   TimingMode mode_ = TimingMode::lt;
   sc_core::sc_time port_free_;  // AT: end of the last burst
 
