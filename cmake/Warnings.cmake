@@ -20,6 +20,12 @@ check_cxx_compiler_flag(-mtune=native RBSIM_HAVE_MTUNE_NATIVE)
 if(RBSIM_TUNE_NATIVE AND RBSIM_HAVE_MTUNE_NATIVE)
   target_compile_options(rbsim_options INTERFACE -mtune=native)
 endif()
+if(RBSIM_FUZZ)
+  # Coverage for libFuzzer in every library; the fuzzer's main is linked into fuzz_* only.
+  target_compile_options(rbsim_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+    -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g)
+  target_link_options(rbsim_options INTERFACE -fsanitize=address,undefined)
+endif()
 if(RBSIM_SANITIZE)
   target_compile_options(rbsim_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(rbsim_options INTERFACE -fsanitize=address,undefined)

@@ -2,4 +2,6 @@ add_subdirectory(golden)
 add_subdirectory(host)
 add_subdirectory(scene)
 add_subdirectory(datapath)
-add_subdirectory(tlm)
+if(NOT RBSIM_FUZZ)
+  add_subdirectory(tlm)  # SystemC: not in the fuzz targets
+endif()

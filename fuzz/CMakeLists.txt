@@ -1,0 +1,23 @@
+# libFuzzer targets (the `fuzz` preset: clang, -fsanitize=fuzzer,address,undefined). Each
+# fuzz/<target>/ holds fuzz_<target>.cpp, a seed corpus (corpus/) and a dictionary
+# (<target>.dict); tools/fuzz TARGET SECONDS runs one. No target links SystemC (libsystemc
+# defines main, and libFuzzer brings its own).
+function(rbsim_add_fuzzer name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(fuzz_${name} ${name}/fuzz_${name}.cpp fuzz_common.cpp ${ARG_SOURCES})
+  target_include_directories(fuzz_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(fuzz_${name} PRIVATE ${ARG_LIBS} rbsim::warnings)
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  set_target_properties(fuzz_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)
+endfunction()
+
+rbsim_add_fuzzer(scene LIBS rbsim::scene)
+rbsim_add_fuzzer(run_config LIBS rbsim::host)
+# The arch parser lives in the SystemC library (rbsim_tlm): its source is compiled here alone.
+rbsim_add_fuzzer(arch SOURCES ${PROJECT_SOURCE_DIR}/models/tlm/arch_params.cpp
+  LIBS rbsim::datapath rbsim::scene nlohmann_json::nlohmann_json yaml-cpp)
+target_include_directories(fuzz_arch PRIVATE ${PROJECT_SOURCE_DIR}/models/tlm)
+rbsim_add_fuzzer(rays LIBS rbsim::scene)
+rbsim_add_fuzzer(obj LIBS rbsim::scene)
+rbsim_add_fuzzer(iges LIBS rbsim::scene)
+rbsim_add_fuzzer(query LIBS rbsim::scene)

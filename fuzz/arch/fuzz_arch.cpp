@@ -1,0 +1,16 @@
+// Architecture YAML (models/tlm/arch_params.h): a valid ArchParams or one ArchError.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "arch_params.h"
+#include "fuzz_common.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text = rbsim::fuzz::as_text(data, size);
+  try {
+    (void)rbsim::tlm::parse_arch_params(text, "fuzz.yaml");
+  } catch (const rbsim::tlm::ArchError&) {
+  }
+  return 0;
+}

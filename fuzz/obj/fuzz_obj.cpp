@@ -1,0 +1,18 @@
+// Wavefront OBJ free-form surfaces (models/scene/obj_reader.h): valid patches or one
+// InputError.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "fuzz_common.h"
+#include "input_error.h"
+#include "obj_reader.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text = rbsim::fuzz::as_text(data, size);
+  try {
+    rbsim::fuzz::check_valid(rbsim::parse_obj(text, "fuzz.obj").patches);
+  } catch (const rbsim::InputError&) {
+  }
+  return 0;
+}

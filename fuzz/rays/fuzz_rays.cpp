@@ -1,0 +1,25 @@
+// Ray CSV files (models/scene/rays_csv.h): rays with finite, non-zero directions or one
+// InputError.
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+
+#include "fuzz_common.h"
+#include "input_error.h"
+#include "rays_csv.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text = rbsim::fuzz::as_text(data, size);
+  try {
+    for (const rbsim::Ray& r : rbsim::parse_rays_csv(text, "fuzz.csv")) {
+      for (int a = 0; a < 3; ++a) {
+        if (!std::isfinite(r.origin[a]) || !std::isfinite(r.direction[a])) std::abort();
+      }
+      if (r.direction == rbsim::Vec3(0.0)) std::abort();
+    }
+  } catch (const rbsim::InputError&) {
+  }
+  return 0;
+}
