@@ -17,13 +17,7 @@ namespace fs = std::filesystem;
 using Result = rbsim::cli_test::CommandResult;
 using rbsim::cli_test::slurp;
 using rbsim::cli_test::split;
-
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
+using rbsim::cli_test::lines_of;
 
 const char* const kSphereScene =
     "# a far bilinear square first, so the sphere's patch indices start at 1\n"

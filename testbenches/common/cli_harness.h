@@ -7,7 +7,9 @@
 #include <sys/wait.h>
 
 #include <cstdlib>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "temp_folder.h"
 
@@ -18,6 +20,14 @@ namespace rbsim::cli_test {
 inline std::string rbsim_exe() {
   const char* env = std::getenv("RBSIM_EXE");
   return env != nullptr && *env != '\0' ? env : RBSIM_EXE_DEFAULT;
+}
+
+// The lines of `text` (a command's stderr), without their newlines.
+inline std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
 }
 
 struct CommandResult {
