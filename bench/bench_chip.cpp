@@ -16,11 +16,11 @@
 
 #include <benchmark/benchmark.h>
 
-#include "chip_engine.h"
-#include "chip_runner.h"
-#include "query.h"
+#include "tlm/chip_engine.h"
+#include "tlm/chip_session.h"
+#include "scene/query.h"
 #include "ray_grid.h"
-#include "teaset.h"
+#include "golden/teaset.h"
 
 namespace rbsim::tlm {
 namespace {

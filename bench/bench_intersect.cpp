@@ -11,9 +11,9 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
-#include "intersect.h"
-#include "shapes.h"
-#include "teaset.h"
+#include "golden/intersect.h"
+#include "golden/shapes.h"
+#include "golden/teaset.h"
 
 namespace rbsim {
 namespace {

@@ -1,5 +1,18 @@
+# The models, bottom layer first; every library includes only the layers below it
+# (includes are written from models/: "golden/patch.h", "tlm/stacks/swap_stack.h"), which
+# tools/check-layers checks (ctest Layering.IncludesPointDown):
+#
+#   golden, datapath   the math of the paper (Figs. 3-6) and the bisecting unit's schedule
+#   scene              inputs: scene files, readers, settings, ray files, host BVH, query
+#   engine             the trace-engine interface the renderer sees (golden engine)
+#   sim                simulation infrastructure: units, stats, busy traces (SystemC)
+#   tlm                the processor of Figs. 7 and 8 (SystemC TLM-2.0) and its engine
+#   render             the renderer, frame runs and their reports
+#   (cmd/rbsim on top: the executable)
 add_subdirectory(golden)
-add_subdirectory(host)
-add_subdirectory(scene)
 add_subdirectory(datapath)
+add_subdirectory(scene)
+add_subdirectory(engine)
+add_subdirectory(sim)
 add_subdirectory(tlm)
+add_subdirectory(render)

@@ -1,16 +1,26 @@
-# Testbenches: one executable per area, every test discovered on its own (one process
-# each, which the SystemC benches need: a process elaborates a model only once).
+# Testbenches: one folder per model folder (golden, datapath, scene, sim, tlm, render) plus
+# cmd (the rbsim executable end to end) and stress (the numerical stress suite); one
+# executable per area, every test discovered on its own (one process each, which the
+# SystemC benches need: a process elaborates a model only once).
 #   rbsim_add_gtest(NAME SOURCES a.cpp b.cpp LIBS rbsim::golden [LABEL unit|stress|cli]
-#                   [SYSTEMC])
-# SYSTEMC executables link SystemC and must define sc_main (use sc_gtest_main.cpp).
+#                   [SYSTEMC] [CLI])
+# SYSTEMC executables link SystemC and define sc_main (sc_gtest_main.cpp). CLI tests run the
+# real executable (testbenches/common/cli_harness.h): RBSIM_EXE from ctest, else the path
+# compiled in as RBSIM_EXE_DEFAULT. Every test sees RBSIM_SOURCE_DIR / RBSIM_BINARY_DIR.
 function(rbsim_add_gtest name)
-  cmake_parse_arguments(ARG "SYSTEMC" "LABEL" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "SYSTEMC;CLI" "LABEL" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   if(ARG_SYSTEMC)
     target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/testbenches/sc_gtest_main.cpp)
     target_link_libraries(${name} PRIVATE ${ARG_LIBS} PkgConfig::SystemC GTest::gtest rbsim::warnings)
   else()
     target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main rbsim::warnings)
+  endif()
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/testbenches/common
+    ${CMAKE_CURRENT_SOURCE_DIR})
+  if(ARG_CLI)
+    add_dependencies(${name} rbsim)
+    target_compile_definitions(${name} PRIVATE RBSIM_EXE_DEFAULT="$<TARGET_FILE:rbsim>")
   endif()
   if(NOT ARG_LABEL)
     set(ARG_LABEL unit)
@@ -25,10 +35,10 @@ function(rbsim_add_gtest name)
 endfunction()
 
 add_subdirectory(golden)
-add_subdirectory(cli)
 add_subdirectory(datapath)
+add_subdirectory(scene)
+add_subdirectory(sim)
 add_subdirectory(tlm)
-add_subdirectory(geometry)
 add_subdirectory(render)
+add_subdirectory(cmd)
 add_subdirectory(stress)
-add_subdirectory(chipcli)

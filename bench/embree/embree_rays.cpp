@@ -19,11 +19,11 @@
 
 #include <glm/geometric.hpp>
 
-#include "evaluate.h"
-#include "input_error.h"
-#include "output_file.h"
-#include "rays_csv.h"
-#include "scene.h"
+#include "golden/evaluate.h"
+#include "scene/input_error.h"
+#include "scene/output_file.h"
+#include "scene/rays_csv.h"
+#include "scene/scene.h"
 
 namespace {
 

@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "evaluate.h"
-#include "output_file.h"
-#include "query.h"
-#include "rays_csv.h"
-#include "scene.h"
+#include "golden/evaluate.h"
+#include "scene/output_file.h"
+#include "scene/query.h"
+#include "scene/rays_csv.h"
+#include "scene/scene.h"
 
 namespace {
 

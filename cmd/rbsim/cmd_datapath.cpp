@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "schedule.h"
+#include "datapath/schedule.h"
 
 namespace rbsim::cmd {
 namespace {

@@ -13,10 +13,10 @@
 #include <glm/geometric.hpp>
 
 #include "commands.h"
-#include "input_error.h"
-#include "query.h"
-#include "settings.h"
-#include "teaset.h"
+#include "scene/input_error.h"
+#include "scene/query.h"
+#include "scene/settings.h"
+#include "golden/teaset.h"
 
 namespace rbsim::cmd {
 namespace {

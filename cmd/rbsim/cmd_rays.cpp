@@ -11,15 +11,15 @@
 
 #include <fmt/format.h>
 
-#include "chip_engine.h"
-#include "chip_runner.h"
+#include "tlm/chip_engine.h"
+#include "tlm/chip_session.h"
 #include "commands.h"
-#include "input_error.h"
-#include "output_file.h"
-#include "query.h"
-#include "rays_csv.h"
-#include "scene.h"
-#include "settings.h"
+#include "scene/input_error.h"
+#include "scene/output_file.h"
+#include "scene/query.h"
+#include "scene/rays_csv.h"
+#include "scene/scene.h"
+#include "scene/settings.h"
 
 namespace rbsim::cmd {
 namespace {

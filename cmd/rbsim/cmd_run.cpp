@@ -14,15 +14,15 @@
 
 #include <fmt/format.h>
 
-#include "chip_engine.h"
+#include "tlm/chip_engine.h"
 #include "commands.h"
-#include "frame_run.h"
-#include "input_error.h"
-#include "progress.h"
-#include "renderer.h"
-#include "report.h"
-#include "run_config.h"
-#include "trace_engine.h"
+#include "render/frame_run.h"
+#include "scene/input_error.h"
+#include "render/progress.h"
+#include "render/renderer.h"
+#include "render/report.h"
+#include "render/run_config.h"
+#include "engine/trace_engine.h"
 
 namespace rbsim::cmd {
 namespace {

@@ -9,7 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "chip_engine.h"
+#include "tlm/chip_engine.h"
 #include "commands.h"
 
 namespace {

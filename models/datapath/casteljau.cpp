@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "schedule.h"
+#include "datapath/schedule.h"
 
 namespace rbsim::datapath {
 namespace {

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "schedule.h"
+#include "datapath/schedule.h"
 
 namespace rbsim::datapath {
 namespace {

@@ -3,7 +3,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "schedule.h"
+#include "datapath/schedule.h"
 
 namespace rbsim::datapath {
 namespace {

@@ -1,6 +1,6 @@
 // List schedulers of the bisecting unit's operation DAG: the paper's step accounting
 // (Table 1's S, Table 2's time estimate) and a cycle-accurate one.
-#include "schedule.h"
+#include "datapath/schedule.h"
 
 #include <algorithm>
 #include <iterator>

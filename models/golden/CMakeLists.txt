@@ -18,5 +18,5 @@ add_library(rbsim_golden STATIC
   teaset.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/teaset_data.cpp)
 add_library(rbsim::golden ALIAS rbsim_golden)
-target_include_directories(rbsim_golden PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(rbsim_golden PUBLIC ${PROJECT_SOURCE_DIR}/models)
 target_link_libraries(rbsim_golden PUBLIC glm::glm rbsim::options PRIVATE rbsim::warnings)

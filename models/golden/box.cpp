@@ -1,6 +1,6 @@
 // Box unit and ray-box unit kernels (paper §3, Fig. 2; P4: the control-point box contains
 // the subpatch, so a ray that misses the box misses the subpatch).
-#include "box.h"
+#include "golden/box.h"
 
 #include <algorithm>
 #include <cmath>

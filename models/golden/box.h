@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <utility>
 
-#include "number.h"
-#include "patch.h"
-#include "ray.h"
+#include "golden/number.h"
+#include "golden/patch.h"
+#include "golden/ray.h"
 
 namespace rbsim {
 

@@ -7,7 +7,7 @@
 // (the two points are blossoms B(x..x, tau_{mu+1}) and B(x..x, tau_mu), and the blossom is
 // affine in each argument), so one pass yields q, q_u, q_v and the mixed q_uv that the
 // degenerate-normal limit needs.
-#include "evaluate.h"
+#include "golden/evaluate.h"
 
 #include <algorithm>
 #include <array>

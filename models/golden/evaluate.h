@@ -2,7 +2,7 @@
 // derivatives by the quotient rule, and the unit normal.
 #pragma once
 
-#include "patch.h"
+#include "golden/patch.h"
 
 namespace rbsim {
 

@@ -5,7 +5,7 @@
 // staged one differs only in where a popped subpatch's control points come from (the
 // subdivision unit's output registers, or the control-point stack plus resubdivision),
 // and restoring via subpatch_of is bit-identical to subpatches_of by contract.
-#include "intersect.h"
+#include "golden/intersect.h"
 
 #include <algorithm>
 #include <cmath>
@@ -17,7 +17,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "evaluate.h"
+#include "golden/evaluate.h"
 
 namespace rbsim {
 

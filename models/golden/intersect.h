@@ -17,10 +17,10 @@
 #include <cstdint>
 #include <vector>
 
-#include "box.h"
-#include "patch.h"
-#include "ray.h"
-#include "subdivide.h"
+#include "golden/box.h"
+#include "golden/patch.h"
+#include "golden/ray.h"
+#include "golden/subdivide.h"
 
 namespace rbsim {
 

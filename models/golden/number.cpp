@@ -1,5 +1,5 @@
 // Number formats of the datapath: event counting, fixed-point rounding and saturation.
-#include "number.h"
+#include "golden/number.h"
 
 #include <algorithm>
 #include <cfloat>

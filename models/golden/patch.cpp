@@ -4,7 +4,7 @@
 // non-decreasing knots, a non-empty domain and positive weights (P3: the homogeneous
 // division by w must never see zero or a sign change), so bad data is rejected here with
 // a message that names the offending field rather than producing garbage downstream.
-#include "patch.h"
+#include "golden/patch.h"
 
 #include <cmath>
 #include <sstream>

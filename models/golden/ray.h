@@ -3,7 +3,7 @@
 
 #include <limits>
 
-#include "patch.h"
+#include "golden/patch.h"
 
 namespace rbsim {
 

@@ -4,7 +4,7 @@
 // Orientation convention: u runs counter-clockwise about the axis and v runs along the
 // profile towards +axis (or outward for the torus), so du x dv points away from the axis
 // for every closed shape here (outward normals, which the shading in the demo assumes).
-#include "shapes.h"
+#include "golden/shapes.h"
 
 #include <cmath>
 #include <sstream>

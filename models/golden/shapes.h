@@ -8,7 +8,7 @@
 
 #include <glm/mat4x4.hpp>
 
-#include "patch.h"
+#include "golden/patch.h"
 
 namespace rbsim {
 

@@ -15,7 +15,7 @@
 // (T1 R_i and T2 R_{i-1} both carry the scales of pairs i and i-1), so each R/f, and the
 // final quotient, is bit-identical to the unscaled Fig. 6 whenever that stays in range. In
 // hardware it is an exponent adjustment, counted in SubdivisionWork::rescales.
-#include "subdivide.h"
+#include "golden/subdivide.h"
 
 #include <algorithm>
 #include <array>
@@ -23,7 +23,7 @@
 #include <stdexcept>
 #include <type_traits>
 
-#include "evaluate.h"
+#include "golden/evaluate.h"
 
 namespace rbsim {
 

@@ -11,8 +11,8 @@
 #include <cmath>
 #include <vector>
 
-#include "number.h"
-#include "patch.h"
+#include "golden/number.h"
+#include "golden/patch.h"
 
 namespace rbsim {
 

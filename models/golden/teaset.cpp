@@ -8,7 +8,7 @@
 // data/teaset/teapot (body, lid, rim and bottom alike; measured at the patch centres), while
 // the teacup and teaspoon already face outward. teapot() therefore reverses v (the columns)
 // of every patch, which keeps the collapsed lid and bottom rows as rows (u = u_min).
-#include "teaset.h"
+#include "golden/teaset.h"
 
 #include <algorithm>
 #include <cerrno>

@@ -1,7 +1,9 @@
-# Scene description, settings and ray files: the input side of every command.
+# Scene description, settings, ray files, CAD readers and the host BVH with the scene
+# query: the input side of every command, and the host software in front of the chip.
 add_library(rbsim_scene STATIC
   input_error.cpp
   settings.cpp
+  bvh.cpp
   scene.cpp
   query.cpp
   rays_csv.cpp
@@ -9,5 +11,5 @@ add_library(rbsim_scene STATIC
   obj_reader.cpp
   iges_reader.cpp)
 add_library(rbsim::scene ALIAS rbsim_scene)
-target_include_directories(rbsim_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rbsim_scene PUBLIC rbsim::golden rbsim::bvh yaml-cpp fmt::fmt PRIVATE rbsim::warnings)
+target_include_directories(rbsim_scene PUBLIC ${PROJECT_SOURCE_DIR}/models)
+target_link_libraries(rbsim_scene PUBLIC rbsim::golden yaml-cpp fmt::fmt PRIVATE rbsim::warnings)

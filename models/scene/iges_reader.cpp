@@ -1,4 +1,4 @@
-#include "iges_reader.h"
+#include "scene/iges_reader.h"
 
 #include <algorithm>
 #include <cctype>
@@ -12,8 +12,8 @@
 #include <fmt/format.h>
 #include <glm/mat4x4.hpp>
 
-#include "input_error.h"
-#include "shapes.h"
+#include "scene/input_error.h"
+#include "golden/shapes.h"
 
 namespace rbsim {
 namespace {

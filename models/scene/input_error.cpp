@@ -1,4 +1,4 @@
-#include "input_error.h"
+#include "scene/input_error.h"
 
 #include <cctype>
 #include <cerrno>

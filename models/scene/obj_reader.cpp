@@ -1,4 +1,4 @@
-#include "obj_reader.h"
+#include "scene/obj_reader.h"
 
 #include <algorithm>
 #include <cctype>
@@ -11,7 +11,7 @@
 
 #include <fmt/format.h>
 
-#include "input_error.h"
+#include "scene/input_error.h"
 
 namespace rbsim {
 namespace {

@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-#include "patch.h"
+#include "golden/patch.h"
 
 namespace rbsim {
 

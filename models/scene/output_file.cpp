@@ -1,4 +1,4 @@
-#include "output_file.h"
+#include "scene/output_file.h"
 
 #include <cerrno>
 #include <cstring>
@@ -9,7 +9,7 @@
 #include <stdlib.h>  // mkstemp (POSIX)
 #include <unistd.h>  // close
 
-#include "input_error.h"
+#include "scene/input_error.h"
 
 namespace rbsim {
 

@@ -1,4 +1,4 @@
-#include "query.h"
+#include "scene/query.h"
 
 #include <algorithm>
 #include <functional>
@@ -6,7 +6,7 @@
 
 #include <glm/common.hpp>
 
-#include "evaluate.h"
+#include "golden/evaluate.h"
 
 namespace rbsim {
 

@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "box.h"
-#include "bvh.h"
-#include "intersect.h"
-#include "patch.h"
-#include "ray.h"
+#include "golden/box.h"
+#include "scene/bvh.h"
+#include "golden/intersect.h"
+#include "golden/patch.h"
+#include "golden/ray.h"
 
 namespace rbsim {
 

@@ -1,11 +1,11 @@
-#include "rays_csv.h"
+#include "scene/rays_csv.h"
 
 #include <cmath>
 #include <string_view>
 
 #include <fmt/format.h>
 
-#include "input_error.h"
+#include "scene/input_error.h"
 
 namespace rbsim {
 

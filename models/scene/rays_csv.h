@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "intersect.h"
-#include "query.h"
-#include "ray.h"
+#include "golden/intersect.h"
+#include "scene/query.h"
+#include "golden/ray.h"
 
 namespace rbsim {
 

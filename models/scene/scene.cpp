@@ -1,4 +1,4 @@
-#include "scene.h"
+#include "scene/scene.h"
 
 #include <cmath>
 #include <cstdio>
@@ -10,11 +10,11 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <yaml-cpp/yaml.h>
 
-#include "iges_reader.h"
-#include "input_error.h"
-#include "obj_reader.h"
-#include "shapes.h"
-#include "teaset.h"
+#include "scene/iges_reader.h"
+#include "scene/input_error.h"
+#include "scene/obj_reader.h"
+#include "golden/shapes.h"
+#include "golden/teaset.h"
 
 namespace rbsim {
 namespace {

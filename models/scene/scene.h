@@ -21,8 +21,8 @@
 
 #include <string>
 
-#include "query.h"
-#include "settings.h"
+#include "scene/query.h"
+#include "scene/settings.h"
 
 namespace YAML {
 class Node;

@@ -1,10 +1,10 @@
-#include "settings.h"
+#include "scene/settings.h"
 
 #include <algorithm>
 
 #include <fmt/format.h>
 
-#include "input_error.h"
+#include "scene/input_error.h"
 
 namespace rbsim {
 

@@ -17,9 +17,9 @@
 #include <utility>
 #include <vector>
 
-#include "intersect.h"
-#include "patch.h"
-#include "query.h"
+#include "golden/intersect.h"
+#include "golden/patch.h"
+#include "scene/query.h"
 
 namespace rbsim {
 

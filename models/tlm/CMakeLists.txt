@@ -1,33 +1,7 @@
-# SystemC TLM-2.0 model of the intersection processor (Figs. 7 and 8).
-add_library(rbsim_tlm STATIC
-  stats.cpp
-  arch_params.cpp
-  offchip_memory.cpp
-  swap_stack.cpp
-  control_point_stack.cpp
-  path_stack.cpp
-  unit.cpp
-  bisecting_unit.cpp
-  box_unit.cpp
-  ray_box_unit.cpp
-  sorter.cpp
-  subdivision_unit.cpp
-  controller.cpp
-  intersection_unit.cpp
-  busy_trace.cpp
-  top.cpp
-  chip_runner.cpp
-  host_interface.cpp
-  host_driver.cpp)
-add_library(rbsim::tlm ALIAS rbsim_tlm)
-target_include_directories(rbsim_tlm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rbsim_tlm
-  PUBLIC PkgConfig::SystemC rbsim::golden rbsim::datapath rbsim::scene nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp rbsim::warnings)
-
-# The chip behind the commands (chipcli): arch resolution with the built-in configs and the
-# renderer's lt/at engine. Apart from rbsim_tlm so the model does not depend on the
-# renderer; configs/arch/*.yaml are compiled in (a run finds them from any cwd).
+# SystemC TLM-2.0 model of the intersection processor (Fig. 7; the subdivision unit of
+# Fig. 8 in subdivision/, the stacks with their off-chip swap in stacks/), the session that
+# runs it, and its trace engine for the renderer (chip_engine).
+# configs/arch/*.yaml are compiled in, so a run finds its architecture from any cwd.
 file(GLOB RBSIM_ARCH_YAMLS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/configs/arch/*.yaml)
 list(SORT RBSIM_ARCH_YAMLS)
 set(RBSIM_ARCH_ENTRIES "")
@@ -38,7 +12,29 @@ foreach(yaml ${RBSIM_ARCH_YAMLS})
 endforeach()
 configure_file(arch_configs.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/arch_configs.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${RBSIM_ARCH_YAMLS})
-add_library(rbsim_chip STATIC chip_engine.cpp ${CMAKE_CURRENT_BINARY_DIR}/arch_configs.cpp)
-add_library(rbsim::chip ALIAS rbsim_chip)
-target_include_directories(rbsim_chip PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rbsim_chip PUBLIC rbsim::tlm rbsim::host PRIVATE yaml-cpp rbsim::warnings)
+
+add_library(rbsim_tlm STATIC
+  arch_params.cpp
+  stacks/offchip_memory.cpp
+  stacks/swap_stack.cpp
+  stacks/control_point_stack.cpp
+  stacks/path_stack.cpp
+  subdivision/bisecting_unit.cpp
+  subdivision/box_unit.cpp
+  subdivision/ray_box_unit.cpp
+  subdivision/sorter.cpp
+  subdivision/subdivision_unit.cpp
+  host_interface.cpp
+  host_driver.cpp
+  controller.cpp
+  intersection_unit.cpp
+  top.cpp
+  chip_session.cpp
+  chip_engine.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/arch_configs.cpp)
+add_library(rbsim::tlm ALIAS rbsim_tlm)
+target_include_directories(rbsim_tlm PUBLIC ${PROJECT_SOURCE_DIR}/models)
+target_link_libraries(rbsim_tlm
+  PUBLIC rbsim::sim rbsim::engine rbsim::datapath rbsim::scene rbsim::golden
+         nlohmann_json::nlohmann_json
+  PRIVATE yaml-cpp rbsim::warnings)

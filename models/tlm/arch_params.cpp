@@ -1,4 +1,4 @@
-#include "arch_params.h"
+#include "tlm/arch_params.h"
 
 #include <cmath>
 #include <fstream>
@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
-#include "patch.h"
+#include "golden/patch.h"
 
 namespace rbsim::tlm {
 
@@ -183,8 +183,6 @@ void validate_stack(const StackParams& s, const std::string& name, const ArchPar
 }
 
 }  // namespace
-
-const char* to_string(TimingMode mode) { return mode == TimingMode::lt ? "lt" : "at"; }
 
 ArchParams parse_arch_params(const std::string& yaml_text, const std::string& source_name) {
   YAML::Node root;

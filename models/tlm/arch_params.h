@@ -13,16 +13,18 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "schedule.h"
+#include "datapath/schedule.h"
+#include "sim/timing.h"
 
 namespace rbsim::tlm {
+
+using sim::TimingMode;
+using sim::TraceOptions;
 
 class ArchError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
-
-enum class TimingMode { lt, at };
 
 // Bisecting unit (Figs. 9-12, Tables 1 and 2): the datapath schedule's resources and
 // latencies (models/datapath/schedule.h), handed over unchanged. Two of its fields are not
@@ -88,15 +90,6 @@ struct SubdivisionUnitParams {
   SorterParams sorter;
 };
 
-// Busy-interval traces of the units (models/tlm/busy_trace.h), for the first rays of a
-// session. A run option, not an architecture key: no YAML, not in to_json.
-struct TraceOptions {
-  std::string json_path;  // Chrome/Perfetto trace-event JSON; empty: none
-  std::string vcd_path;   // VCD of one busy signal per unit; empty: none
-  int first_rays = 0;     // the session's first rays (over all jobs) that are traced
-  bool enabled() const { return first_rays > 0 && (!json_path.empty() || !vcd_path.empty()); }
-};
-
 struct ArchParams {
   std::string name = "baseline";
   double clock_mhz = 20.0;  // a 1987 2-µm CMOS process
@@ -129,7 +122,5 @@ void validate(const ArchParams& params, const std::string& source_name);
 
 // The fully resolved configuration, written next to the statistics of every run.
 nlohmann::json to_json(const ArchParams& params);
-
-const char* to_string(TimingMode mode);
 
 }  // namespace rbsim::tlm

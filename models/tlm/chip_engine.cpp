@@ -1,4 +1,4 @@
-#include "chip_engine.h"
+#include "tlm/chip_engine.h"
 
 #include <algorithm>
 #include <cctype>
@@ -11,9 +11,9 @@
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
-#include "input_error.h"
-#include "stats.h"
-#include "top.h"
+#include "scene/input_error.h"
+#include "sim/stats.h"
+#include "tlm/top.h"
 
 namespace rbsim::tlm {
 
@@ -166,8 +166,8 @@ void flatten(const nlohmann::json& j, const std::string& prefix,
   }
 }
 
-std::int64_t scalar_or_zero(const stats::Group& g, const char* name) {
-  const auto* s = dynamic_cast<const stats::Scalar*>(g.find(name));
+std::int64_t scalar_or_zero(const sim::stats::Group& g, const char* name) {
+  const auto* s = dynamic_cast<const sim::stats::Scalar*>(g.find(name));
   return s ? s->value() : 0;
 }
 
@@ -175,7 +175,7 @@ bool ends_with(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
 }
 
-void add_stack(StackTraffic& t, const stats::Group& g) {
+void add_stack(StackTraffic& t, const sim::stats::Group& g) {
   t.spills += scalar_or_zero(g, "spills");
   t.fills += scalar_or_zero(g, "fills");
   t.offchip_read_bytes += scalar_or_zero(g, "offchip_bytes_read");
@@ -323,9 +323,9 @@ EngineReport ChipEngine::report() const {
   // denominator as the model's own utilization formulas.
   const std::uint64_t elapsed = session_.cycles();
   r.elapsed_cycles = elapsed;
-  for (const stats::Group* g : stats::Registry::global().groups()) {
+  for (const sim::stats::Group* g : sim::stats::Registry::global().groups()) {
     const std::string& path = g->path();
-    if (dynamic_cast<const stats::Scalar*>(g->find("busy_cycles"))) {
+    if (dynamic_cast<const sim::stats::Scalar*>(g->find("busy_cycles"))) {
       UnitUsage u;
       u.busy_cycles = static_cast<std::uint64_t>(g->scalar("busy_cycles"));
       u.utilization = elapsed > 0 ? static_cast<double>(u.busy_cycles) / static_cast<double>(elapsed)
@@ -343,7 +343,7 @@ EngineReport ChipEngine::report() const {
   }
   r.stats_text = session_.stats_text();
   // For the --jobs merger (register_chip_engines): the statistics as data.
-  r.state = stats::Registry::global().state().dump();
+  r.state = sim::stats::Registry::global().state().dump();
   return r;
 }
 
@@ -381,7 +381,7 @@ ArchParams check_chip_engine(const Scene& scene, const Settings& settings,
 void register_chip_engines() {
   for (const RenderModel model : {RenderModel::lt, RenderModel::at}) {
     // --jobs: the workers' stats dumps merge into the dump of one process tracing every
-    // ray (stats::merged_text); utilization over the workers' summed simulated cycles.
+    // ray (sim::stats::merged_text); utilization over the workers' summed simulated cycles.
     register_engine_text_merger(
         to_string(timing_mode(model)), [](const std::vector<EngineReport>& parts) {
           std::vector<nlohmann::json> states;
@@ -390,7 +390,7 @@ void register_chip_engines() {
             states.push_back(nlohmann::json::parse(p.state));
             elapsed.push_back(p.elapsed_cycles);
           }
-          return stats::merged_text(states, elapsed);
+          return sim::stats::merged_text(states, elapsed);
         });
     register_trace_engine(model, [model](const EngineSetup& s) -> std::unique_ptr<TraceEngine> {
       ArchParams arch = resolve_arch(s.arch, s.arch_sets);

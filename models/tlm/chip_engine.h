@@ -10,11 +10,11 @@
 #include <utility>
 #include <vector>
 
-#include "arch_params.h"
-#include "chip_runner.h"
-#include "input_error.h"
-#include "settings.h"
-#include "trace_engine.h"
+#include "tlm/arch_params.h"
+#include "tlm/chip_session.h"
+#include "scene/input_error.h"
+#include "scene/settings.h"
+#include "engine/trace_engine.h"
 
 namespace rbsim::tlm {
 

@@ -1,4 +1,4 @@
-#include "controller.h"
+#include "tlm/controller.h"
 
 #include <algorithm>
 #include <cstring>
@@ -217,7 +217,7 @@ class Controller::TimedUnits : public Units {
     sc_core::sc_time d = c_.qk_.get_local_time();
     ++c_.state_transitions_;
     d += state_time_;
-    transport(c_.subdivision, r, d);
+    sim::transport(c_.subdivision, r, d);
     advance(d);
   }
 
@@ -283,11 +283,11 @@ class StackProbe {
   }
 
  private:
-  static const stats::Scalar* scalar(const SwapStack& s, const char* name) {
+  static const sim::stats::Scalar* scalar(const SwapStack& s, const char* name) {
     s.stats().scalar(name);  // throws when the stack has no such scalar
-    return static_cast<const stats::Scalar*>(s.stats().find(name));
+    return static_cast<const sim::stats::Scalar*>(s.stats().find(name));
   }
-  const stats::Scalar *spills_, *fills_, *read_, *written_, *stall_;
+  const sim::stats::Scalar *spills_, *fills_, *read_, *written_, *stall_;
 };
 }  // namespace
 

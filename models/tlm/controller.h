@@ -18,15 +18,15 @@
 #include <tlm_utils/simple_initiator_socket.h>
 #include <tlm_utils/tlm_quantumkeeper.h>
 
-#include "arch_params.h"
-#include "control_point_stack.h"
-#include "host_driver.h"
-#include "host_interface.h"
-#include "intersect.h"
-#include "path_stack.h"
-#include "query.h"
-#include "stats.h"
-#include "subdivision_unit.h"
+#include "tlm/arch_params.h"
+#include "tlm/stacks/control_point_stack.h"
+#include "tlm/host_driver.h"
+#include "tlm/host_interface.h"
+#include "golden/intersect.h"
+#include "tlm/stacks/path_stack.h"
+#include "scene/query.h"
+#include "sim/stats.h"
+#include "tlm/subdivision/subdivision_unit.h"
 
 namespace rbsim::tlm {
 
@@ -51,7 +51,7 @@ class Controller : public sc_core::sc_module {
   Controller(sc_core::sc_module_name name, const ControllerParams& params,
              sc_core::sc_time clock_period);
 
-  UnitSocket<Controller> subdivision;
+  sim::UnitSocket<Controller> subdivision;
   sc_core::sc_port<StackIf> cp_stack;
   sc_core::sc_port<StackIf> path_stack;
 
@@ -76,7 +76,7 @@ class Controller : public sc_core::sc_module {
   // next batch, so one elaboration serves every batch of a frame.
   void enable_batches() { batches_ = true; }
   sc_core::sc_event& batch_event() { return batch_event_; }
-  const stats::Group& stats() const { return stats_; }
+  const sim::stats::Group& stats() const { return stats_; }
 
   // Intersection unit `index` of `count` (before sc_start): the host sends it rays index,
   // index + count, ... of every job (round-robin, deterministic); results() holds those in
@@ -115,16 +115,16 @@ class Controller : public sc_core::sc_module {
   bool batches_ = false;
   sc_core::sc_event batch_event_;
 
-  stats::Group stats_;
-  stats::Scalar rays_done_{stats_, "rays", "count", "rays processed"};
-  stats::Scalar patches_{stats_, "patches", "count", "root patches sent to the chip"};
-  stats::Scalar host_candidates_{stats_, "host_candidates", "count",
+  sim::stats::Group stats_;
+  sim::stats::Scalar rays_done_{stats_, "rays", "count", "rays processed"};
+  sim::stats::Scalar patches_{stats_, "patches", "count", "root patches sent to the chip"};
+  sim::stats::Scalar host_candidates_{stats_, "host_candidates", "count",
                                  "(ray, patch) pairs the host query sent (equals patches)"};
-  stats::Scalar state_transitions_{stats_, "state_transitions", "count",
+  sim::stats::Scalar state_transitions_{stats_, "state_transitions", "count",
                                    "Fig. 4 state-machine steps (one per unit request)"};
-  stats::Scalar cycles_{stats_, "cycles", "cycle", "cycles over all rays"};
-  stats::Histogram cycles_per_ray_{stats_, "cycles_per_ray", "cycle", "cycles per ray", 1000, 50};
-  stats::Formula mean_cycles_{stats_, "mean_cycles_per_ray", "cycle", "cycles / rays", [this] {
+  sim::stats::Scalar cycles_{stats_, "cycles", "cycle", "cycles over all rays"};
+  sim::stats::Histogram cycles_per_ray_{stats_, "cycles_per_ray", "cycle", "cycles per ray", 1000, 50};
+  sim::stats::Formula mean_cycles_{stats_, "mean_cycles_per_ray", "cycle", "cycles / rays", [this] {
                                 return static_cast<double>(cycles_.value()) /
                                        static_cast<double>(rays_done_.value());
                               }};

@@ -1,6 +1,6 @@
-#include "host_driver.h"
+#include "tlm/host_driver.h"
 
-#include "unit.h"
+#include "sim/unit.h"
 
 #include <cstring>
 #include <stdexcept>
@@ -13,9 +13,9 @@ HostDriver::HostDriver(sc_core::sc_module_name name)
 
 void HostDriver::access(::tlm::tlm_command command, std::uint64_t address, void* data,
                         std::size_t bytes, sc_core::sc_time& delay, int unit) {
-  PooledPayload trans;
+  sim::PooledPayload trans;
   address += static_cast<std::uint64_t>(unit) * reg::kBankStride;
-  init_payload(*trans, command, address, data, bytes);
+  sim::init_payload(*trans, command, address, data, bytes);
   socket->b_transport(*trans, delay);
   if (trans->is_response_error())
     throw std::runtime_error(std::string(name()) + ": host access at " +

@@ -13,9 +13,9 @@
 
 #include <tlm_utils/simple_initiator_socket.h>
 
-#include "host_interface.h"
-#include "patch.h"
-#include "ray.h"
+#include "tlm/host_interface.h"
+#include "golden/patch.h"
+#include "golden/ray.h"
 
 namespace rbsim::tlm {
 

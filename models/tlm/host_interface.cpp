@@ -1,4 +1,4 @@
-#include "host_interface.h"
+#include "tlm/host_interface.h"
 
 #include <algorithm>
 #include <cstring>

@@ -12,10 +12,10 @@
 #include <tlm>
 #include <tlm_utils/simple_target_socket.h>
 
-#include "arch_params.h"
-#include "patch.h"
-#include "ray.h"
-#include "stats.h"
+#include "tlm/arch_params.h"
+#include "golden/patch.h"
+#include "golden/ray.h"
+#include "sim/stats.h"
 
 namespace rbsim::tlm {
 
@@ -70,7 +70,7 @@ class HostInterface : public sc_core::sc_module {
   int banks() const { return static_cast<int>(start_.size()); }
   // AT: the units share one host bus, so accesses serialise (LT annotates them apart).
   void set_timing(TimingMode mode) { mode_ = mode; }
-  const stats::Group& stats() const { return stats_; }
+  const sim::stats::Group& stats() const { return stats_; }
 
  private:
   void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
@@ -100,13 +100,13 @@ class HostInterface : public sc_core::sc_module {
   sc_core::sc_time arbitrate(std::uint64_t bank, std::int64_t cycles, sc_core::sc_time delay);
   std::vector<BusRequest*> pending_;
 
-  stats::Group stats_;
-  stats::Scalar reads_{stats_, "reads", "count", "host read transactions"};
-  stats::Scalar writes_{stats_, "writes", "count", "host write transactions"};
-  stats::Scalar bytes_read_{stats_, "bytes_read", "byte", "bytes the host read"};
-  stats::Scalar bytes_written_{stats_, "bytes_written", "byte", "bytes the host wrote"};
-  stats::Scalar busy_cycles_{stats_, "busy_cycles", "cycle", "bus cycles of host accesses"};
-  stats::Scalar errors_{stats_, "errors", "count", "accesses outside the map or read-only"};
+  sim::stats::Group stats_;
+  sim::stats::Scalar reads_{stats_, "reads", "count", "host read transactions"};
+  sim::stats::Scalar writes_{stats_, "writes", "count", "host write transactions"};
+  sim::stats::Scalar bytes_read_{stats_, "bytes_read", "byte", "bytes the host read"};
+  sim::stats::Scalar bytes_written_{stats_, "bytes_written", "byte", "bytes the host wrote"};
+  sim::stats::Scalar busy_cycles_{stats_, "busy_cycles", "cycle", "bus cycles of host accesses"};
+  sim::stats::Scalar errors_{stats_, "errors", "count", "accesses outside the map or read-only"};
 };
 
 }  // namespace rbsim::tlm

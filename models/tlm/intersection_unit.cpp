@@ -1,4 +1,4 @@
-#include "intersection_unit.h"
+#include "tlm/intersection_unit.h"
 
 namespace rbsim::tlm {
 

@@ -7,12 +7,12 @@
 
 #include <systemc>
 
-#include "arch_params.h"
-#include "control_point_stack.h"
-#include "controller.h"
-#include "offchip_memory.h"
-#include "path_stack.h"
-#include "subdivision_unit.h"
+#include "tlm/arch_params.h"
+#include "tlm/stacks/control_point_stack.h"
+#include "tlm/controller.h"
+#include "tlm/stacks/offchip_memory.h"
+#include "tlm/stacks/path_stack.h"
+#include "tlm/subdivision/subdivision_unit.h"
 
 namespace rbsim::tlm {
 

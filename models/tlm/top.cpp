@@ -1,4 +1,4 @@
-#include "top.h"
+#include "tlm/top.h"
 
 #include <stdexcept>
 
@@ -32,7 +32,7 @@ Top::Top(sc_core::sc_module_name name, const ArchParams& p, TimingMode m)
         std::make_unique<IntersectionUnit>(("unit" + std::to_string(i)).c_str(), p, clock_period));
     units_.push_back(more_units_.back()->modules());
   }
-  if (p.trace.enabled()) trace_ = std::make_unique<BusyTrace>("trace", p.trace);
+  if (p.trace.enabled()) trace_ = std::make_unique<sim::BusyTrace>("trace", p.trace);
   for (int i = 0; i < units(); ++i) {
     const UnitModules& u = units_[static_cast<std::size_t>(i)];
     u.controller->set_unit(i, units());

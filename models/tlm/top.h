@@ -15,16 +15,16 @@
 
 #include <systemc>
 
-#include "arch_params.h"
-#include "busy_trace.h"
-#include "control_point_stack.h"
-#include "host_driver.h"
-#include "host_interface.h"
-#include "controller.h"
-#include "intersection_unit.h"
-#include "offchip_memory.h"
-#include "path_stack.h"
-#include "subdivision_unit.h"
+#include "tlm/arch_params.h"
+#include "sim/busy_trace.h"
+#include "tlm/stacks/control_point_stack.h"
+#include "tlm/host_driver.h"
+#include "tlm/host_interface.h"
+#include "tlm/controller.h"
+#include "tlm/intersection_unit.h"
+#include "tlm/stacks/offchip_memory.h"
+#include "tlm/stacks/path_stack.h"
+#include "tlm/subdivision/subdivision_unit.h"
 
 namespace rbsim::tlm {
 
@@ -69,14 +69,14 @@ class Top : public sc_core::sc_module {
   std::size_t result_count() const;
   void copy_results(std::vector<ChipRayResult>& out, std::size_t at) const;
 
-  BusyTrace* trace() { return trace_.get(); }
+  sim::BusyTrace* trace() { return trace_.get(); }
   // Writes the JSON trace and closes the VCD (throws std::runtime_error on I/O errors).
   void finish_traces();
 
  private:
   std::vector<std::unique_ptr<IntersectionUnit>> more_units_;
   std::vector<UnitModules> units_;
-  std::unique_ptr<BusyTrace> trace_;
+  std::unique_ptr<sim::BusyTrace> trace_;
 };
 
 }  // namespace rbsim::tlm

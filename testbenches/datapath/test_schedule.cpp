@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "schedule.h"
+#include "datapath/schedule.h"
 
 namespace rbsim::datapath {
 namespace {

@@ -6,7 +6,7 @@
 #include <string>
 #include <tuple>
 
-#include "schedule.h"
+#include "datapath/schedule.h"
 
 namespace rbsim::datapath {
 namespace {

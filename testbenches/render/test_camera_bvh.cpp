@@ -10,11 +10,11 @@
 
 #include <glm/geometric.hpp>
 
-#include "bvh.h"
-#include "camera.h"
-#include "query.h"
-#include "shapes.h"
-#include "teaset.h"
+#include "scene/bvh.h"
+#include "render/camera.h"
+#include "scene/query.h"
+#include "golden/shapes.h"
+#include "golden/teaset.h"
 
 namespace rbsim {
 namespace {

@@ -6,10 +6,10 @@
 #include <cstdio>
 #include <cstring>
 
-#include "progress.h"
-#include "renderer.h"
-#include "run_config.h"
-#include "trace_engine.h"
+#include "render/progress.h"
+#include "render/renderer.h"
+#include "render/run_config.h"
+#include "engine/trace_engine.h"
 
 namespace rbsim {
 namespace {

@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "image_io.h"
-#include "renderer.h"
-#include "run_config.h"
-#include "trace_engine.h"
+#include "render/image_io.h"
+#include "render/renderer.h"
+#include "render/run_config.h"
+#include "engine/trace_engine.h"
 
 namespace rbsim {
 namespace {

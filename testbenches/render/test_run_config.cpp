@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <string>
 
-#include "input_error.h"
-#include "run_config.h"
+#include "scene/input_error.h"
+#include "render/run_config.h"
 #include "temp_folder.h"
 
 namespace rbsim {

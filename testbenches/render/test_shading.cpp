@@ -6,9 +6,9 @@
 
 #include <glm/geometric.hpp>
 
-#include "renderer.h"
-#include "run_config.h"
-#include "trace_engine.h"
+#include "render/renderer.h"
+#include "render/run_config.h"
+#include "engine/trace_engine.h"
 
 namespace rbsim {
 namespace {

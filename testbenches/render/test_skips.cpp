@@ -14,12 +14,12 @@
 #include <string>
 #include <vector>
 
-#include "image_io.h"
-#include "renderer.h"
-#include "report.h"
-#include "run_config.h"
-#include "settings.h"
-#include "trace_engine.h"
+#include "render/image_io.h"
+#include "render/renderer.h"
+#include "render/report.h"
+#include "render/run_config.h"
+#include "scene/settings.h"
+#include "engine/trace_engine.h"
 
 namespace rbsim {
 namespace {

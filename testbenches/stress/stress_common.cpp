@@ -1,6 +1,6 @@
 #include "stress_common.h"
 
-#include "subdivide.h"
+#include "golden/subdivide.h"
 
 namespace rbsim::stress {
 

@@ -21,12 +21,12 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
-#include "box.h"
-#include "intersect.h"
-#include "patch.h"
-#include "query.h"
-#include "ray.h"
-#include "settings.h"
+#include "golden/box.h"
+#include "golden/intersect.h"
+#include "golden/patch.h"
+#include "scene/query.h"
+#include "golden/ray.h"
+#include "scene/settings.h"
 
 namespace rbsim::stress {
 

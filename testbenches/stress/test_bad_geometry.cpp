@@ -5,8 +5,8 @@
 #include <limits>
 #include <string>
 
-#include "input_error.h"
-#include "scene.h"
+#include "scene/input_error.h"
+#include "scene/scene.h"
 #include "stress_common.h"
 
 namespace rbsim::stress {

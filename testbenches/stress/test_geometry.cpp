@@ -11,10 +11,10 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "evaluate.h"
-#include "shapes.h"
+#include "golden/evaluate.h"
+#include "golden/shapes.h"
 #include "stress_common.h"
-#include "subdivide.h"
+#include "golden/subdivide.h"
 
 namespace rbsim::stress {
 namespace {

@@ -23,10 +23,10 @@
 #include <mutex>
 #include <string>
 
-#include "evaluate.h"
-#include "shapes.h"
+#include "golden/evaluate.h"
+#include "golden/shapes.h"
 #include "stress_common.h"
-#include "teaset.h"
+#include "golden/teaset.h"
 
 namespace rbsim::stress {
 namespace {

@@ -13,16 +13,13 @@
 
 #include <gtest/gtest.h>
 
-#include "chip_runner.h"
+#include "tlm/chip_session.h"
 #include "ray_grid.h"
-#include "query.h"
+#include "scene/query.h"
 
 namespace rbsim::tlm::testing {
 
-inline std::string source_dir() {
-  const char* root = std::getenv("RBSIM_SOURCE_DIR");
-  return root ? root : RBSIM_SOURCE_DIR_FALLBACK;
-}
+inline std::string source_dir() { return RBSIM_SOURCE_DIR; }
 
 inline ArchParams arch(const std::string& name) {
   return load_arch_params(source_dir() + "/configs/arch/" + name + ".yaml");

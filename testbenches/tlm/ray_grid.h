@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "query.h"
+#include "scene/query.h"
 
 namespace rbsim::tlm {
 

@@ -6,14 +6,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "arch_params.h"
+#include "tlm/arch_params.h"
 
 namespace rbsim::tlm {
 namespace {
 
 std::string config(const std::string& name) {
-  const char* root = std::getenv("RBSIM_SOURCE_DIR");
-  return std::string(root ? root : RBSIM_SOURCE_DIR_FALLBACK) + "/configs/arch/" + name + ".yaml";
+  return std::string(RBSIM_SOURCE_DIR) + "/configs/arch/" + name + ".yaml";
 }
 
 std::string error_of(const std::string& yaml) {
@@ -26,14 +25,14 @@ std::string error_of(const std::string& yaml) {
 }
 
 using Alg = datapath::BisectionAlgorithm;
-using Unit = datapath::UnitKind;
+using UnitKind = datapath::UnitKind;
 
 TEST(ArchParams, BaselineSpellsOutTheDefaults) {
   const ArchParams p = load_arch_params(config("baseline"));
   // Every key is in baseline.yaml and equals the built-in default (the paper's design).
   EXPECT_EQ(to_json(p), to_json(ArchParams{}));
   EXPECT_EQ(p.subdivision.bisecting_unit.datapath.algorithm, Alg::serial);
-  EXPECT_EQ(p.subdivision.bisecting_unit.datapath.unit, Unit::parallel);
+  EXPECT_EQ(p.subdivision.bisecting_unit.datapath.unit, UnitKind::parallel);
   EXPECT_EQ(p.subdivision.bisecting_unit.datapath.cus, 0);  // resolved to 1 CU
 }
 
@@ -41,13 +40,13 @@ TEST(ArchParams, VariantsCoverTable1AndTheClassicOslo) {
   struct Case {
     const char* file;
     Alg algorithm;
-    Unit unit;
+    UnitKind unit;
     int cus;
   };
-  for (const Case& c : {Case{"serial_serial", Alg::serial, Unit::serial, 0},
-                        Case{"parallel_serial", Alg::parallel, Unit::serial, 0},
-                        Case{"parallel_parallel", Alg::parallel, Unit::parallel, 0},
-                        Case{"classic_oslo", Alg::serial, Unit::classic, 0}}) {
+  for (const Case& c : {Case{"serial_serial", Alg::serial, UnitKind::serial, 0},
+                        Case{"parallel_serial", Alg::parallel, UnitKind::serial, 0},
+                        Case{"parallel_parallel", Alg::parallel, UnitKind::parallel, 0},
+                        Case{"classic_oslo", Alg::serial, UnitKind::classic, 0}}) {
     SCOPED_TRACE(c.file);
     const ArchParams p = load_arch_params(config(c.file));
     EXPECT_EQ(p.name, c.file);

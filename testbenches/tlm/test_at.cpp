@@ -17,10 +17,10 @@
 #include <unistd.h>
 
 #include "chip_fixtures.h"
-#include "chip_runner.h"
-#include "query.h"
-#include "shapes.h"
-#include "teaset.h"
+#include "tlm/chip_session.h"
+#include "scene/query.h"
+#include "golden/shapes.h"
+#include "golden/teaset.h"
 
 namespace rbsim::tlm {
 namespace {

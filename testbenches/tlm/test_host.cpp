@@ -7,9 +7,9 @@
 #include <gtest/gtest.h>
 #include <systemc>
 
-#include "host_driver.h"
-#include "host_interface.h"
-#include "teaset.h"
+#include "tlm/host_driver.h"
+#include "tlm/host_interface.h"
+#include "golden/teaset.h"
 
 namespace rbsim::tlm {
 namespace {
@@ -70,7 +70,7 @@ TEST(HostInterface, PatchAndRayRoundTripWithBusTiming) {
   EXPECT_FALSE(bench->registers.start_pending());
   bench->driver.start(delay);
   EXPECT_TRUE(bench->registers.start_pending());
-  const stats::Group& g = bench->registers.stats();
+  const sim::stats::Group& g = bench->registers.stats();
   EXPECT_EQ(g.scalar("writes"), 4 + 1 + 1);
   EXPECT_EQ(g.scalar("bytes_written"), 20 + 64 + 64 + 512 + 64 + 4);
 }

@@ -6,10 +6,10 @@
 #include <chrono>
 #include <cstdio>
 #include <string>
-#include "chip_runner.h"
-#include "query.h"
-#include "teaset.h"
-#include "shapes.h"
+#include "tlm/chip_session.h"
+#include "scene/query.h"
+#include "golden/teaset.h"
+#include "golden/shapes.h"
 using namespace rbsim;
 int sc_main(int argc, char** argv) {
   const std::string name = argc > 1 ? argv[1] : "baseline";
@@ -33,7 +33,7 @@ int sc_main(int argc, char** argv) {
   int hits = 0;
   for (const Ray& r : rays) { RayCounters k; hits += intersect_scene(scene, r, params, k).hit; }
   auto t1 = std::chrono::steady_clock::now();
-  auto arch = rbsim::tlm::load_arch_params(std::string(RBSIM_SOURCE_DIR_FALLBACK) + "/configs/arch/" + name + ".yaml");
+  auto arch = rbsim::tlm::load_arch_params(std::string(RBSIM_SOURCE_DIR) + "/configs/arch/" + name + ".yaml");
   if (argc > 5) arch.intersection_units = std::stoi(argv[5]);
   const auto chip = rbsim::tlm::run_chip(patches, rays, params, arch, mode, "");
   const double elapsed = sc_core::sc_time_stamp().to_seconds() * arch.clock_mhz * 1e6;

@@ -8,10 +8,10 @@
 #include <random>
 #include <vector>
 
-#include "intersect.h"
-#include "number.h"
-#include "patch.h"
-#include "subdivide.h"
+#include "golden/intersect.h"
+#include "golden/number.h"
+#include "golden/patch.h"
+#include "golden/subdivide.h"
 
 namespace rbsim::testing {
 

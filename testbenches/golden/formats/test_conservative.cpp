@@ -10,10 +10,10 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
-#include "evaluate.h"
-#include "intersect.h"
-#include "shapes.h"
-#include "teaset.h"
+#include "golden/evaluate.h"
+#include "golden/intersect.h"
+#include "golden/shapes.h"
+#include "golden/teaset.h"
 
 namespace rbsim {
 namespace {

@@ -8,9 +8,9 @@
 
 #include "../subdivide/random_patch.h"
 #include "factor_range.h"
-#include "intersect.h"
-#include "shapes.h"
-#include "teaset.h"
+#include "golden/intersect.h"
+#include "golden/shapes.h"
+#include "golden/teaset.h"
 
 namespace rbsim {
 namespace {

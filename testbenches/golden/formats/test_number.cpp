@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include "number.h"
-#include "settings.h"
+#include "golden/number.h"
+#include "scene/settings.h"
 
 namespace rbsim {
 namespace {

@@ -8,10 +8,10 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
-#include "box.h"
-#include "intersect.h"
-#include "patch.h"
-#include "ray.h"
+#include "golden/box.h"
+#include "golden/intersect.h"
+#include "golden/patch.h"
+#include "golden/ray.h"
 
 namespace rbsim::testing {
 

@@ -17,12 +17,12 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
-#include "evaluate.h"
-#include "intersect.h"
+#include "golden/evaluate.h"
+#include "golden/intersect.h"
 #include "ray_sampling.h"
-#include "shapes.h"
-#include "subdivide.h"
-#include "teaset.h"
+#include "golden/shapes.h"
+#include "golden/subdivide.h"
+#include "golden/teaset.h"
 
 namespace rbsim {
 namespace {

@@ -9,8 +9,8 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
-#include "intersect.h"
-#include "shapes.h"
+#include "golden/intersect.h"
+#include "golden/shapes.h"
 
 namespace rbsim {
 namespace {

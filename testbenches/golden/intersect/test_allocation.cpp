@@ -8,10 +8,10 @@
 
 #include <gtest/gtest.h>
 
-#include "intersect.h"
+#include "golden/intersect.h"
 #include "ray_sampling.h"
-#include "shapes.h"
-#include "teaset.h"
+#include "golden/shapes.h"
+#include "golden/teaset.h"
 
 namespace {
 std::atomic<long> g_allocations{0};

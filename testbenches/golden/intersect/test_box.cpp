@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include "box.h"
-#include "patch.h"
+#include "golden/box.h"
+#include "golden/patch.h"
 
 namespace rbsim {
 namespace {

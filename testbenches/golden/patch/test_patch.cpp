@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "patch.h"
+#include "golden/patch.h"
 #include "testing.h"
 
 namespace rbsim {

@@ -8,9 +8,9 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 
-#include "evaluate.h"
+#include "golden/evaluate.h"
 #include "testing.h"
-#include "shapes.h"
+#include "golden/shapes.h"
 
 namespace rbsim {
 namespace {

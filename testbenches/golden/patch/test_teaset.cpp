@@ -6,9 +6,9 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
-#include "evaluate.h"
+#include "golden/evaluate.h"
 #include "testing.h"
-#include "teaset.h"
+#include "golden/teaset.h"
 
 namespace rbsim {
 namespace {

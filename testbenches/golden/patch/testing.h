@@ -4,7 +4,7 @@
 #include <functional>
 #include <string>
 
-#include "patch.h"
+#include "golden/patch.h"
 
 namespace rbsim::test {
 

@@ -8,7 +8,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "patch.h"
+#include "golden/patch.h"
 
 namespace rbsim::testing {
 

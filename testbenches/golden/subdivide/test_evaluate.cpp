@@ -7,11 +7,11 @@
 
 #include <glm/geometric.hpp>
 
-#include "evaluate.h"
-#include "patch.h"
+#include "golden/evaluate.h"
+#include "golden/patch.h"
 #include "random_patch.h"
-#include "shapes.h"
-#include "teaset.h"
+#include "golden/shapes.h"
+#include "golden/teaset.h"
 
 namespace rbsim {
 namespace {

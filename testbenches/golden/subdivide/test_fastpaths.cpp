@@ -12,12 +12,12 @@
 #include <cstring>
 #include <vector>
 
-#include "box.h"
-#include "intersect.h"
-#include "patch.h"
-#include "shapes.h"
-#include "subdivide.h"
-#include "teaset.h"
+#include "golden/box.h"
+#include "golden/intersect.h"
+#include "golden/patch.h"
+#include "golden/shapes.h"
+#include "golden/subdivide.h"
+#include "golden/teaset.h"
 
 namespace rbsim {
 namespace {

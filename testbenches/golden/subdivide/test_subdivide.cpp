@@ -13,12 +13,12 @@
 
 #include <glm/geometric.hpp>
 
-#include "evaluate.h"
-#include "patch.h"
+#include "golden/evaluate.h"
+#include "golden/patch.h"
 #include "random_patch.h"
-#include "shapes.h"
-#include "teaset.h"
-#include "subdivide.h"
+#include "golden/shapes.h"
+#include "golden/teaset.h"
+#include "golden/subdivide.h"
 
 // Counts heap allocations so the steady-state hot path can be checked for none.
 static std::atomic<long> g_allocations{0};

@@ -1,0 +1,142 @@
+// The renderer's one door to the ray-tracing hardware (issue 4 item 2). The renderer shades
+// in wavefronts: it builds a batch of ray queries (all primary rays of a tile, then their
+// shadow rays, then their reflection rays, ...), hands the batch to an engine and shades
+// the results. GoldenEngine answers with the golden scene query; a chip engine pushes the
+// same batch through the SystemC model (whose host driver calls the same intersect_scene
+// with a chip callback), so hits are bit-identical and only `cycles` and the unit/stack
+// statistics differ.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "golden/intersect.h"
+#include "scene/query.h"
+#include "golden/ray.h"
+#include "scene/settings.h"
+
+namespace rbsim {
+
+enum class RayKind { primary, shadow, reflection };
+const char* to_string(RayKind kind);
+
+struct RayQuery {
+  Ray ray;
+  HitPolicy policy = HitPolicy::nearest;  // shadow rays: occlusion
+  RayKind kind = RayKind::primary;
+};
+
+// The scene hit (query.h: t, u, v, patch, point, normal not flipped toward the ray) and
+// what it cost.
+struct TraceResult : SceneHit {
+  RayCounters counters;   // chip work of this ray
+  HostCounters host;      // host work of this ray (BVH), apart from the chip's
+  std::uint64_t cycles = 0;  // simulated chip cycles of this ray (golden: 0)
+};
+
+// Per-stack figures an engine with a stack model reports (golden: zeros).
+struct StackTraffic {
+  std::int64_t spills = 0, fills = 0;
+  std::int64_t offchip_read_bytes = 0, offchip_write_bytes = 0;
+  std::int64_t stall_cycles = 0;
+};
+
+struct UnitUsage {
+  std::uint64_t busy_cycles = 0;
+  double utilization = 0.0;  // busy / total cycles, in [0, 1]
+};
+
+// Stack traffic adds across workers (--jobs); a merged run's figures equal one process's.
+StackTraffic& operator+=(StackTraffic& a, const StackTraffic& b);
+
+// What an engine adds to report.json and stats.txt after a frame.
+struct EngineReport {
+  std::string model = "golden";       // the model that actually traced the rays
+  double clock_hz = 0.0;              // 0: untimed
+  std::map<std::string, UnitUsage> units;  // keyed by module path; empty for golden
+  StackTraffic cp, path;
+  std::int64_t host_interface_bytes = 0;
+  // Named event counts of the engine's own model (e.g. a chip unit's skipped operations)
+  // for the skip savings (report.h skip_savings); summed across --jobs workers.
+  std::map<std::string, std::int64_t> counters;
+  // Simulated cycles the engine ran: the denominator of every unit's utilization. 0 means
+  // "recover it from a unit's busy_cycles / utilization", or with no busy unit "the sum of
+  // the traced rays' cycles" (an engine that runs one ray after another).
+  std::uint64_t elapsed_cycles = 0;
+  std::string stats_text;             // the engine's own stats.txt section
+  // Opaque bytes for the engine's text merger (below); carried from the workers unchanged.
+  std::string state;
+};
+
+// How an engine's workers' texts become one (--jobs). An engine whose stats_text is a dump
+// of its own statistics registers one (keyed by EngineReport::model) so that the merged
+// stats.txt equals one process's; it may carry what it needs in EngineReport::state.
+using EngineTextMerger = std::function<std::string(const std::vector<EngineReport>& parts)>;
+void register_engine_text_merger(const std::string& model, EngineTextMerger merger);
+
+// Merges the reports of worker processes that traced disjoint tiles of one frame
+// (--jobs N). Counters and busy cycles add; per-unit utilization is recomputed as
+// (sum of busy cycles) / (sum of the workers' elapsed cycles), so it equals the figure of
+// one process that traced the same rays one after another (an engine computes its own
+// utilization the same way: busy_cycles / elapsed_cycles). ray_cycles[i] is worker i's
+// summed ray cycles (used where its elapsed_cycles is 0). The engine text is kept when
+// every worker wrote the same text; otherwise the model's registered text merger makes it,
+// and without one it is rebuilt from the merged numbers (format_engine_report).
+EngineReport merge_engine_reports(const std::vector<EngineReport>& parts,
+                                  const std::vector<std::uint64_t>& ray_cycles);
+// The merged numbers as text (units, stacks, host interface): the engine section of
+// stats.txt when the workers' own texts differ.
+std::string format_engine_report(const EngineReport& report);
+
+class TraceEngine {
+ public:
+  virtual ~TraceEngine() = default;
+  // Traces every query; results[i] answers batch[i] (results is resized). Per-ray results
+  // must not depend on the batch's other rays (tiles may be traced in any order).
+  virtual void trace(const std::vector<RayQuery>& batch, std::vector<TraceResult>& results) = 0;
+  // Called once after the last trace(), before report(): an engine completes the files it
+  // writes in the run folder (the chip's traces) and renames them into place.
+  virtual void finish() {}
+  virtual EngineReport report() const = 0;
+};
+
+// The golden model: intersect_scene with the golden intersect_patch.
+class GoldenEngine : public TraceEngine {
+ public:
+  GoldenEngine(const Scene& scene, const IntersectParams& params, const QueryOptions& options);
+  void trace(const std::vector<RayQuery>& batch, std::vector<TraceResult>& results) override;
+  EngineReport report() const override;
+
+ private:
+  const Scene& scene_;
+  IntersectParams params_;
+  QueryOptions options_;
+};
+
+// Engines by model. The chip engine registers its factory for lt/at (see
+// register_trace_engine); make_trace_engine falls back to golden for a model with no
+// factory and says so in `used`.
+struct EngineSetup {
+  const Scene& scene;
+  const Settings& settings;
+  std::string arch;     // the run config's `arch` (path or name)
+  std::string out_dir;  // run folder (an engine may write its own files there)
+  // Architecture overrides "KEY=VALUE" (`--set arch.KEY=VALUE`, the config's `arch_set`),
+  // applied to `arch` in order (tlm::resolve_arch).
+  std::vector<std::string> arch_sets = {};
+  // --jobs: the worker process building this engine (0 in a one-process run). Only worker
+  // 0 writes the chip traces (render.trace_rays), so the run folder has one of each.
+  int worker = 0;
+};
+using TraceEngineFactory = std::function<std::unique_ptr<TraceEngine>(const EngineSetup&)>;
+void register_trace_engine(RenderModel model, TraceEngineFactory factory);
+// True when make_trace_engine would build `model` itself (golden always; lt/at once their
+// factory is registered). --jobs asks before forking, so the parent never elaborates.
+bool has_trace_engine(RenderModel model);
+std::unique_ptr<TraceEngine> make_trace_engine(const EngineSetup& setup, RenderModel& used);
+
+}  // namespace rbsim

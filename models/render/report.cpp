@@ -1,0 +1,304 @@
+#include "render/report.h"
+
+#include <algorithm>
+#include <utility>
+
+#include <fmt/format.h>
+
+#include "render/image_io.h"
+#include "scene/settings.h"
+
+namespace rbsim {
+namespace {
+
+nlohmann::json counters_json(const RayCounters& c) {
+  return {{"nodes", c.nodes},
+          {"leaves", c.leaves},
+          {"box_tests", c.box_tests},
+          {"bisections", c.bisections},
+          {"resubdivisions", c.resubdivisions},
+          {"cp_pushes", c.cp_pushes},
+          {"cp_pops", c.cp_pops},
+          {"path_pushes", c.path_pushes},
+          {"path_pops", c.path_pops},
+          {"cp_max_depth", c.cp_max_depth},
+          {"path_max_depth", c.path_max_depth},
+          {"newton_fallbacks", c.newton_fallbacks},
+          {"patches_tested", c.patches_tested},
+          {"adaptive_stops", c.adaptive_stops},
+          {"adaptive_levels_skipped", c.adaptive_levels_skipped},
+          {"adaptive_declined", c.adaptive_declined},
+          {"early_exits", c.early_exits},
+          {"early_exit_entries", c.early_exit_entries},
+          {"any_refinements_skipped", c.any_refinements_skipped}};
+}
+
+// Every skip.* key of the registry with its value and its rows of skip_savings().
+struct SkipReport {
+  std::string name;  // key without "skip."
+  std::string value;
+  std::vector<std::pair<const SkipSaving*, std::int64_t>> saved;
+};
+
+std::vector<SkipReport> skip_reports(const RunConfig& config, const FrameStats& stats,
+                                     const EngineReport& engine) {
+  std::vector<SkipReport> out;
+  for (const Setting& setting : settings_registry().all()) {
+    if (setting.group() != "skip") continue;
+    SkipReport r{setting.name(), setting.format(config.settings), {}};
+    for (const SkipSaving& row : skip_savings()) {
+      if (setting.key == row.key) r.saved.emplace_back(&row, row.value(config, stats, engine));
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+// Push/pop/depth from the per-ray counters (every model counts them); spills and traffic
+// from the engine's stack model (golden: none).
+nlohmann::json stack_json(std::int64_t pushes, std::int64_t pops, std::int64_t max_depth,
+                          const StackTraffic& t) {
+  return {{"pushes", pushes},
+          {"pops", pops},
+          {"max_depth", max_depth},
+          {"spills", t.spills},
+          {"fills", t.fills},
+          {"offchip_read_bytes", t.offchip_read_bytes},
+          {"offchip_write_bytes", t.offchip_write_bytes},
+          {"stall_cycles", t.stall_cycles}};
+}
+
+// A histogram without its empty tail (bin b counts values in [2^(b-1), 2^b), bin 0 zeros).
+nlohmann::json histogram_json(const Histogram& h) {
+  std::size_t n = h.size();
+  while (n > 0 && h[n - 1] == 0) --n;
+  return nlohmann::json(std::vector<std::int64_t>(h.begin(), h.begin() + static_cast<std::ptrdiff_t>(n)));
+}
+
+double seconds_simulated(const Frame& frame, const EngineReport& engine) {
+  return engine.clock_hz > 0.0 ? static_cast<double>(frame.stats.cycles) / engine.clock_hz : 0.0;
+}
+
+}  // namespace
+
+namespace {
+std::int64_t counter_or_zero(const EngineReport& engine, const char* name) {
+  const auto it = engine.counters.find(name);
+  return it == engine.counters.end() ? 0 : it->second;
+}
+}  // namespace
+
+const std::vector<SkipSaving>& skip_savings() {
+  static const std::vector<SkipSaving> rows = {
+      {"skip.adaptive_depth", "leaves_stopped_early",
+       "leaves taken above intersect.max_depth (cone footprint reached)",
+       [](const RunConfig&, const FrameStats& s, const EngineReport&) {
+         return s.chip.adaptive_stops;
+       }},
+      {"skip.adaptive_depth", "depth_levels_skipped",
+       "sum of max_depth - depth over those leaves (levels not descended)",
+       [](const RunConfig&, const FrameStats& s, const EngineReport&) {
+         return s.chip.adaptive_levels_skipped;
+       }},
+      {"skip.any_hit", "shadow_first_hit_exits",
+       "blocked shadow rays that stopped at their first hit (policy occlusion)",
+       [](const RunConfig&, const FrameStats& s, const EngineReport&) {
+         return s.shadow_first_hit_exits;
+       }},
+      {"skip.any_hit", "any_refinements_skipped",
+       "answering leaves of shadow rays not refined by Newton (hit or miss only)",
+       [](const RunConfig&, const FrameStats& s, const EngineReport&) {
+         return s.chip.any_refinements_skipped;
+       }},
+      {"skip.any_hit", "pending_entries_abandoned",
+       "path-stack entries left untraversed by first/any exits (all ray kinds)",
+       [](const RunConfig&, const FrameStats& s, const EngineReport&) {
+         return s.chip.early_exit_entries;
+       }},
+      {"skip.polynomial", "polynomial_bisections",
+       "bisections on the 3-lane path (no w lane, no division; all weights equal)",
+       [](const RunConfig&, const FrameStats& s, const EngineReport&) {
+         return s.chip.polynomial_bisections;
+       }},
+      {"skip.bezier", "bezier_bisections",
+       "bisections by midpoint de Casteljau (adds and halvings, no multiplies)",
+       [](const RunConfig&, const FrameStats& s, const EngineReport&) {
+         return s.chip.bezier_bisections;
+       }},
+      {"skip.bezier", "bezier_cycles_saved",
+       "bisecting-unit cycles the Oslo schedule would have taken more (lt/at)",
+       [](const RunConfig&, const FrameStats&, const EngineReport& e) {
+         return counter_or_zero(e, "bezier_cycles_saved");
+       },
+       true},
+      {"skip.polynomial", "chip_cycles_saved",
+       "bisecting-unit cycles of the w lane plus box-unit divider cycles not spent (lt/at)",
+       [](const RunConfig&, const FrameStats&, const EngineReport& e) {
+         return counter_or_zero(e, "polynomial_cycles_saved") +
+                counter_or_zero(e, "division_cycles_saved");
+       },
+       true},
+      {"skip.idle_units", "pipeline_events_saved",
+       "kernel events the AT pipeline's per-unit processes would have cost more (at)",
+       [](const RunConfig&, const FrameStats&, const EngineReport& e) {
+         // With the switch off nothing is replayed (0), and the processes' own events count.
+         return std::max<std::int64_t>(0, counter_or_zero(e, "process_events_replayed") -
+                                              counter_or_zero(e, "pipeline_events"));
+       },
+       true},
+      {"skip.host_bvh", "pairs_culled",
+       "(ray, patch) pairs the host BVH never sent: rays x patches - candidates",
+       [](const RunConfig& c, const FrameStats& s, const EngineReport&) -> std::int64_t {
+         if (!c.settings.skip.host_bvh) return 0;
+         const std::int64_t rays = s.rays[0] + s.rays[1] + s.rays[2];
+         return rays * static_cast<std::int64_t>(c.scene.patches.size()) - s.host.candidates;
+       }},
+  };
+  return rows;
+}
+
+namespace {
+
+// Rays, chip nodes and simulated cycles of each kind of ray (they sum to the frame's).
+nlohmann::json by_kind_json(const FrameStats& s) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const RayKind k : {RayKind::primary, RayKind::shadow, RayKind::reflection}) {
+    const auto i = static_cast<std::size_t>(k);
+    j[to_string(k)] = {{"rays", s.rays[i]}, {"nodes", s.nodes_by_kind[i]},
+                       {"cycles", s.cycles_by_kind[i]}};
+  }
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json make_report(const RunConfig& config, const Frame& frame,
+                           const EngineReport& engine, const RunInfo& info) {
+  const FrameStats& s = frame.stats;
+  nlohmann::json units = nlohmann::json::object();
+  for (const auto& [path, u] : engine.units) {
+    units[path] = {{"busy_cycles", u.busy_cycles}, {"utilization", u.utilization}};
+  }
+  nlohmann::json j;
+  j["model"] = engine.model;
+  j["model_requested"] = info.model_requested;
+  j["arch"] = config.arch;
+  j["config"] = config.source;
+  j["partial"] = frame.partial();
+  j["frame"] = {{"width", frame.width},
+                {"height", frame.height},
+                {"pixels_done", s.pixels},
+                {"tiles_done", s.tiles},
+                {"tiles_total", frame.tiles_total},
+                {"rays",
+                 {{"primary", s.rays[static_cast<std::size_t>(RayKind::primary)]},
+                  {"shadow", s.rays[static_cast<std::size_t>(RayKind::shadow)]},
+                  {"reflection", s.rays[static_cast<std::size_t>(RayKind::reflection)]}}},
+                {"by_kind", by_kind_json(s)},
+                {"primary_hits", s.primary_hits},
+                {"shadow_rays_blocked", s.shadowed},
+                {"cycles", s.cycles},
+                {"clock_hz", engine.clock_hz},
+                {"seconds_simulated", seconds_simulated(frame, engine)}};
+  j["host"] = {{"wall_seconds", info.wall_seconds},
+               {"jobs", info.jobs},
+               {"bvh_nodes", s.host.bvh_nodes},
+               {"bvh_box_tests", s.host.bvh_box_tests},
+               {"candidates", s.host.candidates},
+               {"host_bvh", config.settings.skip.host_bvh}};
+  j["units"] = units;
+  j["stacks"] = {
+      {"cp", stack_json(s.chip.cp_pushes, s.chip.cp_pops, s.chip.cp_max_depth, engine.cp)},
+      {"path",
+       stack_json(s.chip.path_pushes, s.chip.path_pops, s.chip.path_max_depth, engine.path)}};
+  j["host_interface"] = {{"bytes", engine.host_interface_bytes}};
+  j["counters"] = counters_json(s.chip);
+  nlohmann::json skip = nlohmann::json::object();
+  for (const SkipReport& r : skip_reports(config, s, engine)) {
+    nlohmann::json saved = nlohmann::json::object();
+    for (const auto& [row, value] : r.saved) saved[row->counter] = value;
+    skip[r.name] = {{"value", r.value == "true" ? nlohmann::json(true)
+                              : r.value == "false" ? nlohmann::json(false)
+                                                   : nlohmann::json(r.value)},
+                    {"saved", saved}};
+  }
+  j["skip"] = skip;
+  j["histograms"] = {
+      {"bins", "log2: bin 0 counts zeros, bin b >= 1 counts values in [2^(b-1), 2^b)"},
+      {"cycles_per_ray", histogram_json(s.cycles_per_ray)},
+      {"nodes_per_ray", histogram_json(s.nodes_per_ray)}};
+  j["pixels"] = {{"file", "pixels.bin"},
+                 {"layout", pixels_bin_layout()}};
+  return j;
+}
+
+std::string make_stats_text(const RunConfig& config, const Frame& frame,
+                            const EngineReport& engine, const RunInfo& info) {
+  const FrameStats& s = frame.stats;
+  const auto rays = [&](RayKind k) { return s.rays[static_cast<std::size_t>(k)]; };
+  const std::int64_t total = rays(RayKind::primary) + rays(RayKind::shadow) + rays(RayKind::reflection);
+  const double per_ray = total > 0 ? 1.0 / static_cast<double>(total) : 0.0;
+  std::string o;
+  o += fmt::format("# rbsim run: {} ({} patches), model {} (requested {}), arch {}\n",
+                   config.source, config.scene.patches.size(), engine.model,
+                   info.model_requested, config.arch);
+  o += fmt::format("frame                {}x{}  tiles {}/{}{}\n", frame.width, frame.height,
+                   s.tiles, frame.tiles_total, frame.partial() ? "  PARTIAL" : "");
+  o += fmt::format("rays                 primary {}  shadow {}  reflection {}  total {}\n",
+                   rays(RayKind::primary), rays(RayKind::shadow), rays(RayKind::reflection),
+                   total);
+  o += fmt::format("primary hits         {}\n", s.primary_hits);
+  o += fmt::format("shadow rays blocked  {}\n", s.shadowed);
+  o += fmt::format("host wall            {:.3f} s ({:.0f} rays/s)\n", info.wall_seconds,
+                   info.wall_seconds > 0.0 ? static_cast<double>(total) / info.wall_seconds : 0.0);
+  o += "\n[host]  (software in front of the chip; not chip work)\n";
+  o += fmt::format("bvh                  {}  ({} nodes over {} patches)\n",
+                   config.settings.skip.host_bvh ? "on" : "off (every patch sent)",
+                   config.scene.bvh.nodes.size(), config.scene.patches.size());
+  o += fmt::format("bvh nodes visited    {}  ({:.2f}/ray)\n", s.host.bvh_nodes,
+                   static_cast<double>(s.host.bvh_nodes) * per_ray);
+  o += fmt::format("host box tests       {}  ({:.2f}/ray)\n", s.host.bvh_box_tests,
+                   static_cast<double>(s.host.bvh_box_tests) * per_ray);
+  o += fmt::format("candidates sent      {}  ({:.2f}/ray)\n", s.host.candidates,
+                   static_cast<double>(s.host.candidates) * per_ray);
+  o += "\n[chip counters]  (summed over rays; depths are maxima)\n";
+  const RayCounters& c = s.chip;
+  const std::pair<const char*, std::int64_t> rows[] = {
+      {"patches tested", c.patches_tested}, {"nodes", c.nodes},
+      {"leaves", c.leaves},                 {"box tests", c.box_tests},
+      {"bisections", c.bisections},         {"resubdivisions", c.resubdivisions},
+      {"cp pushes", c.cp_pushes},           {"cp pops", c.cp_pops},
+      {"path pushes", c.path_pushes},       {"path pops", c.path_pops},
+      {"cp max depth", c.cp_max_depth},     {"path max depth", c.path_max_depth},
+      {"newton fallbacks", c.newton_fallbacks},
+      {"adaptive stops", c.adaptive_stops}, {"adaptive declined", c.adaptive_declined},
+      {"early exits", c.early_exits},       {"early exit entries", c.early_exit_entries}};
+  for (const auto& [name, value] : rows) o += fmt::format("{:<21}{}\n", name, value);
+  o += fmt::format("cycles               {}\n", s.cycles);
+  o += fmt::format("seconds simulated    {}\n", seconds_simulated(frame, engine));
+  // Where the chip's work goes: skip.any_hit acts on shadow rays only, skip.adaptive_depth
+  // on rays with a cone (all of a frame's), and a frame's cost splits very unevenly.
+  o += "\n[by ray kind]  (chip work of each kind of ray)\n";
+  o += fmt::format("{:<12}{:>10}{:>12}{:>14}{:>11}{:>12}\n", "kind", "rays", "nodes", "cycles",
+                   "nodes/ray", "cycles/ray");
+  for (const RayKind k : {RayKind::primary, RayKind::shadow, RayKind::reflection}) {
+    const auto i = static_cast<std::size_t>(k);
+    const double n = s.rays[i] > 0 ? static_cast<double>(s.rays[i]) : 1.0;
+    o += fmt::format("{:<12}{:>10}{:>12}{:>14}{:>11.2f}{:>12.1f}\n", to_string(k), s.rays[i],
+                     s.nodes_by_kind[i], s.cycles_by_kind[i],
+                     static_cast<double>(s.nodes_by_kind[i]) / n,
+                     static_cast<double>(s.cycles_by_kind[i]) / n);
+  }
+  o += "\n[skip]  (each switch and what it saved in this run)\n";
+  for (const SkipReport& r : skip_reports(config, s, engine)) {
+    o += fmt::format("{:<21}{}\n", r.name, r.value);
+    for (const auto& [row, value] : r.saved) {
+      o += fmt::format("  {:<27}{:<12}{}{}\n", row->counter, value, row->meaning,
+                       row->chip_only && engine.model == "golden" ? " (chip models only)" : "");
+    }
+  }
+  o += "\n[engine]\n" + engine.stats_text;
+  return o;
+}
+
+}  // namespace rbsim

@@ -1,0 +1,214 @@
+// Statistics in the gem5 manner: every module owns a Group named after its sc_object path
+// (e.g. "top.subdivision.bisect_u"); each stat has a name, a unit and a description;
+// derived values are Formulas evaluated at dump time, never numbers computed by hand at the
+// end. Groups register themselves with a Registry on construction (the process-wide
+// default unless one is given) so a dump sees every module without wiring.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "golden/number.h"
+
+namespace rbsim::sim::stats {
+
+class Group;
+
+class Stat {
+ public:
+  Stat(Group& group, std::string name, std::string unit, std::string description);
+  virtual ~Stat() = default;
+  Stat(const Stat&) = delete;
+  Stat& operator=(const Stat&) = delete;
+
+  const std::string& name() const { return name_; }
+  const std::string& unit() const { return unit_; }
+  const std::string& description() const { return description_; }
+
+  // {"value": ..., "unit": ..., "description": ...} (histograms add their buckets).
+  virtual nlohmann::json to_json() const = 0;
+  // One or more "name value # description (unit)" lines, prefixed by the group path.
+  virtual void write_text(std::ostream& os, const std::string& prefix) const = 0;
+  virtual void reset() = 0;
+
+ private:
+  std::string name_;
+  std::string unit_;
+  std::string description_;
+};
+
+// A counter or a running maximum. Integral: cycles, bytes, operations are all counts.
+// Naming rule that merging relies on (merged_text): a running maximum's name starts with
+// "max_" (sample_max); every other Scalar is a count and processes' values add.
+class Scalar : public Stat {
+ public:
+  using Stat::Stat;
+  Scalar& operator+=(std::int64_t amount) {
+    value_ += amount;
+    return *this;
+  }
+  Scalar& operator++() {
+    ++value_;
+    return *this;
+  }
+  void set(std::int64_t value) { value_ = value; }
+  void sample_max(std::int64_t value) {
+    if (value > value_) value_ = value;
+  }
+  std::int64_t value() const { return value_; }
+
+  nlohmann::json to_json() const override;
+  void write_text(std::ostream& os, const std::string& prefix) const override;
+  void reset() override { value_ = 0; }
+
+ private:
+  std::int64_t value_ = 0;
+};
+
+// A derived value, e.g. utilization = busy_cycles / total_cycles, evaluated at dump. A
+// division by zero yields 0 (an idle unit has utilization 0, not NaN, in stats.json).
+class Formula : public Stat {
+ public:
+  Formula(Group& group, std::string name, std::string unit, std::string description,
+          std::function<double()> formula);
+  double value() const;
+
+  nlohmann::json to_json() const override;
+  void write_text(std::ostream& os, const std::string& prefix) const override;
+  void reset() override {}
+
+ private:
+  std::function<double()> formula_;
+};
+
+// Fixed-width buckets [0, width), [width, 2 width), ... plus an overflow bucket, with count,
+// sum, min and max over all samples (e.g. cycles per ray).
+class Histogram : public Stat {
+ public:
+  Histogram(Group& group, std::string name, std::string unit, std::string description,
+            std::int64_t bucket_width, int bucket_count);
+  void sample(std::int64_t value);
+
+  std::int64_t count() const { return count_; }
+  std::int64_t sum() const { return sum_; }
+  std::int64_t min() const { return min_; }
+  std::int64_t max() const { return max_; }
+  double mean() const { return count_ ? static_cast<double>(sum_) / static_cast<double>(count_) : 0.0; }
+  const std::vector<std::int64_t>& buckets() const { return buckets_; }  // last = overflow
+  std::int64_t bucket_width() const { return bucket_width_; }
+
+  nlohmann::json to_json() const override;
+  void write_text(std::ostream& os, const std::string& prefix) const override;
+  void reset() override;
+
+ private:
+  std::int64_t bucket_width_;
+  std::vector<std::int64_t> buckets_;
+  std::int64_t count_ = 0, sum_ = 0, min_ = 0, max_ = 0;
+};
+
+class Registry {
+ public:
+  // The process-wide registry that groups join by default.
+  static Registry& global();
+
+  void add(Group& group);
+  void remove(Group& group);
+  const std::vector<Group*>& groups() const { return groups_; }
+  const Group* find(const std::string& path) const;
+
+  // {"<group path>": {"<stat>": {...}}} in registration order of groups and stats.
+  nlohmann::json to_json() const;
+  void write_text(std::ostream& os) const;
+  // Writes DIR/stats.json and DIR/stats.txt (creating DIR). Throws std::runtime_error.
+  void dump(const std::string& dir) const;
+  void reset();
+
+  // The registry as data a process that did not elaborate can merge (--jobs workers send it
+  // to the parent): [{"path", "stats": [{"name", "unit", "description", "kind", ...}]}] in
+  // registration order; kind "scalar" {value}, "formula" {value}, "histogram" {count, sum,
+  // min, max, bucket_width, buckets}.
+  nlohmann::json state() const;
+
+ private:
+  std::vector<Group*> groups_;
+};
+
+// The stats.txt text (Registry::write_text) of one process that ran, one after another,
+// the rays that the processes of `states` (Registry::state of each, same elaboration) ran
+// apart: counts and histogram buckets add, "max_" scalars and histogram maxima take the
+// maximum (minima the minimum over processes with samples), and formulas are recomputed
+// from the merged values: utilization's denominator, the simulated cycles, is the sum of
+// `elapsed_cycles` (one per state). Throws std::logic_error for states of different
+// elaborations or a formula without a merge rule (mean_cycles_per_ray, hit_rate and
+// utilization have one: a new formula must add its rule here).
+std::string merged_text(const std::vector<nlohmann::json>& states,
+                        const std::vector<std::uint64_t>& elapsed_cycles);
+
+class Group {
+ public:
+  explicit Group(std::string path, Registry& registry = Registry::global());
+  ~Group();
+  Group(const Group&) = delete;
+  Group& operator=(const Group&) = delete;
+
+  const std::string& path() const { return path_; }
+  const std::vector<Stat*>& stats() const { return stats_; }
+  const Stat* find(const std::string& name) const;
+  // Throws std::logic_error when `name` is not a Scalar of this group (tests use this).
+  std::int64_t scalar(const std::string& name) const;
+
+  nlohmann::json to_json() const;
+  void write_text(std::ostream& os) const;
+  void reset();
+
+ private:
+  friend class Stat;
+  void add(Stat& stat);
+
+  std::string path_;
+  Registry& registry_;
+  std::vector<Stat*> stats_;
+};
+
+// The number format's range events (number.h ArithEvents: zero in fp64) that a unit's
+// kernel calls raise, as three counts of the unit's group. A kernel call never yields, so
+// the thread's events read around it are that call's alone (issue 5 item 1).
+class ArithCounts {
+ public:
+  explicit ArithCounts(Group& group);
+  // Whether the kernels can record events at all: fp64 records none (number.h), so its
+  // operations skip the two reads.
+  void watch(const ArithFormat& format) { on_ = format.format != NumberFormat::fp64; }
+  // Reads the thread's events; call before the kernel, then add() after it (inline: one
+  // pair per unit operation).
+  void begin() {
+    if (!on_) return;
+    const ArithEvents& e = arith_events();
+    o_ = e.overflows;
+    u_ = e.underflows;
+    i_ = e.invalid;
+  }
+  void add() {
+    if (!on_) return;
+    const ArithEvents& e = arith_events();
+    if (e.overflows == o_ && e.underflows == u_ && e.invalid == i_) return;
+    overflows_ += e.overflows - o_;
+    underflows_ += e.underflows - u_;
+    invalid_ += e.invalid - i_;
+  }
+
+ private:
+  Scalar overflows_;
+  Scalar underflows_;
+  Scalar invalid_;
+  std::int64_t o_ = 0, u_ = 0, i_ = 0;
+  bool on_ = true;
+};
+
+}  // namespace rbsim::sim::stats

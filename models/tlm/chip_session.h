@@ -1,0 +1,88 @@
+// ChipSession and run_chip: the SystemC model as a library. A session elaborates one Top
+// and runs any number of ray batches through it (the renderer traces a frame in many
+// wavefronts), scene-level: for each ray the host sends patches exactly as the golden scene
+// query does (intersect_scene of models/scene/query.h, which the Controller calls with its
+// timed datapath), so hits equal the golden model's bit for bit.
+//
+// SystemC elaborates once per process: construct at most one ChipSession (run_chip makes
+// one) per process; a second one throws std::logic_error.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tlm/arch_params.h"
+#include "tlm/controller.h"
+#include "golden/intersect.h"
+#include "golden/patch.h"
+#include "scene/query.h"
+#include "golden/ray.h"
+
+namespace rbsim::tlm {
+
+class Top;
+
+// What ChipSession's constructor checks before elaborating, for callers that must refuse a
+// run before they create outputs: throws std::invalid_argument or ArchError (see below).
+void check_chip_run(const Scene& scene, const IntersectParams& params, const ArchParams& arch,
+                    TimingMode mode);
+
+class ChipSession {
+ public:
+  // Checks what the chip cannot run and elaborates Top (lt or at). Throws
+  // std::invalid_argument for patches beyond the register map (64 knots per direction, 256
+  // points), path_length outside 1..32, max_depth above 255, the recursive algorithm and
+  // arithmetic the bisecting units do not implement; ArchError for an inconsistent arch.
+  // `scene` must outlive the session.
+  ChipSession(const Scene& scene, const IntersectParams& params, const ArchParams& arch,
+              TimingMode mode, const QueryOptions& options = {});
+  ~ChipSession();
+  ChipSession(const ChipSession&) = delete;
+  ChipSession& operator=(const ChipSession&) = delete;
+
+  // Runs one batch: results[i] answers rays[i] (resized). `policies` is empty (every ray
+  // uses params.hit) or one hit policy per ray (shadow rays: occlusion). A ray's result
+  // does not depend on the other rays of the batch: every root patch starts with empty
+  // stacks.
+  void run(const std::vector<Ray>& rays, const std::vector<HitPolicy>& policies,
+           std::vector<ChipRayResult>& results);
+  std::vector<ChipRayResult> run(const std::vector<Ray>& rays);
+
+  // Simulated cycles since elaboration (all batches).
+  std::uint64_t cycles() const;
+  std::uint64_t rays() const { return rays_; }
+  const ArchParams& arch() const { return arch_; }
+  const IntersectParams& params() const { return params_; }
+  TimingMode mode() const { return mode_; }
+  Top& top() { return *top_; }
+
+  // The stats registry as stats.txt text (every module group).
+  std::string stats_text() const;
+  // Writes DIR/stats.json, DIR/stats.txt and DIR/config.json (the resolved ArchParams and
+  // IntersectParams). Throws std::runtime_error when DIR cannot be written.
+  void write_stats(const std::string& dir) const;
+
+ private:
+  const Scene& scene_;
+  IntersectParams params_;
+  ArchParams arch_;
+  TimingMode mode_;
+  std::unique_ptr<Top> top_;
+  bool started_ = false;
+  std::uint64_t rays_ = 0;
+  std::vector<Ray> chunk_;  // the rays of one policy run, handed to the Controller
+};
+
+// The resolved IntersectParams as written next to the stats (config.json, rbsim rays).
+nlohmann::json intersect_json(const IntersectParams& params);
+
+// One session over `patches` (one shape, in order) and one batch. stats_dir: when not
+// empty, writes stats.json, stats.txt and config.json there.
+std::vector<ChipRayResult> run_chip(const std::vector<RationalPatch>& patches,
+                                    const std::vector<Ray>& rays, const IntersectParams& params,
+                                    const ArchParams& arch, TimingMode mode,
+                                    const std::string& stats_dir);
+
+}  // namespace rbsim::tlm

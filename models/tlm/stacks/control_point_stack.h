@@ -1,0 +1,70 @@
+// ControlPointStack (Fig. 7): full subpatches pushed every path_length levels by the
+// subdivision in stages (Fig. 4, push_cp). An entry is the subpatch's byte image; its size
+// follows from the root patch's orders and counts and the number format, since a bisection
+// never gives a half more control points or knots than its parent:
+//   header 10 bytes (order_u, order_v, count_u, count_v, depth as 16-bit fields; the
+//   depth field's top bit says whether the factors slot holds factors: the root patch
+//   has none, which means all ones, and must come back that way)
+//   + (count_u + order_u + count_v + order_v) knots, 8 bytes (binary64) each in every format
+//   + 4 * count_u * count_v homogeneous coordinates
+//   + count_u * count_v postponed-division factors (Fig. 6, only when postponing)
+// coordinates and factors in the format's bytes (EntryNumbers: fp64 8, fp32 4, fixed
+// ceil((int_bits + frac_bits + 1) / 8)). Knots stay binary64: they are control data the
+// golden algorithm computes in double (bisection midpoints, exact dyadic values to depth
+// ~50) and the kernels round on load; in fp32 the midpoints of a subpatch below depth 23
+// would merge (2^-24 of the domain), and issue 5 runs fp32 with a remedy to depth >= 24.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "golden/number.h"
+#include "golden/patch.h"
+#include "tlm/stacks/swap_stack.h"
+
+namespace rbsim::tlm {
+
+constexpr std::size_t kCpKnotBytes = 8;
+
+std::size_t cp_entry_bytes(const RationalPatch& root, bool with_factors,
+                           const ArithFormat& format);
+// Writes `patch` into `entry` (resized to entry_bytes, unused tail zeroed), coordinates and
+// factors rounded to nearest into the format (lossless for values the format's kernels
+// computed). Throws std::logic_error when the patch does not fit.
+// `depth` is the subpatch's level below the root (Fig. 4: the entry's base depth).
+void encode_cp_entry(const RationalPatch& patch, int depth, bool with_factors,
+                     const ArithFormat& format, std::size_t entry_bytes,
+                     std::vector<std::uint8_t>& entry);
+// The checks of encode_cp_entry alone (std::logic_error when the patch does not fit), and
+// the encoding into `entry_bytes` bytes at `entry` without them: the Controller checks,
+// then encodes straight into the stack's new top entry (SwapStack::push_slot).
+void check_cp_entry(const RationalPatch& patch, int depth, bool with_factors,
+                    const ArithFormat& format, std::size_t entry_bytes);
+void encode_cp_entry(const RationalPatch& patch, int depth, bool with_factors,
+                     const ArithFormat& format, std::size_t entry_bytes, std::uint8_t* entry);
+// Whether `entry` decodes to `value` bit for bit (decode_cp_entry compared with value,
+// without building the patch; the entry's depth is not compared).
+bool cp_entry_holds(const std::uint8_t* entry, bool with_factors, const ArithFormat& format,
+                    const RationalPatch& value);
+// Returns the depth.
+int decode_cp_entry(const std::uint8_t* entry, bool with_factors, const ArithFormat& format,
+                    RationalPatch& patch);
+// What an entry of `patch` decodes to: coordinates and factors rounded into the format,
+// knots unchanged (the Controller compares a popped entry against this).
+RationalPatch cp_entry_value(const RationalPatch& patch, bool with_factors,
+                             const ArithFormat& format);
+
+class ControlPointStack : public SwapStack {
+ public:
+  using SwapStack::SwapStack;
+  // Sizes entries for subpatches of `root` in `format` (stack must be empty).
+  void configure(const RationalPatch& root, bool with_factors, const ArithFormat& format);
+  bool with_factors() const { return with_factors_; }
+  const ArithFormat& format() const { return format_; }
+
+ private:
+  bool with_factors_ = false;
+  ArithFormat format_;
+};
+
+}  // namespace rbsim::tlm

@@ -1,0 +1,60 @@
+#include "tlm/stacks/offchip_memory.h"
+
+#include <algorithm>
+#include <cstring>
+
+namespace rbsim::tlm {
+
+OffchipMemory::OffchipMemory(sc_core::sc_module_name name, const OffchipMemoryParams& params,
+                             sc_core::sc_time clock_period)
+    : sc_core::sc_module(name),
+      socket("socket"),
+      params_(params),
+      clock_period_(clock_period),
+      storage_(static_cast<std::size_t>(params.size_bytes), 0),
+      stats_(this->name()) {
+  socket.register_b_transport(this, &OffchipMemory::b_transport);
+}
+
+std::int64_t OffchipMemory::burst_cycles(std::int64_t bytes) const {
+  return params_.latency_cycles + (bytes + params_.bytes_per_cycle - 1) / params_.bytes_per_cycle;
+}
+
+void OffchipMemory::b_transport(int /*initiator*/, ::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {
+  const std::uint64_t address = trans.get_address();
+  const std::uint64_t length = trans.get_data_length();
+  if (trans.get_byte_enable_ptr() != nullptr || trans.get_streaming_width() < length) {
+    trans.set_response_status(::tlm::TLM_BYTE_ENABLE_ERROR_RESPONSE);
+    return;
+  }
+  if (address > storage_.size() || length > storage_.size() - address) {
+    trans.set_response_status(::tlm::TLM_ADDRESS_ERROR_RESPONSE);
+    return;
+  }
+  std::uint8_t* cell = storage_.data() + address;
+  if (trans.is_read()) {
+    std::memcpy(trans.get_data_ptr(), cell, length);
+    ++reads_;
+    bytes_read_ += static_cast<std::int64_t>(length);
+  } else if (trans.is_write()) {
+    std::memcpy(cell, trans.get_data_ptr(), length);
+    ++writes_;
+    bytes_written_ += static_cast<std::int64_t>(length);
+  } else {
+    trans.set_response_status(::tlm::TLM_COMMAND_ERROR_RESPONSE);
+    return;
+  }
+  const std::int64_t cycles = burst_cycles(static_cast<std::int64_t>(length));
+  busy_cycles_ += cycles;
+  if (mode_ == TimingMode::at) {
+    const sc_core::sc_time now = sc_core::sc_time_stamp();
+    const sc_core::sc_time start = std::max(now + delay, port_free_);
+    port_free_ = start + clock_period_ * static_cast<double>(cycles);
+    delay = port_free_ - now;
+  } else {
+    delay += clock_period_ * static_cast<double>(cycles);
+  }
+  trans.set_response_status(::tlm::TLM_OK_RESPONSE);
+}
+
+}  // namespace rbsim::tlm

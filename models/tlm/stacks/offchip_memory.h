@@ -1,0 +1,52 @@
+// OffchipMemory: the external RAM that backs the two stacks when they overflow the chip
+// (§6 of the paper asks for "good caching schemes to allow fast swapping of subpatches to
+// and from the chip"). A TLM-2.0 target: one b_transport = one burst whose time is the
+// first-beat latency plus the bytes over the burst bandwidth, annotated on the delay (LT)
+// so the initiator's quantum keeper decides when to synchronise.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <systemc>
+#include <tlm>
+#include <tlm_utils/multi_passthrough_target_socket.h>
+
+#include "tlm/arch_params.h"
+#include "sim/stats.h"
+
+namespace rbsim::tlm {
+
+class OffchipMemory : public sc_core::sc_module {
+ public:
+  OffchipMemory(sc_core::sc_module_name name, const OffchipMemoryParams& params,
+                sc_core::sc_time clock_period);
+
+  // Both stacks (and later a host DMA) bind here; the socket index identifies the initiator.
+  tlm_utils::multi_passthrough_target_socket<OffchipMemory> socket;
+
+  // Cycles of one burst of `bytes` (also used by the swap logic to report stalls).
+  std::int64_t burst_cycles(std::int64_t bytes) const;
+  const sim::stats::Group& stats() const { return stats_; }
+  // AT: one memory port, so bursts of both stacks serialise and a background spill delays
+  // the next fill; `delay` comes back as the burst's completion relative to now.
+  void set_timing(TimingMode mode) { mode_ = mode; }
+
+ private:
+  void b_transport(int initiator, ::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
+
+  OffchipMemoryParams params_;
+  sc_core::sc_time clock_period_;
+  std::vector<std::uint8_t> storage_;
+  TimingMode mode_ = TimingMode::lt;
+  sc_core::sc_time port_free_;  // AT: end of the last burst
+
+  sim::stats::Group stats_;
+  sim::stats::Scalar reads_{stats_, "reads", "count", "read bursts"};
+  sim::stats::Scalar writes_{stats_, "writes", "count", "write bursts"};
+  sim::stats::Scalar bytes_read_{stats_, "bytes_read", "byte", "bytes read"};
+  sim::stats::Scalar bytes_written_{stats_, "bytes_written", "byte", "bytes written"};
+  sim::stats::Scalar busy_cycles_{stats_, "busy_cycles", "cycle", "cycles spent in bursts"};
+};
+
+}  // namespace rbsim::tlm

@@ -1,0 +1,53 @@
+// PathStack (Fig. 7): pending subpatches stored as the path that produced them (Fig. 4,
+// push_path): quadrant digits (2 bits each) relative to the nearest control-point entry,
+// the remaining subdivisions, the stage counter pl and the box entry t_near by which the
+// subpatches were sorted. Entry size: ceil(2 * path_length / 8) digit bytes + 3 bytes
+// (digit count, remaining depth, stage) + one number (t_near) in the datapath's format
+// (EntryNumbers: the ray-box unit computes t_near in it). The golden slab test widens
+// t_near by its rounding bound in double, so the entry holds it rounded down into the
+// format: a lower bound still, so popping and pruning by it never drops a subpatch.
+#pragma once
+
+#include <cstdint>
+
+#include "golden/number.h"
+#include "tlm/stacks/swap_stack.h"
+
+namespace rbsim::tlm {
+
+struct PathEntry {
+  std::uint64_t digits = 0;  // 2 bits per level below the control-point entry, last level low
+  int digit_count = 0;
+  int depth = 0;  // no_subdivisions of Fig. 4: subdivisions still to do
+  int stage = 0;  // pl of Fig. 4
+  double t_near = 0.0;
+
+  bool operator==(const PathEntry& o) const {
+    return digits == o.digits && digit_count == o.digit_count && depth == o.depth &&
+           stage == o.stage && t_near == o.t_near;
+  }
+};
+
+// Throws std::invalid_argument for path_length outside 1..32 (the golden model's 64-bit
+// digit word) or max_depth > 255 (the 8-bit depth field).
+std::size_t path_entry_bytes(int path_length, int max_depth, const ArithFormat& format);
+// t_near is written rounded down into `format` (path_entry_value).
+void encode_path_entry(const PathEntry& entry, int path_length, const ArithFormat& format,
+                       std::uint8_t* out);
+PathEntry decode_path_entry(const std::uint8_t* in, int path_length, const ArithFormat& format);
+// What an entry of `entry` decodes to (t_near rounded down into the format).
+PathEntry path_entry_value(const PathEntry& entry, const ArithFormat& format);
+
+class PathStack : public SwapStack {
+ public:
+  using SwapStack::SwapStack;
+  void configure(int path_length, int max_depth, const ArithFormat& format);
+  int path_length() const { return path_length_; }
+  const ArithFormat& format() const { return format_; }
+
+ private:
+  int path_length_ = 0;
+  ArithFormat format_;
+};
+
+}  // namespace rbsim::tlm

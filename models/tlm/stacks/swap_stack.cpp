@@ -1,0 +1,238 @@
+#include "tlm/stacks/swap_stack.h"
+
+#include "sim/unit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+namespace rbsim::tlm {
+
+namespace {
+
+std::int64_t fixed_max_raw(const ArithFormat& f) {
+  return (std::int64_t{1} << (f.int_bits + f.frac_bits)) - 1;
+}
+
+}  // namespace
+
+int EntryNumbers::bytes_of(const ArithFormat& format) {
+  switch (format.format) {
+    case NumberFormat::fp64: return 8;
+    case NumberFormat::fp32: return 4;
+    case NumberFormat::fixed:
+      validate(format);
+      // The sign bit plus int_bits + frac_bits magnitude bits, whole bytes.
+      return (format.int_bits + format.frac_bits + 1 + 7) / 8;
+  }
+  throw std::invalid_argument("stack entry: unknown number format");
+}
+
+double EntryNumbers::round(double x, Rounding mode) const {
+  switch (format.format) {
+    case NumberFormat::fp64: return x;
+    case NumberFormat::fp32: {
+      const float f = static_cast<float>(x);
+      if (mode == Rounding::down && static_cast<double>(f) > x)
+        return static_cast<double>(std::nextafter(f, -HUGE_VALF));
+      return static_cast<double>(f);
+    }
+    case NumberFormat::fixed: {
+      if (std::isnan(x)) return 0.0;
+      const double scaled = std::ldexp(x, format.frac_bits);  // exact
+      const double r = mode == Rounding::down ? std::floor(scaled) : std::nearbyint(scaled);
+      const double max = static_cast<double>(fixed_max_raw(format));
+      // + 0.0: fixed point has no -0 (a raw 0 decodes as +0).
+      return std::ldexp(std::clamp(r, -max, max), -format.frac_bits) + 0.0;
+    }
+  }
+  return x;
+}
+
+std::uint8_t* EntryNumbers::encode(double x, std::uint8_t* out, Rounding mode) const {
+  const double v = round(x, mode);
+  switch (format.format) {
+    case NumberFormat::fp64: std::memcpy(out, &v, 8); return out + 8;
+    case NumberFormat::fp32: {
+      const float f = static_cast<float>(v);  // exact: v is a float
+      std::memcpy(out, &f, 4);
+      return out + 4;
+    }
+    case NumberFormat::fixed: {
+      const auto raw = static_cast<std::uint64_t>(
+          static_cast<std::int64_t>(std::ldexp(v, format.frac_bits)));
+      const int n = bytes();
+      for (int b = 0; b < n; ++b) out[b] = static_cast<std::uint8_t>(raw >> (8 * b));
+      return out + n;
+    }
+  }
+  return out;
+}
+
+double EntryNumbers::decode(const std::uint8_t* in) const {
+  switch (format.format) {
+    case NumberFormat::fp64: {
+      double v;
+      std::memcpy(&v, in, 8);
+      return v;
+    }
+    case NumberFormat::fp32: {
+      float f;
+      std::memcpy(&f, in, 4);
+      return static_cast<double>(f);
+    }
+    case NumberFormat::fixed: {
+      const int n = bytes();
+      std::uint64_t raw = 0;
+      for (int b = 0; b < n; ++b) raw |= static_cast<std::uint64_t>(in[b]) << (8 * b);
+      if (n < 8 && (raw >> (8 * n - 1)) & 1u) raw |= ~std::uint64_t{0} << (8 * n);  // sign
+      return std::ldexp(static_cast<double>(static_cast<std::int64_t>(raw)), -format.frac_bits);
+    }
+  }
+  return 0.0;
+}
+
+SwapStack::SwapStack(sc_core::sc_module_name name, const StackParams& params,
+                     sc_core::sc_time clock_period)
+    : sc_core::sc_module(name),
+      memory("memory"),
+      target("target"),
+      params_(params),
+      clock_period_(clock_period),
+      stats_(this->name()) {
+  target.bind(*this);
+}
+
+void SwapStack::set_entry_bytes(std::size_t bytes) {
+  if (depth() != 0)
+    throw std::logic_error(std::string(name()) + ": entry size changed on a non-empty stack");
+  if (bytes == 0) throw std::logic_error(std::string(name()) + ": zero entry size");
+  entry_bytes_ = bytes;
+}
+
+void SwapStack::reset() {
+  onchip_count_ = 0;  // the buffer keeps its bytes: they are rewritten before they are read
+  offchip_count_ = 0;
+  prefetched_ = 0;
+}
+
+void SwapStack::push(const std::uint8_t* entry, sc_core::sc_time& delay) {
+  std::memcpy(push_slot(delay), entry, entry_bytes_);
+}
+
+std::uint8_t* SwapStack::push_slot(sc_core::sc_time& delay) {
+  if (entry_bytes_ == 0) throw std::logic_error(std::string(name()) + ": entry size not set");
+  if (onchip_count_ >= static_cast<std::size_t>(params_.high_watermark)) spill(delay);
+  const std::size_t at = onchip_count_ * entry_bytes_;
+  if (onchip_.size() < at + entry_bytes_) onchip_.resize(at + entry_bytes_);
+  ++onchip_count_;
+  ++pushes_;
+  max_depth_.sample_max(static_cast<std::int64_t>(depth()));
+  max_onchip_depth_.sample_max(static_cast<std::int64_t>(onchip_count_));
+  return onchip_.data() + at;
+}
+
+void SwapStack::access_top(const char* what, sc_core::sc_time& delay) {
+  if (depth() == 0)
+    throw std::logic_error(std::string(name()) + ": " + what + " of an empty stack");
+  if (onchip_count_ == 0) {
+    ++misses_;
+    prefetched_ = 0;
+    fill(std::min<std::size_t>(static_cast<std::size_t>(params_.block_entries), offchip_count_),
+         delay, false);
+  } else {
+    ++onchip_hits_;
+    // AT: the top entry may belong to a prefetch block still on its way.
+    if (mode_ == TimingMode::at && onchip_count_ <= prefetched_)
+      stall_until(prefetch_ready_ - sc_core::sc_time_stamp(), delay);
+  }
+}
+
+void SwapStack::top(std::uint8_t* entry, sc_core::sc_time& delay) {
+  std::memcpy(entry, top_entry(delay), entry_bytes_);
+}
+
+const std::uint8_t* SwapStack::top_entry(sc_core::sc_time& delay) {
+  access_top("top", delay);
+  return onchip_.data() + (onchip_count_ - 1) * entry_bytes_;
+}
+
+void SwapStack::pop(sc_core::sc_time& delay) {
+  access_top("pop", delay);
+  --onchip_count_;
+  ++pops_;
+  if (onchip_count_ < static_cast<std::size_t>(params_.low_watermark) && offchip_count_ > 0) {
+    const std::size_t room = static_cast<std::size_t>(params_.onchip_entries) - onchip_count_;
+    fill(std::min({static_cast<std::size_t>(params_.block_entries), offchip_count_, room}), delay,
+         true);
+  }
+}
+
+void SwapStack::spill(sc_core::sc_time& delay) {
+  const std::size_t n =
+      std::min(static_cast<std::size_t>(params_.block_entries), onchip_count_);
+  burst_.assign(onchip_.begin(), onchip_.begin() + static_cast<std::ptrdiff_t>(n * entry_bytes_));
+  const sc_core::sc_time done = transfer(::tlm::TLM_WRITE_COMMAND, offchip_count_ * entry_bytes_,
+                                         burst_.data(), burst_.size(), delay);
+  // LT: the caller waits for every burst. AT: only when the push needs a slot the block
+  // frees (no room between the high watermark and the capacity).
+  if (mode_ == TimingMode::lt ||
+      params_.high_watermark >= params_.onchip_entries)
+    stall_until(done, delay);
+  std::memmove(onchip_.data(), onchip_.data() + n * entry_bytes_,
+               (onchip_count_ - n) * entry_bytes_);
+  onchip_count_ -= n;
+  prefetched_ -= std::min(prefetched_, n);
+  offchip_count_ += n;
+  ++spills_;
+  spilled_entries_ += static_cast<std::int64_t>(n);
+  offchip_bytes_written_ += static_cast<std::int64_t>(burst_.size());
+}
+
+void SwapStack::fill(std::size_t n, sc_core::sc_time& delay, bool prefetch) {
+  burst_.resize(n * entry_bytes_);
+  offchip_count_ -= n;
+  const sc_core::sc_time done = transfer(::tlm::TLM_READ_COMMAND, offchip_count_ * entry_bytes_,
+                                         burst_.data(), burst_.size(), delay);
+  if (mode_ == TimingMode::at && prefetch) {
+    // Background: the block lands below the on-chip entries while the caller goes on.
+    prefetched_ += n;
+    prefetch_ready_ = sc_core::sc_time_stamp() + done;
+  } else {
+    stall_until(done, delay);
+  }
+  // The block holds the n entries just below the on-chip ones, oldest first.
+  if (onchip_.size() < (onchip_count_ + n) * entry_bytes_)
+    onchip_.resize((onchip_count_ + n) * entry_bytes_);
+  std::memmove(onchip_.data() + burst_.size(), onchip_.data(), onchip_count_ * entry_bytes_);
+  std::memcpy(onchip_.data(), burst_.data(), burst_.size());
+  onchip_count_ += n;
+  ++fills_;
+  filled_entries_ += static_cast<std::int64_t>(n);
+  offchip_bytes_read_ += static_cast<std::int64_t>(burst_.size());
+  max_onchip_depth_.sample_max(static_cast<std::int64_t>(onchip_count_));
+}
+
+sc_core::sc_time SwapStack::transfer(::tlm::tlm_command command, std::uint64_t offset,
+                                     std::uint8_t* data, std::size_t bytes,
+                                     sc_core::sc_time delay) {
+  sim::PooledPayload trans;
+  sim::init_payload(*trans, command, static_cast<std::uint64_t>(params_.offchip_base) + offset, data,
+               bytes);
+  memory->b_transport(*trans, delay);
+  if (trans->is_response_error())
+    throw std::runtime_error(std::string(name()) + ": off-chip " +
+                             (command == ::tlm::TLM_READ_COMMAND ? "fill" : "spill") + " failed: " +
+                             trans->get_response_string());
+  return delay;
+}
+
+void SwapStack::stall_until(sc_core::sc_time done, sc_core::sc_time& delay) {
+  if (done <= delay) return;
+  stall_cycles_ += static_cast<std::int64_t>((done - delay) / clock_period_ + 0.5);
+  delay = done;
+}
+
+}  // namespace rbsim::tlm

@@ -1,0 +1,154 @@
+// SwapStack: the swap/cache logic shared by ControlPointStack and PathStack (Fig. 7's two
+// stacks). The chip holds the top `onchip_entries` entries; older entries live in
+// OffchipMemory at offchip_base + index * entry_bytes (index 0 = bottom of the stack).
+//
+// Policy (all counts in entries, see StackParams):
+//   push: when the chip already holds high_watermark entries, the bottom block_entries
+//         on-chip entries are written to off-chip memory in one burst (a spill).
+//   pop/top on an empty chip with entries off chip: the top-most block is read back first
+//         (a demand fill, a miss); otherwise the access is an on-chip hit.
+//   pop:  leaving fewer than low_watermark entries on chip with entries off chip reads one
+//         block back ahead of need (a prefetch fill). low_watermark 0 = fills on demand only.
+// Spilled and filled bytes really travel through the TLM socket, so the off-chip image is
+// what a pop returns. In LT mode every burst is a stall of the caller (the Controller waits
+// for the transfer). In AT mode watermark-triggered bursts run in the background on the
+// memory port: a spill stalls the push only when the pushed entry has no free slot until
+// the block has left (high_watermark == onchip_entries), a prefetch fill stalls only an
+// access that reaches its entries before they arrive; demand fills always stall.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <systemc>
+#include <tlm>
+#include <tlm_utils/simple_initiator_socket.h>
+
+#include "tlm/arch_params.h"
+#include "golden/number.h"
+#include "sim/stats.h"
+
+namespace rbsim::tlm {
+
+// The Controller's view of a stack: LT interface-method calls that annotate `delay` (the
+// caller synchronises through its quantum keeper, as with b_transport).
+class StackIf : public virtual sc_core::sc_interface {
+ public:
+  virtual void push(const std::uint8_t* entry, sc_core::sc_time& delay) = 0;
+  // push() whose entry the caller writes in place: the returned entry_bytes() bytes are
+  // the new top entry, valid until the next operation on the stack. They hold stale bytes
+  // of earlier entries: the caller writes all of them (they are what a spill sends off
+  // chip). A cp entry is ~700 bytes: encoding it elsewhere and copying it in was a visible
+  // share of an lt frame.
+  virtual std::uint8_t* push_slot(sc_core::sc_time& delay) = 0;
+  // Copies the top entry (entry_bytes()) to `entry` (stack must not be empty).
+  virtual void top(std::uint8_t* entry, sc_core::sc_time& delay) = 0;
+  // top() read in place: the top entry, valid until the next operation on the stack.
+  virtual const std::uint8_t* top_entry(sc_core::sc_time& delay) = 0;
+  virtual void pop(sc_core::sc_time& delay) = 0;
+  virtual std::size_t depth() const = 0;
+  virtual std::size_t entry_bytes() const = 0;
+};
+
+// Numbers of stack entries in the datapath's format (arith.format, number.h): fp64 as an
+// IEEE binary64, fp32 as a binary32, fixed as the raw two's-complement integer
+// (value = raw * 2^-frac_bits) in ceil((int_bits + frac_bits + 1) / 8) bytes, all
+// little-endian. Values the format's kernels computed are exactly representable, so their
+// encoding is lossless; any other double (the root patch, a t_near widened in double) is
+// rounded into the format first (entry_number_round), which is also what decode returns.
+struct EntryNumbers {
+  enum class Rounding { nearest, down };
+  ArithFormat format;
+
+  // Bytes per number of `format` (validates a fixed format; throws std::invalid_argument).
+  static int bytes_of(const ArithFormat& format);
+  int bytes() const { return bytes_of(format); }
+  // The value an entry holds for x: fp64 x; fp32 the nearest float (ties to even, as
+  // number.h's load; overflow gives +-inf); fixed the nearest raw (ties to even; down:
+  // floor) saturated to +-(2^(int_bits + frac_bits) - 1), NaN as 0. Counts no range
+  // events (the golden counters must not see the stack's encoding).
+  double round(double x, Rounding mode = Rounding::nearest) const;
+  // Writes round(x, mode) in bytes() bytes; returns the position after it.
+  std::uint8_t* encode(double x, std::uint8_t* out, Rounding mode = Rounding::nearest) const;
+  double decode(const std::uint8_t* in) const;
+};
+
+class SwapStack : public sc_core::sc_module, public StackIf {
+ public:
+  SwapStack(sc_core::sc_module_name name, const StackParams& params,
+            sc_core::sc_time clock_period);
+
+  tlm_utils::simple_initiator_socket<SwapStack> memory;  // to OffchipMemory
+  sc_core::sc_export<StackIf> target;                     // from the Controller
+
+  // Sets the entry size for the next patch; the stack must be empty.
+  void set_entry_bytes(std::size_t bytes);
+  // Drops every entry without traffic: a new root patch resets the stack pointers (the
+  // golden algorithm abandons its stacks when a `first`/`any` hit ends the search).
+  void reset();
+
+  void push(const std::uint8_t* entry, sc_core::sc_time& delay) override;
+  std::uint8_t* push_slot(sc_core::sc_time& delay) override;
+  void top(std::uint8_t* entry, sc_core::sc_time& delay) override;
+  const std::uint8_t* top_entry(sc_core::sc_time& delay) override;
+  void pop(sc_core::sc_time& delay) override;
+  std::size_t depth() const override { return onchip_count_ + offchip_count_; }
+  std::size_t entry_bytes() const override { return entry_bytes_; }
+
+  void set_timing(TimingMode mode) { mode_ = mode; }
+  std::size_t onchip_depth() const { return onchip_count_; }
+  std::size_t offchip_depth() const { return offchip_count_; }
+  const StackParams& params() const { return params_; }
+  const sim::stats::Group& stats() const { return stats_; }
+
+ private:
+  // Makes the top entry on-chip: a hit, or a miss served by a demand fill.
+  void access_top(const char* what, sc_core::sc_time& delay);
+  void spill(sc_core::sc_time& delay);
+  void fill(std::size_t entries, sc_core::sc_time& delay, bool prefetch);
+  // One burst issued at `delay`; returns its completion, relative to now.
+  sc_core::sc_time transfer(::tlm::tlm_command command, std::uint64_t address,
+                            std::uint8_t* data, std::size_t bytes, sc_core::sc_time delay);
+  // The caller waits until `done` (relative to now) when that is later than `delay`.
+  void stall_until(sc_core::sc_time done, sc_core::sc_time& delay);
+
+  StackParams params_;
+  sc_core::sc_time clock_period_;
+  std::size_t entry_bytes_ = 0;
+  // The on-chip entries back to back, oldest first, in the first onchip_count_ *
+  // entry_bytes_ bytes (one buffer: an allocation per entry was a visible share of an lt
+  // frame). The buffer only grows: a pop or reset keeps its bytes, so a push writes its
+  // entry without first zeroing it.
+  std::vector<std::uint8_t> onchip_;
+  std::size_t onchip_count_ = 0;
+  std::size_t offchip_count_ = 0;
+  std::vector<std::uint8_t> burst_;  // reused burst buffer
+  TimingMode mode_ = TimingMode::lt;
+  // AT: the bottom `prefetched_` on-chip entries arrive at prefetch_ready_ (absolute).
+  std::size_t prefetched_ = 0;
+  sc_core::sc_time prefetch_ready_;
+
+ protected:
+  sim::stats::Group stats_;
+  sim::stats::Scalar pushes_{stats_, "pushes", "count", "entries pushed"};
+  sim::stats::Scalar pops_{stats_, "pops", "count", "entries popped"};
+  sim::stats::Scalar max_depth_{stats_, "max_depth", "entry", "deepest stack (chip + off-chip)"};
+  sim::stats::Scalar max_onchip_depth_{stats_, "max_onchip_depth", "entry", "most entries on chip"};
+  sim::stats::Scalar onchip_hits_{stats_, "onchip_hits", "count", "pops and tops served on chip"};
+  sim::stats::Scalar misses_{stats_, "misses", "count", "pops and tops that waited for a demand fill"};
+  sim::stats::Scalar spills_{stats_, "spills", "count", "spill bursts to off-chip memory"};
+  sim::stats::Scalar fills_{stats_, "fills", "count", "fill bursts from off-chip memory"};
+  sim::stats::Scalar spilled_entries_{stats_, "spilled_entries", "entry", "entries spilled"};
+  sim::stats::Scalar filled_entries_{stats_, "filled_entries", "entry", "entries filled"};
+  sim::stats::Scalar offchip_bytes_written_{stats_, "offchip_bytes_written", "byte", "bytes spilled"};
+  sim::stats::Scalar offchip_bytes_read_{stats_, "offchip_bytes_read", "byte", "bytes filled"};
+  sim::stats::Scalar stall_cycles_{stats_, "stall_cycles", "cycle",
+                              "cycles the caller waited for spill and fill bursts"};
+  sim::stats::Formula hit_rate_{stats_, "hit_rate", "ratio", "on-chip hits / (hits + misses)",
+                           [this] {
+                             return static_cast<double>(onchip_hits_.value()) /
+                                    static_cast<double>(onchip_hits_.value() + misses_.value());
+                           }};
+};
+
+}  // namespace rbsim::tlm

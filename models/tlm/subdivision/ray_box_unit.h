@@ -1,0 +1,46 @@
+// RayBoxUnit (Fig. 7 "intersect with box"): the slab test of one box with the ray's
+// precomputed reciprocal direction (golden RayBoxTester), one result per box.
+#pragma once
+
+#include <cstdint>
+
+
+#include "tlm/arch_params.h"
+#include "golden/box.h"
+#include "sim/unit.h"
+#include "sim/direct_target.h"
+
+namespace rbsim::tlm {
+
+struct RayBoxRequest {
+  RayBoxRequest() = default;
+  RayBoxRequest(const Box* box_, const RayBoxTester* tester_) : box(box_), tester(tester_) {}
+  const Box* box = nullptr;
+  const RayBoxTester* tester = nullptr;
+  RayBoxHit hit;            // out
+  std::int64_t cycles = 0;  // out
+};
+
+// Field by field: a struct copy of a hit just computed loads 16 bytes over the separate
+// stores of `hit` and `t_near`, a store-forwarding stall (perf: a third of the unit's time).
+inline void assign_hit(RayBoxHit& to, const RayBoxHit& from) {
+  to.hit = from.hit;
+  to.t_near = from.t_near;
+  to.t_far = from.t_far;
+}
+
+class RayBoxUnit : public sim::Unit, public sim::DirectTarget {
+ public:
+  RayBoxUnit(sc_core::sc_module_name name, const RayBoxUnitParams& params,
+             sc_core::sc_time clock_period);
+  sim::DirectTargetSocket target;
+  std::int64_t cycles() const { return params_.cycles; }
+
+ private:
+  void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) override;
+  RayBoxUnitParams params_;
+  sim::stats::Scalar hits_{stats_, "hits", "count", "boxes the ray enters"};
+  sim::stats::ArithCounts arith_{stats_};
+};
+
+}  // namespace rbsim::tlm

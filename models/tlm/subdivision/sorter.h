@@ -1,0 +1,42 @@
+// Sorter (Fig. 4 sort_subpatches): orders the hit subpatches of one subdivision by box
+// entry t_near, nearest first, ties in quadrant-digit order (the golden rule of
+// intersect.cpp). A 4-input sorting network has 5 compare-exchange stages' worth of
+// comparators; the unit is timed as 5 compares whatever the hit count.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+
+#include "tlm/arch_params.h"
+#include "golden/box.h"
+#include "sim/unit.h"
+#include "sim/direct_target.h"
+
+namespace rbsim::tlm {
+
+struct SortRequest {
+  std::array<RayBoxHit, 4> hits;  // by quadrant digit
+  std::array<int, 4> order{};     // out: digits of the hits, nearest first
+  int count = 0;                  // out: number of hits
+  std::int64_t cycles = 0;        // out
+};
+
+inline constexpr int kSortCompares = 5;
+
+// The ordering itself (also usable without a module).
+int sort_hits(const std::array<RayBoxHit, 4>& hits, std::array<int, 4>& order);
+
+class Sorter : public sim::Unit, public sim::DirectTarget {
+ public:
+  Sorter(sc_core::sc_module_name name, const SorterParams& params,
+         sc_core::sc_time clock_period);
+  sim::DirectTargetSocket target;
+
+ private:
+  void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) override;
+  SorterParams params_;
+  sim::stats::Scalar sorted_{stats_, "sorted", "count", "hit subpatches ordered"};
+};
+
+}  // namespace rbsim::tlm

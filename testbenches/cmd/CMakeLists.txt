@@ -1,0 +1,12 @@
+# The rbsim executable end to end on temporary files (label cli): rays, run, datapath, the
+# CAD shapes, the chip models behind rays/run, and the AT event-free pipeline.
+rbsim_add_gtest(test_rays_cli CLI SOURCES test_rays_cli.cpp LABEL cli)
+rbsim_add_gtest(test_run_cli CLI SOURCES test_run_cli.cpp
+  LIBS OpenEXR::OpenEXR PNG::PNG nlohmann_json::nlohmann_json LABEL cli)
+rbsim_add_gtest(test_datapath_cli CLI SOURCES test_datapath_cli.cpp
+  LIBS nlohmann_json::nlohmann_json LABEL cli)
+rbsim_add_gtest(test_cad_cli CLI SOURCES test_cad_cli.cpp LABEL cli)
+rbsim_add_gtest(test_chip_cli CLI SOURCES test_chip_cli.cpp
+  LIBS OpenEXR::OpenEXR nlohmann_json::nlohmann_json LABEL cli)
+rbsim_add_gtest(test_idle_units_cli CLI SOURCES test_idle_units_cli.cpp
+  LIBS nlohmann_json::nlohmann_json LABEL cli)
