@@ -42,3 +42,9 @@ add_subdirectory(tlm)
 add_subdirectory(render)
 add_subdirectory(cmd)
 add_subdirectory(stress)
+
+# The layering of models/ (tools/check-layers): every include points down.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME Layering.IncludesPointDown
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check-layers ${PROJECT_SOURCE_DIR})
+set_tests_properties(Layering.IncludesPointDown PROPERTIES LABELS unit)
