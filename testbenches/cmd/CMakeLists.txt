@@ -10,3 +10,7 @@ rbsim_add_gtest(test_chip_cli CLI SOURCES test_chip_cli.cpp
   LIBS OpenEXR::OpenEXR nlohmann_json::nlohmann_json LABEL cli)
 rbsim_add_gtest(test_idle_units_cli CLI SOURCES test_idle_units_cli.cpp
   LIBS nlohmann_json::nlohmann_json LABEL cli)
+# Golden logs of three small frames (testbenches/cmd/golden): any change of a number is a
+# visible diff (RBSIM_UPDATE_GOLDEN=1 rewrites them).
+rbsim_add_gtest(test_golden_log CLI SOURCES test_golden_log.cpp
+  LIBS nlohmann_json::nlohmann_json LABEL cli)
