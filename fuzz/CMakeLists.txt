@@ -12,11 +12,10 @@ function(rbsim_add_fuzzer name)
 endfunction()
 
 rbsim_add_fuzzer(scene LIBS rbsim::scene)
-rbsim_add_fuzzer(run_config LIBS rbsim::host)
+rbsim_add_fuzzer(run_config LIBS rbsim::render)
 # The arch parser lives in the SystemC library (rbsim_tlm): its source is compiled here alone.
 rbsim_add_fuzzer(arch SOURCES ${PROJECT_SOURCE_DIR}/models/tlm/arch_params.cpp
   LIBS rbsim::datapath rbsim::scene nlohmann_json::nlohmann_json yaml-cpp)
-target_include_directories(fuzz_arch PRIVATE ${PROJECT_SOURCE_DIR}/models/tlm)
 rbsim_add_fuzzer(rays LIBS rbsim::scene)
 rbsim_add_fuzzer(obj LIBS rbsim::scene)
 rbsim_add_fuzzer(iges LIBS rbsim::scene)

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "patch.h"
+#include "golden/patch.h"
 
 namespace rbsim::fuzz {
 

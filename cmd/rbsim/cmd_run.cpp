@@ -15,16 +15,16 @@
 
 #include <fmt/format.h>
 
-#include "chip_engine.h"
+#include "tlm/chip_engine.h"
 #include "commands.h"
-#include "frame_run.h"
-#include "input_error.h"
-#include "output_file.h"
-#include "progress.h"
-#include "renderer.h"
-#include "report.h"
-#include "run_config.h"
-#include "trace_engine.h"
+#include "engine/trace_engine.h"
+#include "render/frame_run.h"
+#include "render/progress.h"
+#include "render/renderer.h"
+#include "render/report.h"
+#include "render/run_config.h"
+#include "scene/input_error.h"
+#include "scene/output_file.h"
 
 namespace rbsim::cmd {
 namespace {

@@ -10,9 +10,9 @@
 
 #include <CLI/CLI.hpp>
 
-#include "chip_engine.h"
+#include "tlm/chip_engine.h"
 #include "commands.h"
-#include "input_error.h"
+#include "scene/input_error.h"
 
 namespace {
 // libsystemc prints its copyright banner to stderr before sc_main unless this is set;

@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <string>
 
-#include "arch_params.h"
+#include "tlm/arch_params.h"
 #include "fuzz_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -5,8 +5,8 @@
 #include <string>
 
 #include "fuzz_common.h"
-#include "input_error.h"
-#include "obj_reader.h"
+#include "scene/input_error.h"
+#include "scene/obj_reader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text = rbsim::fuzz::as_text(data, size);

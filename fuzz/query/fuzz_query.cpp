@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "fuzz_common.h"
-#include "patch.h"
-#include "query.h"
+#include "golden/patch.h"
+#include "scene/query.h"
 
 namespace {
 

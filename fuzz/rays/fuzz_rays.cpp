@@ -7,8 +7,8 @@
 #include <string>
 
 #include "fuzz_common.h"
-#include "input_error.h"
-#include "rays_csv.h"
+#include "scene/input_error.h"
+#include "scene/rays_csv.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text = rbsim::fuzz::as_text(data, size);

@@ -9,8 +9,8 @@
 #include <stdlib.h>  // mkdtemp
 
 #include "fuzz_common.h"
-#include "input_error.h"
-#include "run_config.h"
+#include "scene/input_error.h"
+#include "render/run_config.h"
 
 namespace {
 // A path in a fresh empty folder: relative includes and scenes resolve to nothing there.

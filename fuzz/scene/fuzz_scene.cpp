@@ -4,8 +4,8 @@
 #include <string>
 
 #include "fuzz_common.h"
-#include "input_error.h"
-#include "scene.h"
+#include "scene/input_error.h"
+#include "scene/scene.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text = rbsim::fuzz::as_text(data, size);

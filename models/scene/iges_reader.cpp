@@ -1,4 +1,4 @@
-#include "iges_reader.h"
+#include "scene/iges_reader.h"
 
 #include <algorithm>
 #include <cctype>
@@ -12,9 +12,9 @@
 #include <fmt/format.h>
 #include <glm/mat4x4.hpp>
 
-#include "input_error.h"
-#include "resource_limits.h"
-#include "shapes.h"
+#include "golden/shapes.h"
+#include "scene/input_error.h"
+#include "scene/resource_limits.h"
 
 namespace rbsim {
 namespace {

@@ -1,4 +1,4 @@
-#include "input_error.h"
+#include "scene/input_error.h"
 
 #include <algorithm>
 #include <cctype>
@@ -16,7 +16,7 @@
 
 #include <fmt/format.h>
 
-#include "resource_limits.h"
+#include "scene/resource_limits.h"
 
 namespace rbsim {
 

@@ -1,4 +1,4 @@
-#include "obj_reader.h"
+#include "scene/obj_reader.h"
 
 #include <algorithm>
 #include <cctype>
@@ -11,8 +11,8 @@
 
 #include <fmt/format.h>
 
-#include "input_error.h"
-#include "resource_limits.h"
+#include "scene/input_error.h"
+#include "scene/resource_limits.h"
 
 namespace rbsim {
 namespace {

@@ -1,4 +1,4 @@
-#include "output_file.h"
+#include "scene/output_file.h"
 
 #include <algorithm>
 #include <atomic>
@@ -12,7 +12,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "input_error.h"
+#include "scene/input_error.h"
 
 namespace rbsim {
 

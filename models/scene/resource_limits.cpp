@@ -1,10 +1,10 @@
-#include "resource_limits.h"
+#include "scene/resource_limits.h"
 
 #include <cstdlib>
 
 #include <fmt/format.h>
 
-#include "input_error.h"
+#include "scene/input_error.h"
 
 namespace rbsim {
 

@@ -1,4 +1,4 @@
-#include "scene.h"
+#include "scene/scene.h"
 
 #include <cmath>
 #include <cstdio>
@@ -10,13 +10,13 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <yaml-cpp/yaml.h>
 
-#include "iges_reader.h"
-#include "input_error.h"
-#include "resource_limits.h"
-#include "obj_reader.h"
-#include "shapes.h"
-#include "teaset.h"
-#include "yaml_input.h"
+#include "golden/shapes.h"
+#include "golden/teaset.h"
+#include "scene/iges_reader.h"
+#include "scene/input_error.h"
+#include "scene/obj_reader.h"
+#include "scene/resource_limits.h"
+#include "scene/yaml_input.h"
 
 namespace rbsim {
 namespace {

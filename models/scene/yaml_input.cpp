@@ -1,12 +1,12 @@
-#include "yaml_input.h"
+#include "scene/yaml_input.h"
 
 #include <yaml-cpp/eventhandler.h>
 
 #include <sstream>
 #include <vector>
 
-#include "input_error.h"
-#include "resource_limits.h"
+#include "scene/input_error.h"
+#include "scene/resource_limits.h"
 
 namespace rbsim {
 

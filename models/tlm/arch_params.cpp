@@ -1,4 +1,4 @@
-#include "arch_params.h"
+#include "tlm/arch_params.h"
 
 #include <cmath>
 #include <limits>
@@ -11,9 +11,9 @@
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
-#include "input_error.h"
-#include "patch.h"
-#include "yaml_input.h"
+#include "golden/patch.h"
+#include "scene/input_error.h"
+#include "scene/yaml_input.h"
 
 namespace rbsim::tlm {
 
@@ -190,8 +190,6 @@ void validate_stack(const StackParams& s, const std::string& name, const ArchPar
 }
 
 }  // namespace
-
-const char* to_string(TimingMode mode) { return mode == TimingMode::lt ? "lt" : "at"; }
 
 ArchParams parse_arch_params(const std::string& yaml_text, const std::string& source_name) {
   YAML::Node root;

@@ -21,13 +21,13 @@
 #include <string>
 #include <vector>
 
-#include "bvh.h"
-#include "input_error.h"
-#include "resource_limits.h"
-#include "output_file.h"
-#include "scene.h"
+#include "scene/bvh.h"
+#include "scene/input_error.h"
+#include "scene/resource_limits.h"
+#include "scene/output_file.h"
+#include "scene/scene.h"
 #include "temp_folder.h"
-#include "yaml_input.h"
+#include "scene/yaml_input.h"
 
 // Bytes allocated while g_counting is set: the scene build's growth without a clock.
 namespace {
