@@ -64,7 +64,7 @@ void write_text(const std::string& path, const std::string& text) {
 int run_rays(const RaysOptions& o) {
   const SettingRegistry& registry = settings_registry();
   if (o.list_keys) {
-    std::cout << registry.list_keys();
+    std::cout << tlm::list_keys();
     return kExitOk;
   }
   if (o.list_arch_keys) {

@@ -46,7 +46,7 @@ constexpr int kExitInterrupted = 130;
 
 int run_run(const RunOptions& o) {
   if (o.list_keys) {
-    std::cout << settings_registry().list_keys();
+    std::cout << tlm::list_keys();
     return kExitOk;
   }
   RunConfig config;

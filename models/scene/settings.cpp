@@ -174,19 +174,27 @@ void SettingRegistry::apply_assignment(Settings& settings, const std::string& as
   }
 }
 
-std::string SettingRegistry::list_keys() const {
+std::vector<KeyRow> SettingRegistry::rows() const {
   const Settings defaults;
+  std::vector<KeyRow> rows;
+  for (const Setting& s : settings_)
+    rows.push_back({s.key, to_string(s.type), s.format(defaults), s.domain, s.description});
+  return rows;
+}
+
+std::string SettingRegistry::list_keys() const { return format_key_rows(rows()); }
+
+std::string format_key_rows(const std::vector<KeyRow>& rows) {
   std::size_t key_width = 0, domain_width = 0, default_width = 0;
-  for (const Setting& s : settings_) {
-    key_width = std::max(key_width, s.key.size());
-    domain_width = std::max(domain_width, s.domain.size());
-    default_width = std::max(default_width, s.format(defaults).size());
+  for (const KeyRow& r : rows) {
+    key_width = std::max(key_width, r.key.size());
+    domain_width = std::max(domain_width, r.domain.size());
+    default_width = std::max(default_width, r.default_value.size());
   }
   std::string out;
-  for (const Setting& s : settings_) {
-    out += fmt::format("{:<{}}  {:<6}  {:<{}}  {:<{}}  {}\n", s.key, key_width,
-                       to_string(s.type), s.format(defaults), default_width, s.domain,
-                       domain_width, s.description);
+  for (const KeyRow& r : rows) {
+    out += fmt::format("{:<{}}  {:<6}  {:<{}}  {:<{}}  {}\n", r.key, key_width, r.type,
+                       r.default_value, default_width, r.domain, domain_width, r.description);
   }
   return out;
 }

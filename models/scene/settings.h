@@ -144,8 +144,9 @@ class SettingRegistry {
   // `--set KEY=VALUE`: throws InputError("--set KEY=VALUE", problem).
   void apply_assignment(Settings& settings, const std::string& assignment) const;
 
-  // One line per key: key, type, default, domain, description.
+  // One line per key: key, type, default, domain, description (format_key_rows).
   std::string list_keys() const;
+  std::vector<struct KeyRow> rows() const;
   // The resolved settings as YAML, one map per group, in registry order; a scene file's
   // group maps accept it back.
   std::string to_yaml(const Settings& settings) const;
@@ -153,6 +154,14 @@ class SettingRegistry {
  private:
   std::vector<Setting> settings_;
 };
+
+// One row of a key listing (`--list-keys`): the settings registry's keys and, from the chip
+// model, the architecture's (`arch.*`).
+struct KeyRow {
+  std::string key, type, default_value, domain, description;
+};
+// Aligned columns: key, type, default, domain, description, two or more spaces apart.
+std::string format_key_rows(const std::vector<KeyRow>& rows);
 
 // The registry of all rbsim keys.
 const SettingRegistry& settings_registry();

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <functional>
 #include <map>
 #include <set>
 #include <sstream>
@@ -18,150 +19,289 @@ namespace rbsim::tlm {
 
 namespace {
 
-// Reads one YAML mapping, remembering which keys were used so that finish() can reject
-// the rest: pbrt's "a parameter nobody read is an error naming the file and line".
-class MapReader {
- public:
-  MapReader(const YAML::Node& node, std::string file, std::string path)
-      : node_(node), file_(std::move(file)), path_(std::move(path)) {
-    if (!node_.IsMap()) fail(node_, (path_.empty() ? "document" : path_) + " must be a mapping");
-  }
+// ---------------------------------------------------------------------------------------
+// The key table: every ArchParams key declared once, as the settings registry declares the
+// run keys (dotted path, type, range or choices, unit, meaning, field). The YAML reader,
+// to_json, arch_yaml, `--list-arch-keys`, `rbsim run --list-keys` and the README's table
+// all come from it. Parsing is pbrt's: a key nobody reads is an error naming file and line.
+// ---------------------------------------------------------------------------------------
 
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& problem) const {
-    throw ArchError(file_ + ":" + std::to_string(at.Mark().line + 1) + ": " + problem);
-  }
+[[noreturn]] void fail_at(const std::string& file, const YAML::Node& at,
+                          const std::string& problem) {
+  throw ArchError(file + ":" + std::to_string(at.Mark().line + 1) + ": " + problem);
+}
 
-  // Value node of `key`, or an undefined node when absent.
-  YAML::Node find(const std::string& key) {
-    used_.insert(key);
-    for (auto it = node_.begin(); it != node_.end(); ++it)
-      if (it->first.Scalar() == key) return it->second;
-    return YAML::Node(YAML::NodeType::Undefined);
-  }
+template <class T>
+using Field = std::function<T&(ArchParams&)>;
 
-  std::string qualified(const std::string& key) const {
-    return path_.empty() ? key : path_ + "." + key;
-  }
+struct KeyDecl {
+  ArchKey info;  // the default is filled in from ArchParams{} by the table
+  // Reads the scalar node `v` into the field (strict: throws ArchError "FILE:LINE: ...").
+  std::function<void(ArchParams&, const YAML::Node& v, const std::string& file)> read;
+  std::function<nlohmann::json(const ArchParams&)> value;  // the field as JSON
+};
 
-  template <typename T>
-  void number(const std::string& key, T& out, T lo, T hi) {
-    const YAML::Node v = find(key);
-    if (!v.IsDefined()) return;
-    if (!v.IsScalar()) fail(v, qualified(key) + ": expected a number");
+template <class T>
+std::string number_text(T v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+template <class T>
+std::function<nlohmann::json(const ArchParams&)> json_of(Field<T> field) {
+  return [field](const ArchParams& p) { return nlohmann::json(field(const_cast<ArchParams&>(p))); };
+}
+
+template <class T>
+KeyDecl number_key(std::string key, T lo, T hi, const char* unit, const char* meaning,
+                   Field<T> field) {
+  KeyDecl d;
+  d.info = {key, std::is_floating_point_v<T> ? "real" : "int", "",
+            number_text(lo) + ".." + number_text(hi), unit, meaning};
+  d.read = [key, lo, hi, field](ArchParams& p, const YAML::Node& v, const std::string& file) {
+    if (!v.IsScalar()) fail_at(file, v, key + ": expected a number");
     T value{};
     try {
       value = v.as<T>();
     } catch (const YAML::Exception&) {
-      fail(v, qualified(key) + ": '" + v.Scalar() + "' is not a valid number");
+      fail_at(file, v, key + ": '" + v.Scalar() + "' is not a valid number");
     }
     if constexpr (std::is_floating_point_v<T>) {
-      if (!std::isfinite(value)) fail(v, qualified(key) + ": must be finite");
+      if (!std::isfinite(value)) fail_at(file, v, key + ": must be finite");
     }
-    if (value < lo || value > hi) {
-      std::ostringstream msg;
-      msg << qualified(key) << ": " << value << " out of range [" << lo << ", " << hi << "]";
-      fail(v, msg.str());
-    }
-    out = value;
-  }
+    if (value < lo || value > hi)
+      fail_at(file, v, key + ": " + number_text(value) + " out of range [" + number_text(lo) +
+                           ", " + number_text(hi) + "]");
+    field(p) = value;
+  };
+  d.value = json_of(field);
+  return d;
+}
 
-  void boolean(const std::string& key, bool& out) {
-    const YAML::Node v = find(key);
-    if (!v.IsDefined()) return;
+KeyDecl bool_key(std::string key, const char* meaning, Field<bool> field) {
+  KeyDecl d;
+  d.info = {key, "bool", "", "true|false", "", meaning};
+  d.read = [key, field](ArchParams& p, const YAML::Node& v, const std::string& file) {
     try {
-      out = v.as<bool>();
+      field(p) = v.as<bool>();
     } catch (const YAML::Exception&) {
-      fail(v, qualified(key) + ": '" + v.Scalar() + "' is not true or false");
+      fail_at(file, v, key + ": '" + v.Scalar() + "' is not true or false");
     }
-  }
+  };
+  d.value = json_of(field);
+  return d;
+}
 
-  void text(const std::string& key, std::string& out) {
-    const YAML::Node v = find(key);
-    if (!v.IsDefined()) return;
-    if (!v.IsScalar()) fail(v, qualified(key) + ": expected a string");
-    out = v.Scalar();
-  }
+KeyDecl text_key(std::string key, const char* meaning, Field<std::string> field) {
+  KeyDecl d;
+  d.info = {key, "text", "", "text", "", meaning};
+  d.read = [key, field](ArchParams& p, const YAML::Node& v, const std::string& file) {
+    if (!v.IsScalar()) fail_at(file, v, key + ": expected a string");
+    field(p) = v.Scalar();
+  };
+  d.value = json_of(field);
+  return d;
+}
 
-  template <typename E>
-  void choice(const std::string& key, E& out, const std::vector<std::pair<const char*, E>>& table) {
-    const YAML::Node v = find(key);
-    if (!v.IsDefined()) return;
-    std::string names;
-    for (const auto& [name, value] : table) {
+// An enumeration: the YAML text and the JSON value are the choice's name.
+template <class E>
+KeyDecl choice_key(std::string key, std::vector<std::pair<const char*, E>> choices,
+                   const char* meaning, Field<E> field) {
+  KeyDecl d;
+  std::string names;
+  for (const auto& c : choices) names += (names.empty() ? "" : "|") + std::string(c.first);
+  d.info = {key, "choice", "", names, "", meaning};
+  d.read = [key, choices, names, field](ArchParams& p, const YAML::Node& v,
+                                        const std::string& file) {
+    for (const auto& [name, value] : choices) {
       if (v.IsScalar() && v.Scalar() == name) {
-        out = value;
+        field(p) = value;
         return;
       }
-      names += names.empty() ? name : std::string("|") + name;
     }
-    fail(v, qualified(key) + ": '" + (v.IsScalar() ? v.Scalar() : std::string("?")) +
-                "' is not one of " + names);
-  }
+    fail_at(file, v, key + ": '" + (v.IsScalar() ? v.Scalar() : std::string("?")) +
+                         "' is not one of " + names);
+  };
+  d.value = [choices, field](const ArchParams& p) {
+    const E e = field(const_cast<ArchParams&>(p));
+    for (const auto& [name, value] : choices)
+      if (value == e) return nlohmann::json(name);
+    throw std::logic_error("arch key without a name for its value");
+  };
+  return d;
+}
 
-  // Sub-mapping reader, or nullopt-like empty reader flag when the key is absent.
-  bool has(const std::string& key) { return find(key).IsDefined(); }
-  MapReader sub(const std::string& key) { return MapReader(find(key), file_, qualified(key)); }
-
-  void finish() const {
-    for (auto it = node_.begin(); it != node_.end(); ++it) {
-      const std::string key = it->first.Scalar();
-      if (!used_.count(key)) fail(it->first, "unknown key '" + qualified(key) + "'");
-    }
-  }
-
- private:
-  YAML::Node node_;
-  std::string file_;
-  std::string path_;
-  std::set<std::string> used_;
-};
-
-using rbsim::kMaxOrder;
+using I64 = std::int64_t;
 constexpr int kIntMax = std::numeric_limits<int>::max();
 
-template <typename Fn>
-void section(MapReader& parent, const std::string& key, Fn&& read) {
-  if (!parent.has(key)) return;
-  MapReader r = parent.sub(key);
-  read(r);
-  r.finish();
+// The keys of one stack (both stacks are StackParams).
+void add_stack_keys(std::vector<KeyDecl>& t, const std::string& stack, const char* what,
+                    StackParams& (*of)(ArchParams&)) {
+  const std::string k = stack + ".";
+  t.push_back(number_key<int>(k + "onchip_entries", 1, 1 << 20, "entry", what,
+                              [of](ArchParams& p) -> int& { return of(p).onchip_entries; }));
+  t.push_back(number_key<int>(k + "block_entries", 1, 1 << 20, "entry",
+                              "entries moved per spill or fill burst",
+                              [of](ArchParams& p) -> int& { return of(p).block_entries; }));
+  t.push_back(number_key<int>(k + "high_watermark", 1, 1 << 20, "entry",
+                              "a push finding this many entries on chip spills",
+                              [of](ArchParams& p) -> int& { return of(p).high_watermark; }));
+  t.push_back(number_key<int>(k + "low_watermark", 0, 1 << 20, "entry",
+                              "a pop leaving fewer on chip prefetches a block (0 = fill on demand)",
+                              [of](ArchParams& p) -> int& { return of(p).low_watermark; }));
+  t.push_back(number_key<I64>(k + "offchip_base", 0, I64{1} << 40, "byte",
+                              "byte address of the stack's off-chip region",
+                              [of](ArchParams& p) -> I64& { return of(p).offchip_base; }));
 }
 
-void read_stack(MapReader& r, StackParams& s) {
-  r.number("onchip_entries", s.onchip_entries, 1, 1 << 20);
-  r.number("block_entries", s.block_entries, 1, 1 << 20);
-  r.number("high_watermark", s.high_watermark, 1, 1 << 20);
-  r.number("low_watermark", s.low_watermark, 0, 1 << 20);
-  r.number("offchip_base", s.offchip_base, std::int64_t{0}, std::int64_t{1} << 40);
-}
-
-void read_bisecting_unit(MapReader& r, BisectingUnitParams& b) {
+std::vector<KeyDecl> make_table() {
   using namespace datapath;
-  DatapathParams& d = b.datapath;
-  r.choice<BisectionAlgorithm>("algorithm", d.algorithm,
-                      {{"serial", BisectionAlgorithm::serial}, {"parallel", BisectionAlgorithm::parallel}});
-  r.choice<UnitKind>("unit", d.unit, {{"serial", UnitKind::serial},
-                                      {"parallel", UnitKind::parallel},
-                                      {"classic", UnitKind::classic}});
-  r.number("cus", d.cus, 0, kMaxOrder);
-  r.number("lanes", d.lanes, 1, 4);
-  r.number("mul_latency", d.mul_latency, 1, 1000);
-  r.number("add_latency", d.add_latency, 1, 1000);
-  r.number("div_latency", d.div_latency, 1, 1000);
-  r.number("cmp_latency", d.cmp_latency, 1, 1000);
-  r.boolean("pipelined", d.pipelined);
-  r.boolean("precomputed_knots", d.precomputed_knots);
-  r.choice<LoadPath>("load_path", d.load_path,
-                     {{"through_cu", LoadPath::through_cu}, {"direct", LoadPath::direct}});
-  r.number("move_cycles", d.move_cycles, 0, 1000);
-  r.choice<Accounting>("accounting", b.accounting,
-                       {{"cycles", Accounting::cycles}, {"paper", Accounting::paper}});
+  std::vector<KeyDecl> t;
+  t.push_back(text_key("name", "design name (reports and stats)",
+                       [](ArchParams& p) -> std::string& { return p.name; }));
+  t.push_back(number_key<double>("clock_mhz", 0.001, 100000.0, "MHz",
+                                 "chip clock: cycles to seconds (a 1987 2-um CMOS process)",
+                                 [](ArchParams& p) -> double& { return p.clock_mhz; }));
+  t.push_back(number_key<double>(
+      "quantum_ns", 0.0, 1e12, "ns",
+      "LT: the quantum keeper's global quantum (no cycle count depends on it)",
+      [](ArchParams& p) -> double& { return p.quantum_ns; }));
+  t.push_back(number_key<int>(
+      "intersection_units", 1, 16, "",
+      "intersection units (controller, stacks, subdivision unit) sharing one host interface",
+      [](ArchParams& p) -> int& { return p.intersection_units; }));
+  t.push_back(number_key<int>("host_interface.bus_bytes", 1, 64, "byte",
+                              "host bus width per beat",
+                              [](ArchParams& p) -> int& { return p.host_interface.bus_bytes; }));
+  t.push_back(number_key<int>("host_interface.access_cycles", 1, 1000, "cycle",
+                              "cycles per bus beat (address + data phase)",
+                              [](ArchParams& p) -> int& { return p.host_interface.access_cycles; }));
+  t.push_back(number_key<int>("controller.state_cycles", 0, 1000, "cycle",
+                              "cycles per Fig. 4 state transition (one per unit request)",
+                              [](ArchParams& p) -> int& { return p.controller.state_cycles; }));
+  const std::string bu = "subdivision.bisecting_unit.";
+  auto dp = [](ArchParams& p) -> DatapathParams& { return p.subdivision.bisecting_unit.datapath; };
+  t.push_back(choice_key<BisectionAlgorithm>(
+      bu + "algorithm", {{"serial", BisectionAlgorithm::serial}, {"parallel", BisectionAlgorithm::parallel}},
+      "Table 1 row: serial (one CU, Fig. 10) or parallel (k CUs, Fig. 9) subdivision",
+      [dp](ArchParams& p) -> BisectionAlgorithm& { return dp(p).algorithm; }));
+  t.push_back(choice_key<UnitKind>(
+      bu + "unit", {{"serial", UnitKind::serial}, {"parallel", UnitKind::parallel}, {"classic", UnitKind::classic}},
+      "computational unit: serial (2 mul, 2 add, Fig. 12), parallel (6 mul, 2 add, Fig. 11) "
+      "or classic (Oslo with a divider, Table 2)",
+      [dp](ArchParams& p) -> UnitKind& { return dp(p).unit; }));
+  t.push_back(number_key<int>(bu + "cus", 0, kMaxOrder, "",
+                              "computational units; 0 = 1 (serial) or k (parallel)",
+                              [dp](ArchParams& p) -> int& { return dp(p).cus; }));
+  t.push_back(number_key<int>(bu + "lanes", 1, 4, "", "coordinate lanes computed side by side",
+                              [dp](ArchParams& p) -> int& { return dp(p).lanes; }));
+  t.push_back(number_key<int>(bu + "mul_latency", 1, 1000, "cycle", "multiplier latency",
+                              [dp](ArchParams& p) -> int& { return dp(p).mul_latency; }));
+  t.push_back(number_key<int>(bu + "add_latency", 1, 1000, "cycle", "adder latency",
+                              [dp](ArchParams& p) -> int& { return dp(p).add_latency; }));
+  t.push_back(number_key<int>(bu + "div_latency", 1, 1000, "cycle",
+                              "divider latency (classic unit)",
+                              [dp](ArchParams& p) -> int& { return dp(p).div_latency; }));
+  t.push_back(number_key<int>(bu + "cmp_latency", 1, 1000, "cycle", "comparator latency",
+                              [dp](ArchParams& p) -> int& { return dp(p).cmp_latency; }));
+  t.push_back(bool_key(bu + "pipelined", "operators accept a new operation every cycle",
+                       [dp](ArchParams& p) -> bool& { return dp(p).pipelined; }));
+  t.push_back(bool_key(bu + "precomputed_knots",
+                       "midpoint bisection's knot factors come from a table",
+                       [dp](ArchParams& p) -> bool& { return dp(p).precomputed_knots; }));
+  t.push_back(choice_key<LoadPath>(
+      bu + "load_path", {{"through_cu", LoadPath::through_cu}, {"direct", LoadPath::direct}},
+      "round-0 loads: through_cu (the paper's accounting) or direct",
+      [dp](ArchParams& p) -> LoadPath& { return dp(p).load_path; }));
+  t.push_back(number_key<int>(bu + "move_cycles", 0, 1000, "cycle",
+                              "cycles per copied control point (register move)",
+                              [dp](ArchParams& p) -> int& { return dp(p).move_cycles; }));
+  t.push_back(choice_key<Accounting>(
+      bu + "accounting", {{"cycles", Accounting::cycles}, {"paper", Accounting::paper}},
+      "times a bisection by the cycle schedule (cycles) or Table 1 steps (paper)",
+      [](ArchParams& p) -> Accounting& { return p.subdivision.bisecting_unit.accounting; }));
+  t.push_back(number_key<int>("subdivision.box_unit.divide_cycles", 1, 1000, "cycle",
+                              "divider latency for P = p.xyz / p.w",
+                              [](ArchParams& p) -> int& { return p.subdivision.box_unit.divide_cycles; }));
+  t.push_back(number_key<int>("subdivision.box_unit.compare_cycles", 0, 1000, "cycle",
+                              "min/max comparator cycles per control point",
+                              [](ArchParams& p) -> int& { return p.subdivision.box_unit.compare_cycles; }));
+  t.push_back(bool_key("subdivision.box_unit.pipelined", "the divider accepts one point per cycle",
+                       [](ArchParams& p) -> bool& { return p.subdivision.box_unit.pipelined; }));
+  t.push_back(number_key<int>("subdivision.ray_box_unit.cycles", 0, 1000, "cycle",
+                              "cycles per slab test of one box",
+                              [](ArchParams& p) -> int& { return p.subdivision.ray_box_unit.cycles; }));
+  t.push_back(number_key<int>("subdivision.sorter.cycles_per_compare", 0, 1000, "cycle",
+                              "cycles per compare-exchange (5 in the 4-input network)",
+                              [](ArchParams& p) -> int& { return p.subdivision.sorter.cycles_per_compare; }));
+  add_stack_keys(t, "control_point_stack", "control-point entries held on chip",
+                 [](ArchParams& p) -> StackParams& { return p.control_point_stack; });
+  add_stack_keys(t, "path_stack", "path entries held on chip",
+                 [](ArchParams& p) -> StackParams& { return p.path_stack; });
+  t.push_back(number_key<I64>("offchip_memory.size_bytes", 1, I64{1} << 40, "byte",
+                              "off-chip memory size",
+                              [](ArchParams& p) -> I64& { return p.offchip_memory.size_bytes; }));
+  t.push_back(number_key<int>("offchip_memory.latency_cycles", 0, kIntMax, "cycle",
+                              "first-beat latency of a burst",
+                              [](ArchParams& p) -> int& { return p.offchip_memory.latency_cycles; }));
+  t.push_back(number_key<int>("offchip_memory.bytes_per_cycle", 1, 1 << 16, "byte/cycle",
+                              "burst bandwidth",
+                              [](ArchParams& p) -> int& { return p.offchip_memory.bytes_per_cycle; }));
+  // Defaults: the values of a default-constructed ArchParams (the paper's design).
+  const ArchParams defaults;
+  for (KeyDecl& d : t) {
+    const nlohmann::json v = d.value(defaults);
+    d.info.default_value = v.is_string() ? v.get<std::string>() : v.dump();
+  }
+  return t;
 }
 
-nlohmann::json stack_json(const StackParams& s) {
-  return {{"onchip_entries", s.onchip_entries}, {"block_entries", s.block_entries},
-          {"high_watermark", s.high_watermark}, {"low_watermark", s.low_watermark},
-          {"offchip_base", s.offchip_base}};
+const std::vector<KeyDecl>& table() {
+  static const std::vector<KeyDecl> t = make_table();
+  return t;
+}
+
+const KeyDecl* find_key(const std::string& key) {
+  for (const KeyDecl& d : table())
+    if (d.info.key == key) return &d;
+  return nullptr;
+}
+
+bool is_section(const std::string& path) {
+  const std::string prefix = path + ".";
+  for (const KeyDecl& d : table())
+    if (d.info.key.compare(0, prefix.size(), prefix) == 0) return true;
+  return false;
+}
+
+// Keys that no longer exist, with what to do instead.
+const char* retired(const std::string& key) {
+  if (key == "number_bytes")
+    return "number_bytes is no longer a key: stack entries take the bytes of arith.format "
+           "(fp64 8, fp32 4, fixed ceil((int_bits + frac_bits + 1) / 8))";
+  return nullptr;
+}
+
+// Reads the mapping `node` at `path` ("" = the document): every key must be a declared key
+// or a section of them, once.
+void read_map(const YAML::Node& node, const std::string& path, const std::string& file,
+              ArchParams& p) {
+  if (!node.IsMap()) fail_at(file, node, (path.empty() ? "document" : path) + " must be a mapping");
+  std::set<std::string> seen;
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string name = it->first.Scalar();
+    const std::string key = path.empty() ? name : path + "." + name;
+    if (!seen.insert(name).second) fail_at(file, it->first, "duplicate key '" + key + "'");
+    if (const char* why = retired(key)) fail_at(file, it->second, why);
+    if (const KeyDecl* d = find_key(key)) {
+      d->read(p, it->second, file);
+    } else if (is_section(key)) {
+      read_map(it->second, key, file, p);
+    } else {
+      fail_at(file, it->first, "unknown key '" + key + "'");
+    }
+  }
 }
 
 void validate_stack(const StackParams& s, const std::string& name, const ArchParams& p,
@@ -182,6 +322,30 @@ void validate_stack(const StackParams& s, const std::string& name, const ArchPar
     fail("offchip_base lies outside offchip_memory.size_bytes");
 }
 
+// The JSON tree of dotted keys: "a.b.c" -> {"a": {"b": {"c": v}}}.
+void put(nlohmann::json& j, const std::string& key, nlohmann::json v) {
+  nlohmann::json* node = &j;
+  std::size_t begin = 0;
+  for (std::size_t dot; (dot = key.find('.', begin)) != std::string::npos; begin = dot + 1)
+    node = &(*node)[key.substr(begin, dot - begin)];
+  (*node)[key.substr(begin)] = std::move(v);
+}
+
+void emit_json(YAML::Emitter& out, const nlohmann::json& j) {
+  if (j.is_object()) {
+    out << YAML::BeginMap;
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      out << YAML::Key << it.key() << YAML::Value;
+      emit_json(out, *it);
+    }
+    out << YAML::EndMap;
+  } else if (j.is_string()) {
+    out << j.get<std::string>();
+  } else {
+    out << j.dump();  // numbers round-trip (nlohmann writes doubles with 17 digits)
+  }
+}
+
 }  // namespace
 
 ArchParams parse_arch_params(const std::string& yaml_text, const std::string& source_name) {
@@ -193,45 +357,7 @@ ArchParams parse_arch_params(const std::string& yaml_text, const std::string& so
   }
   ArchParams p;
   if (!root.IsDefined() || root.IsNull()) return p;
-  MapReader r(root, source_name, "");
-  r.text("name", p.name);
-  r.number("clock_mhz", p.clock_mhz, 0.001, 100000.0);
-  if (const YAML::Node nb = static_cast<const YAML::Node&>(root)["number_bytes"]; nb.IsDefined())
-    r.fail(nb, "number_bytes is no longer a key: stack entries take the bytes "
-                                 "of arith.format (fp64 8, fp32 4, fixed "
-                                 "ceil((int_bits + frac_bits + 1) / 8))");
-  r.number("quantum_ns", p.quantum_ns, 0.0, 1e12);
-  r.number("intersection_units", p.intersection_units, 1, 16);
-  section(r, "host_interface", [&](MapReader& s) {
-    s.number("bus_bytes", p.host_interface.bus_bytes, 1, 64);
-    s.number("access_cycles", p.host_interface.access_cycles, 1, 1000);
-  });
-  section(r, "controller", [&](MapReader& s) {
-    s.number("state_cycles", p.controller.state_cycles, 0, 1000);
-  });
-  section(r, "subdivision", [&](MapReader& s) {
-    section(s, "bisecting_unit",
-            [&](MapReader& b) { read_bisecting_unit(b, p.subdivision.bisecting_unit); });
-    section(s, "box_unit", [&](MapReader& b) {
-      b.number("divide_cycles", p.subdivision.box_unit.divide_cycles, 1, 1000);
-      b.number("compare_cycles", p.subdivision.box_unit.compare_cycles, 0, 1000);
-      b.boolean("pipelined", p.subdivision.box_unit.pipelined);
-    });
-    section(s, "ray_box_unit", [&](MapReader& b) {
-      b.number("cycles", p.subdivision.ray_box_unit.cycles, 0, 1000);
-    });
-    section(s, "sorter", [&](MapReader& b) {
-      b.number("cycles_per_compare", p.subdivision.sorter.cycles_per_compare, 0, 1000);
-    });
-  });
-  section(r, "control_point_stack", [&](MapReader& s) { read_stack(s, p.control_point_stack); });
-  section(r, "path_stack", [&](MapReader& s) { read_stack(s, p.path_stack); });
-  section(r, "offchip_memory", [&](MapReader& s) {
-    s.number("size_bytes", p.offchip_memory.size_bytes, std::int64_t{1}, std::int64_t{1} << 40);
-    s.number("latency_cycles", p.offchip_memory.latency_cycles, 0, kIntMax);
-    s.number("bytes_per_cycle", p.offchip_memory.bytes_per_cycle, 1, 1 << 16);
-  });
-  r.finish();
+  read_map(root, "", source_name, p);
   validate(p, source_name);
   return p;
 }
@@ -253,44 +379,37 @@ void validate(const ArchParams& p, const std::string& source_name) {
 }
 
 nlohmann::json to_json(const ArchParams& p) {
-  const datapath::DatapathParams& d = p.subdivision.bisecting_unit.datapath;
-  return {
-      {"name", p.name},
-      {"clock_mhz", p.clock_mhz},
-      {"quantum_ns", p.quantum_ns},
-      {"intersection_units", p.intersection_units},
-      {"host_interface",
-       {{"bus_bytes", p.host_interface.bus_bytes},
-        {"access_cycles", p.host_interface.access_cycles}}},
-      {"controller", {{"state_cycles", p.controller.state_cycles}}},
-      {"subdivision",
-       {{"bisecting_unit",
-         {{"algorithm", datapath::to_string(d.algorithm)},
-          {"unit", datapath::to_string(d.unit)},
-          {"cus", d.cus},
-          {"lanes", d.lanes},
-          {"mul_latency", d.mul_latency},
-          {"add_latency", d.add_latency},
-          {"div_latency", d.div_latency},
-          {"cmp_latency", d.cmp_latency},
-          {"pipelined", d.pipelined},
-          {"precomputed_knots", d.precomputed_knots},
-          {"load_path", datapath::to_string(d.load_path)},
-          {"move_cycles", d.move_cycles},
-          {"accounting", datapath::to_string(p.subdivision.bisecting_unit.accounting)}}},
-        {"box_unit",
-         {{"divide_cycles", p.subdivision.box_unit.divide_cycles},
-          {"compare_cycles", p.subdivision.box_unit.compare_cycles},
-          {"pipelined", p.subdivision.box_unit.pipelined}}},
-        {"ray_box_unit", {{"cycles", p.subdivision.ray_box_unit.cycles}}},
-        {"sorter", {{"cycles_per_compare", p.subdivision.sorter.cycles_per_compare}}}}},
-      {"control_point_stack", stack_json(p.control_point_stack)},
-      {"path_stack", stack_json(p.path_stack)},
-      {"offchip_memory",
-       {{"size_bytes", p.offchip_memory.size_bytes},
-        {"latency_cycles", p.offchip_memory.latency_cycles},
-        {"bytes_per_cycle", p.offchip_memory.bytes_per_cycle}}},
-  };
+  nlohmann::json j = nlohmann::json::object();
+  for (const KeyDecl& d : table()) put(j, d.info.key, d.value(p));
+  return j;
+}
+
+std::string arch_yaml(const ArchParams& params, int indent) {
+  YAML::Emitter out;
+  emit_json(out, to_json(params));
+  const std::string pad(static_cast<std::size_t>(indent), ' ');
+  std::string text;
+  std::istringstream lines(out.c_str());
+  for (std::string line; std::getline(lines, line);) text += pad + line + "\n";
+  return text;
+}
+
+std::vector<ArchKey> arch_keys() {
+  std::vector<ArchKey> keys;
+  for (const KeyDecl& d : table()) keys.push_back(d.info);
+  return keys;
+}
+
+std::string arch_keys_markdown() {
+  std::string o = "| key | type | default | values | unit | meaning |\n|---|---|---|---|---|---|\n";
+  for (const ArchKey& k : arch_keys()) {
+    std::string values = k.domain;
+    for (std::size_t at = 0; (at = values.find('|', at)) != std::string::npos; at += 2)
+      values.replace(at, 1, "\\|");
+    o += "| `arch." + k.key + "` | " + k.type + " | `" + k.default_value + "` | " + values + " | " +
+         k.unit + " | " + k.meaning + " |\n";
+  }
+  return o;
 }
 
 }  // namespace rbsim::tlm

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -122,5 +123,22 @@ void validate(const ArchParams& params, const std::string& source_name);
 
 // The fully resolved configuration, written next to the statistics of every run.
 nlohmann::json to_json(const ArchParams& params);
+// The same as YAML that parse_arch_params reads back to the same params (config.resolved.yaml's
+// `arch:` section, indented by `indent` spaces).
+std::string arch_yaml(const ArchParams& params, int indent = 0);
+
+// One key of the architecture, from the key table that the parser, to_json and the
+// listings share (arch_params.cpp): each key is declared once.
+struct ArchKey {
+  std::string key;            // dotted path, e.g. "subdivision.bisecting_unit.mul_latency"
+  std::string type;           // int, real, bool, choice, text
+  std::string default_value;  // ArchParams{} (the baseline: configs/arch/baseline.yaml)
+  std::string domain;         // "1..1000", "serial|parallel", "true|false", "text"
+  std::string unit;           // cycle, byte, entry, MHz, ns, byte/cycle or empty
+  std::string meaning;
+};
+std::vector<ArchKey> arch_keys();
+// arch_keys() as the README's Markdown table (`rbsim rays --list-arch-keys`).
+std::string arch_keys_markdown();
 
 }  // namespace rbsim::tlm

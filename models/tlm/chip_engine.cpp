@@ -100,72 +100,6 @@ void overlay(YAML::Node& root, const std::string& key, const std::string& value,
   node[parts.back()] = value;
 }
 
-// Keys and meanings in the order of arch_params.h (defaults come from ArchParams{}).
-const std::vector<std::pair<const char*, const char*>>& meanings() {
-  static const std::vector<std::pair<const char*, const char*>> m = {
-      {"name", "design name (reports and stats)"},
-      {"clock_mhz", "chip clock in MHz: cycles to seconds (a 1987 2-um CMOS process)"},
-      {"quantum_ns", "LT: the quantum keeper's global quantum in ns (no cycle count depends on it)"},
-      {"intersection_units",
-       "intersection units (controller, stacks, subdivision unit) sharing one host interface"},
-      {"host_interface.bus_bytes", "host bus width in bytes per beat"},
-      {"host_interface.access_cycles", "cycles per bus beat (address + data phase)"},
-      {"controller.state_cycles", "cycles per Fig. 4 state transition (one per unit request)"},
-      {"subdivision.bisecting_unit.algorithm",
-       "Table 1 row: serial (one CU, Fig. 10) or parallel (k CUs, Fig. 9) subdivision"},
-      {"subdivision.bisecting_unit.unit",
-       "computational unit: serial (2 mul, 2 add, Fig. 12), parallel (6 mul, 2 add, Fig. 11) "
-       "or classic (Oslo with a divider, Table 2)"},
-      {"subdivision.bisecting_unit.cus", "computational units; 0 = 1 (serial) or k (parallel)"},
-      {"subdivision.bisecting_unit.lanes", "coordinate lanes computed side by side (1..4)"},
-      {"subdivision.bisecting_unit.mul_latency", "multiplier latency in cycles"},
-      {"subdivision.bisecting_unit.add_latency", "adder latency in cycles"},
-      {"subdivision.bisecting_unit.div_latency", "divider latency in cycles (classic unit)"},
-      {"subdivision.bisecting_unit.cmp_latency", "comparator latency in cycles"},
-      {"subdivision.bisecting_unit.pipelined", "operators accept a new operation every cycle"},
-      {"subdivision.bisecting_unit.precomputed_knots",
-       "midpoint bisection's knot factors come from a table"},
-      {"subdivision.bisecting_unit.load_path",
-       "round-0 loads: through_cu (the paper's accounting) or direct"},
-      {"subdivision.bisecting_unit.move_cycles", "cycles per copied control point (register move)"},
-      {"subdivision.bisecting_unit.accounting",
-       "times a bisection by the cycle schedule (cycles) or Table 1 steps (paper)"},
-      {"subdivision.box_unit.divide_cycles", "divider latency for P = p.xyz / p.w"},
-      {"subdivision.box_unit.compare_cycles", "min/max comparator cycles per control point"},
-      {"subdivision.box_unit.pipelined", "the divider accepts one point per cycle"},
-      {"subdivision.ray_box_unit.cycles", "cycles per slab test of one box"},
-      {"subdivision.sorter.cycles_per_compare",
-       "cycles per compare-exchange (5 in the 4-input network)"},
-      {"control_point_stack.onchip_entries", "control-point entries held on chip"},
-      {"control_point_stack.block_entries", "entries moved per spill or fill burst"},
-      {"control_point_stack.high_watermark", "a push finding this many entries on chip spills"},
-      {"control_point_stack.low_watermark",
-       "a pop leaving fewer on chip prefetches a block (0 = fill on demand)"},
-      {"control_point_stack.offchip_base", "byte address of the stack's off-chip region"},
-      {"path_stack.onchip_entries", "path entries held on chip"},
-      {"path_stack.block_entries", "entries moved per spill or fill burst"},
-      {"path_stack.high_watermark", "a push finding this many entries on chip spills"},
-      {"path_stack.low_watermark",
-       "a pop leaving fewer on chip prefetches a block (0 = fill on demand)"},
-      {"path_stack.offchip_base", "byte address of the stack's off-chip region"},
-      {"offchip_memory.size_bytes", "off-chip memory size in bytes"},
-      {"offchip_memory.latency_cycles", "first-beat latency of a burst"},
-      {"offchip_memory.bytes_per_cycle", "burst bandwidth"},
-  };
-  return m;
-}
-
-void flatten(const nlohmann::json& j, const std::string& prefix,
-             std::map<std::string, std::string>& out) {
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
-    if (it->is_object())
-      flatten(*it, key, out);
-    else
-      out[key] = it->is_string() ? it->get<std::string>() : it->dump();
-  }
-}
-
 std::int64_t scalar_or_zero(const sim::stats::Group& g, const char* name) {
   const auto* s = dynamic_cast<const sim::stats::Scalar*>(g.find(name));
   return s ? s->value() : 0;
@@ -226,52 +160,12 @@ ArchParams resolve_arch(const std::string& spec, const std::vector<std::string>&
   return params;
 }
 
-namespace {
-void emit_json(YAML::Emitter& out, const nlohmann::json& j) {
-  if (j.is_object()) {
-    out << YAML::BeginMap;
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      out << YAML::Key << it.key() << YAML::Value;
-      emit_json(out, *it);
-    }
-    out << YAML::EndMap;
-  } else if (j.is_string()) {
-    out << j.get<std::string>();
-  } else {
-    out << j.dump();  // numbers round-trip (nlohmann writes doubles with 17 digits)
-  }
-}
-}  // namespace
-
-std::string arch_yaml(const ArchParams& params, int indent) {
-  YAML::Emitter out;
-  emit_json(out, to_json(params));
-  const std::string pad(static_cast<std::size_t>(indent), ' ');
-  std::string text;
-  std::istringstream lines(out.c_str());
-  for (std::string line; std::getline(lines, line);) text += pad + line + "\n";
-  return text;
-}
-
-std::vector<ArchKey> arch_keys() {
-  std::map<std::string, std::string> defaults;
-  flatten(to_json(ArchParams{}), "", defaults);
-  std::vector<ArchKey> keys;
-  for (const auto& [key, meaning] : meanings()) {
-    const auto it = defaults.find(key);
-    if (it == defaults.end()) continue;  // not a key of this build (a test catches it)
-    keys.push_back({key, it->second, meaning});
-    defaults.erase(it);
-  }
-  for (const auto& [key, value] : defaults) keys.push_back({key, value, ""});  // undocumented
-  return keys;
-}
-
-std::string arch_keys_markdown() {
-  std::string o = "| key | default | meaning |\n|---|---|---|\n";
+std::string list_keys() {
+  std::vector<KeyRow> rows = settings_registry().rows();
   for (const ArchKey& k : arch_keys())
-    o += "| `" + k.key + "` | " + k.default_value + " | " + k.meaning + " |\n";
-  return o;
+    rows.push_back({"arch." + k.key, k.type, k.default_value, k.domain,
+                    k.unit.empty() ? k.meaning : k.meaning + " [" + k.unit + "]"});
+  return format_key_rows(rows);
 }
 
 TimingMode timing_mode(RenderModel model) {

@@ -35,23 +35,12 @@ std::vector<std::string> take_arch_sets(std::vector<std::string>& sets);
 // Where `spec` is read from: the file path, or "configs/arch/NAME.yaml" for a built-in.
 std::string arch_source_name(const std::string& spec);
 
-// The resolved ArchParams as YAML that parse_arch_params reads back to the same params
-// (config.resolved.yaml's `arch:` section, indented by `indent` spaces).
-std::string arch_yaml(const ArchParams& params, int indent = 0);
-
 // An ArchError ("WHERE: problem") as the commands' InputError.
 InputError input_error(const ArchError& e);
 
-// Every ArchParams key (dotted path), its default (ArchParams{}) and its meaning; a test
-// checks the keys against to_json(ArchParams{}) so the table cannot drift from the parser.
-struct ArchKey {
-  std::string key;
-  std::string default_value;
-  std::string meaning;
-};
-std::vector<ArchKey> arch_keys();
-// arch_keys() as the README's Markdown table (`rbsim rays --list-arch-keys`).
-std::string arch_keys_markdown();
+// `--list-keys`: every settings key, then every architecture key as `arch.KEY` (its
+// meaning with the unit in brackets), in format_key_rows' columns.
+std::string list_keys();
 
 TimingMode timing_mode(RenderModel model);  // lt or at (golden: std::invalid_argument)
 

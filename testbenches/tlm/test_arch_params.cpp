@@ -75,6 +75,10 @@ TEST(ArchParams, UnknownKeyNamesFileLineAndPath) {
   EXPECT_EQ(error_of("name: x\nhost_interface:\n  bus_bytes: 4\n  bus_byts: 8\n"),
             "arch.yaml:4: unknown key 'host_interface.bus_byts'");
   EXPECT_EQ(error_of("clock_mhz: 20\nclok_mhz: 3\n"), "arch.yaml:2: unknown key 'clok_mhz'");
+  // A key given twice is an error, not "the first one wins".
+  EXPECT_EQ(error_of("clock_mhz: 20\nclock_mhz: 30\n"), "arch.yaml:2: duplicate key 'clock_mhz'");
+  EXPECT_EQ(error_of("path_stack:\n  onchip_entries: 8\n  onchip_entries: 9\n"),
+            "arch.yaml:3: duplicate key 'path_stack.onchip_entries'");
   EXPECT_EQ(error_of("subdivision:\n  bisecting_unit:\n    lanes: 4\n    lane: 2\n"),
             "arch.yaml:4: unknown key 'subdivision.bisecting_unit.lane'");
 }

@@ -264,7 +264,7 @@ TEST(ArchResolve, EveryKeyHasAMeaningAndAcceptsItsDefault) {
   EXPECT_GE(keys.size(), 38u);
   const nlohmann::json baseline = to_json(ArchParams{});
   for (const ArchKey& k : keys) {
-    EXPECT_FALSE(k.meaning.empty()) << k.key << ": add it to chip_engine.cpp meanings()";
+    EXPECT_FALSE(k.meaning.empty()) << k.key << ": give it a meaning in arch_params.cpp's key table";
     // The parser reads every key of the table (an override with its default changes nothing).
     EXPECT_EQ(to_json(resolve_arch("baseline", {k.key + "=" + k.default_value})), baseline) << k.key;
   }

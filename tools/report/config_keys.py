@@ -6,7 +6,8 @@
 Runs `rbsim run --list-keys` (columns: key, type, default, range, meaning, separated by
 two or more spaces) and prints `| key | type | default | values | meaning |` rows: the
 README's config reference is this output, so it cannot drift from the code (test_run_cli
-checks every key's row is in README.md).
+checks every key's row is in README.md). The `arch.*` keys are left out: the README's
+Architecture configuration table is `rbsim rays --list-arch-keys`, from the same table.
 """
 import re
 import subprocess
@@ -26,6 +27,8 @@ def main():
     print("| key | type | default | values | meaning |")
     print("|---|---|---|---|---|")
     for key, typ, default, values, meaning in rows(exe):
+        if key.startswith("arch."):
+            continue
         values = values.replace("|", "\\|")
         print(f"| `{key}` | {typ} | `{default}` | {values} | {meaning} |")
     return 0
