@@ -3,4 +3,4 @@
 add_library(rbsim_engine STATIC trace_engine.cpp)
 add_library(rbsim::engine ALIAS rbsim_engine)
 target_include_directories(rbsim_engine PUBLIC ${PROJECT_SOURCE_DIR}/models)
-target_link_libraries(rbsim_engine PUBLIC rbsim::scene PRIVATE fmt::fmt rbsim::warnings)
+target_link_libraries(rbsim_engine PUBLIC rbsim::scene nlohmann_json::nlohmann_json PRIVATE rbsim::warnings)

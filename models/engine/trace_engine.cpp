@@ -1,9 +1,9 @@
 #include "engine/trace_engine.h"
 
-#include <cmath>
+#include <stdexcept>
 #include <utility>
 
-#include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 namespace rbsim {
 
@@ -66,79 +66,94 @@ StackTraffic& operator+=(StackTraffic& a, const StackTraffic& b) {
   return a;
 }
 
-namespace {
-
-std::map<std::string, EngineTextMerger>& text_mergers() {
-  static std::map<std::string, EngineTextMerger> m;
-  return m;
+StackTraffic operator-(const StackTraffic& a, const StackTraffic& b) {
+  return {a.spills - b.spills, a.fills - b.fills, a.offchip_read_bytes - b.offchip_read_bytes,
+          a.offchip_write_bytes - b.offchip_write_bytes, a.stall_cycles - b.stall_cycles};
 }
 
-// A worker's elapsed cycles: its own figure; else recovered from a unit's utilization
-// (busy / elapsed in double: elapsed < 2^53, so rounding busy / utilization gives it back
-// exactly); else the sum of its rays' cycles.
-std::uint64_t elapsed_of(const EngineReport& r, std::uint64_t ray_cycles) {
-  if (r.elapsed_cycles != 0) return r.elapsed_cycles;
-  const UnitUsage* best = nullptr;
-  for (const auto& [path, u] : r.units) {
-    if (u.utilization > 0.0 && (best == nullptr || u.busy_cycles > best->busy_cycles)) best = &u;
-  }
-  if (best == nullptr) return ray_cycles;
-  return static_cast<std::uint64_t>(
-      std::llround(static_cast<double>(best->busy_cycles) / best->utilization));
+namespace {
+
+nlohmann::json traffic_json(const StackTraffic& t) {
+  return {{"spills", t.spills},
+          {"fills", t.fills},
+          {"offchip_read_bytes", t.offchip_read_bytes},
+          {"offchip_write_bytes", t.offchip_write_bytes},
+          {"stall_cycles", t.stall_cycles}};
+}
+
+StackTraffic traffic_from(const nlohmann::json& j) {
+  StackTraffic t;
+  t.spills = j.at("spills").get<std::int64_t>();
+  t.fills = j.at("fills").get<std::int64_t>();
+  t.offchip_read_bytes = j.at("offchip_read_bytes").get<std::int64_t>();
+  t.offchip_write_bytes = j.at("offchip_write_bytes").get<std::int64_t>();
+  t.stall_cycles = j.at("stall_cycles").get<std::int64_t>();
+  return t;
+}
+
+std::map<std::string, EngineMerger>& mergers() {
+  static std::map<std::string, EngineMerger> m;
+  return m;
 }
 
 }  // namespace
 
-void register_engine_text_merger(const std::string& model, EngineTextMerger merger) {
-  text_mergers()[model] = std::move(merger);
+nlohmann::json to_json(const EngineReport& r) {
+  nlohmann::json units = nlohmann::json::object();
+  for (const auto& [path, u] : r.units)
+    units[path] = {{"busy_cycles", u.busy_cycles}, {"utilization", u.utilization}};
+  return {{"model", r.model},
+          {"clock_hz", r.clock_hz},
+          {"units", units},
+          {"stacks", {{"cp", traffic_json(r.cp)}, {"path", traffic_json(r.path)}}},
+          {"host_interface", {{"bytes", r.host_interface_bytes}}},
+          {"counters", r.counters},
+          {"elapsed_cycles", r.elapsed_cycles},
+          {"stats_text", r.stats_text},
+          {"state", r.state}};
 }
 
-EngineReport merge_engine_reports(const std::vector<EngineReport>& parts,
-                                  const std::vector<std::uint64_t>& ray_cycles) {
-  EngineReport m;
-  if (parts.empty()) return m;
-  m.model = parts.front().model;
-  m.clock_hz = parts.front().clock_hz;
-  m.elapsed_cycles = 0;
-  bool same_text = true;
-  for (std::size_t i = 0; i < parts.size(); ++i) {
+EngineReport engine_report_from_json(const nlohmann::json& j) {
+  EngineReport r;
+  r.model = j.at("model").get<std::string>();
+  r.clock_hz = j.at("clock_hz").get<double>();
+  for (const auto& [path, u] : j.at("units").items())
+    r.units[path] = {u.at("busy_cycles").get<std::uint64_t>(), u.at("utilization").get<double>()};
+  r.cp = traffic_from(j.at("stacks").at("cp"));
+  r.path = traffic_from(j.at("stacks").at("path"));
+  r.host_interface_bytes = j.at("host_interface").at("bytes").get<std::int64_t>();
+  r.counters = j.at("counters").get<std::map<std::string, std::int64_t>>();
+  r.elapsed_cycles = j.at("elapsed_cycles").get<std::uint64_t>();
+  r.stats_text = j.at("stats_text").get<std::string>();
+  r.state = j.at("state").get<std::string>();
+  return r;
+}
+
+void register_engine_merger(const std::string& model, EngineMerger merger) {
+  if (merger)
+    mergers()[model] = std::move(merger);
+  else
+    mergers().erase(model);
+}
+
+EngineReport merge_engine_reports(const std::vector<EngineReport>& parts) {
+  if (parts.empty()) return EngineReport{};
+  const auto merger = mergers().find(parts.front().model);
+  if (merger != mergers().end()) return merger->second(parts);
+  EngineReport m = parts.front();
+  for (std::size_t i = 1; i < parts.size(); ++i) {
     const EngineReport& p = parts[i];
-    for (const auto& [path, u] : p.units) m.units[path].busy_cycles += u.busy_cycles;
     m.cp += p.cp;
     m.path += p.path;
     m.host_interface_bytes += p.host_interface_bytes;
     for (const auto& [name, n] : p.counters) m.counters[name] += n;
-    m.elapsed_cycles += elapsed_of(p, i < ray_cycles.size() ? ray_cycles[i] : 0);
-    same_text = same_text && p.stats_text == parts.front().stats_text;
+    m.elapsed_cycles += p.elapsed_cycles;
+    if (p.stats_text != m.stats_text)
+      throw std::logic_error("engine " + m.model + ": workers' texts differ and no merger");
   }
-  for (auto& [path, u] : m.units) {
-    u.utilization = m.elapsed_cycles > 0 ? static_cast<double>(u.busy_cycles) /
-                                               static_cast<double>(m.elapsed_cycles)
-                                         : 0.0;
-  }
-  const auto merger = text_mergers().find(m.model);
-  m.stats_text = same_text                      ? parts.front().stats_text
-                 : merger != text_mergers().end() ? merger->second(parts)
-                                                  : format_engine_report(m);
+  if (!m.units.empty())
+    throw std::logic_error("engine " + m.model + " reports units but registered no merger");
   return m;
-}
-
-std::string format_engine_report(const EngineReport& r) {
-  std::string o = fmt::format("model {}  elapsed {} cycles  clock {} Hz\n", r.model,
-                              r.elapsed_cycles, r.clock_hz);
-  for (const auto& [path, u] : r.units) {
-    o += fmt::format("{:<40} busy {:>14}  utilization {:.6f}\n", path, u.busy_cycles,
-                     u.utilization);
-  }
-  const auto stack = [&](const char* name, const StackTraffic& t) {
-    o += fmt::format("{} stack  spills {}  fills {}  offchip read {} B  write {} B  stall {} cycles\n",
-                     name, t.spills, t.fills, t.offchip_read_bytes, t.offchip_write_bytes,
-                     t.stall_cycles);
-  };
-  stack("cp", r.cp);
-  stack("path", r.path);
-  o += fmt::format("host interface {} B\n", r.host_interface_bytes);
-  return o;
 }
 
 std::unique_ptr<TraceEngine> make_trace_engine(const EngineSetup& setup, RenderModel& used) {

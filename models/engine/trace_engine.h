@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "golden/intersect.h"
 #include "scene/query.h"
 #include "golden/ray.h"
@@ -47,11 +49,12 @@ struct StackTraffic {
 
 struct UnitUsage {
   std::uint64_t busy_cycles = 0;
-  double utilization = 0.0;  // busy / total cycles, in [0, 1]
+  double utilization = 0.0;  // the engine's figure (the chip: its stats' utilization rule)
 };
 
 // Stack traffic adds across workers (--jobs); a merged run's figures equal one process's.
 StackTraffic& operator+=(StackTraffic& a, const StackTraffic& b);
+StackTraffic operator-(const StackTraffic& a, const StackTraffic& b);
 
 // What an engine adds to report.json and stats.txt after a frame.
 struct EngineReport {
@@ -63,34 +66,29 @@ struct EngineReport {
   // Named event counts of the engine's own model (e.g. a chip unit's skipped operations)
   // for the skip savings (report.h skip_savings); summed across --jobs workers.
   std::map<std::string, std::int64_t> counters;
-  // Simulated cycles the engine ran: the denominator of every unit's utilization. 0 means
-  // "recover it from a unit's busy_cycles / utilization", or with no busy unit "the sum of
-  // the traced rays' cycles" (an engine that runs one ray after another).
-  std::uint64_t elapsed_cycles = 0;
+  std::uint64_t elapsed_cycles = 0;   // simulated cycles the engine ran (golden: 0)
   std::string stats_text;             // the engine's own stats.txt section
-  // Opaque bytes for the engine's text merger (below); carried from the workers unchanged.
+  // The engine's statistics as data, for its merger (below); carried from the workers.
   std::string state;
 };
 
-// How an engine's workers' texts become one (--jobs). An engine whose stats_text is a dump
-// of its own statistics registers one (keyed by EngineReport::model) so that the merged
-// stats.txt equals one process's; it may carry what it needs in EngineReport::state.
-using EngineTextMerger = std::function<std::string(const std::vector<EngineReport>& parts)>;
-void register_engine_text_merger(const std::string& model, EngineTextMerger merger);
+// The report as JSON (report.json's `units` and `host_interface` are these members) and
+// back: --jobs workers send their reports to the parent in this form.
+nlohmann::json to_json(const EngineReport& report);
+EngineReport engine_report_from_json(const nlohmann::json& j);
+
+// How the reports of an engine's workers become one (--jobs): an engine with units or its
+// own statistics registers one (keyed by EngineReport::model), which recomputes every
+// derived figure from the merged statistics (EngineReport::state), so the merged report
+// equals that of one process tracing the same rays one after another.
+using EngineMerger = std::function<EngineReport(const std::vector<EngineReport>& parts)>;
+void register_engine_merger(const std::string& model, EngineMerger merger);
 
 // Merges the reports of worker processes that traced disjoint tiles of one frame
-// (--jobs N). Counters and busy cycles add; per-unit utilization is recomputed as
-// (sum of busy cycles) / (sum of the workers' elapsed cycles), so it equals the figure of
-// one process that traced the same rays one after another (an engine computes its own
-// utilization the same way: busy_cycles / elapsed_cycles). ray_cycles[i] is worker i's
-// summed ray cycles (used where its elapsed_cycles is 0). The engine text is kept when
-// every worker wrote the same text; otherwise the model's registered text merger makes it,
-// and without one it is rebuilt from the merged numbers (format_engine_report).
-EngineReport merge_engine_reports(const std::vector<EngineReport>& parts,
-                                  const std::vector<std::uint64_t>& ray_cycles);
-// The merged numbers as text (units, stacks, host interface): the engine section of
-// stats.txt when the workers' own texts differ.
-std::string format_engine_report(const EngineReport& report);
+// (--jobs N) with the model's registered merger; without one (golden) counters add and
+// the engine text is kept, and a report with units is a std::logic_error (its utilization
+// cannot be recomputed without the engine's rule).
+EngineReport merge_engine_reports(const std::vector<EngineReport>& parts);
 
 class TraceEngine {
  public:

@@ -25,6 +25,7 @@
 #include <unistd.h>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "render/image_io.h"
 #include "scene/output_file.h"
@@ -109,56 +110,16 @@ void send_tile(int fd, const TileResult& t) {
   write_all(fd, buf.data(), buf.size());
 }
 
+// The worker's engine report in its JSON form (to_json(EngineReport): what report.json
+// serializes of it, plus the engine's statistics for the merger).
 void send_end(int fd, const EngineReport& r) {
   std::string buf;
   put(buf, kEnd);
-  put_string(buf, r.model);
-  put(buf, r.clock_hz);
-  put(buf, static_cast<std::uint64_t>(r.units.size()));
-  for (const auto& [path, u] : r.units) {
-    put_string(buf, path);
-    put(buf, u.busy_cycles);
-    put(buf, u.utilization);
-  }
-  put(buf, r.cp);
-  put(buf, r.path);
-  put(buf, r.host_interface_bytes);
-  put(buf, static_cast<std::uint64_t>(r.counters.size()));
-  for (const auto& [name, n] : r.counters) {
-    put_string(buf, name);
-    put(buf, n);
-  }
-  put(buf, r.elapsed_cycles);
-  put_string(buf, r.stats_text);
-  put_string(buf, r.state);
+  put_string(buf, to_json(r).dump());
   write_all(fd, buf.data(), buf.size());
 }
 
-EngineReport receive_end(int fd) {
-  EngineReport r;
-  r.model = get_string(fd);
-  r.clock_hz = get<double>(fd);
-  const auto units = get<std::uint64_t>(fd);
-  for (std::uint64_t i = 0; i < units; ++i) {
-    const std::string path = get_string(fd);
-    UnitUsage u;
-    u.busy_cycles = get<std::uint64_t>(fd);
-    u.utilization = get<double>(fd);
-    r.units[path] = u;
-  }
-  r.cp = get<StackTraffic>(fd);
-  r.path = get<StackTraffic>(fd);
-  r.host_interface_bytes = get<std::int64_t>(fd);
-  const auto counters = get<std::uint64_t>(fd);
-  for (std::uint64_t i = 0; i < counters; ++i) {
-    const std::string name = get_string(fd);
-    r.counters[name] = get<std::int64_t>(fd);
-  }
-  r.elapsed_cycles = get<std::uint64_t>(fd);
-  r.stats_text = get_string(fd);
-  r.state = get_string(fd);
-  return r;
-}
+EngineReport receive_end(int fd) { return engine_report_from_json(nlohmann::json::parse(get_string(fd))); }
 
 // Tiles are dealt as workers free up: each takes the next untaken tile from a counter in
 // memory shared by the forks (centre tiles first: deal_order), so no worker idles while
@@ -227,7 +188,6 @@ struct Worker {
   bool ended = false;
   std::string error;
   EngineReport report;
-  std::uint64_t ray_cycles = 0;
 };
 
 void stop_workers(std::vector<Worker>& workers) {
@@ -335,7 +295,6 @@ void render_parallel(const RunConfig& config, const EngineSetup& setup, int jobs
               !read_all(w.fd, t.pixels.data(), t.pixels.size() * sizeof(PixelSample))) {
             throw std::runtime_error("worker pipe: bad tile record");
           }
-          w.ray_cycles += t.stats.cycles;
           run.frame.merge(t);
           if (progress != nullptr) progress->update(run.frame);
         } else if (type == kEnd) {
@@ -360,12 +319,8 @@ void render_parallel(const RunConfig& config, const EngineSetup& setup, int jobs
     throw std::runtime_error(message);
   }
   std::vector<EngineReport> reports;
-  std::vector<std::uint64_t> cycles;
-  for (const Worker& w : workers) {
-    reports.push_back(w.report);
-    cycles.push_back(w.ray_cycles);
-  }
-  run.engine = merge_engine_reports(reports, cycles);
+  for (const Worker& w : workers) reports.push_back(w.report);
+  run.engine = merge_engine_reports(reports);
 }
 
 void write_text(const std::string& path, const std::string& text) {

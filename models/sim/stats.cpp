@@ -29,7 +29,7 @@ nlohmann::json stat_json(const Stat& stat) {
   return {{"unit", stat.unit()}, {"description", stat.description()}};
 }
 
-// The text of each kind from its values: the members' write_text and merged_text share it.
+// The text of each kind of stat from its values (text_of_state).
 void formula_text(std::ostream& os, const std::string& name, double v,
                   const std::string& description, const std::string& unit) {
   std::ostringstream value;
@@ -75,20 +75,69 @@ nlohmann::json Scalar::to_json() const {
   return j;
 }
 
-void Scalar::write_text(std::ostream& os, const std::string& prefix) const {
-  write_line(os, prefix + name(), value_, description(), unit());
+
+namespace {
+
+double eval_utilization(const FormulaInputs& in) {
+  return in.scalar("busy_cycles") / in.elapsed_cycles();
+}
+double eval_per_ray(const FormulaInputs& in) { return in.scalar("cycles") / in.scalar("rays"); }
+double eval_hit_rate(const FormulaInputs& in) {
+  const double hits = in.scalar("onchip_hits");
+  return hits / (hits + in.scalar("misses"));
+}
+
+// Every formula rule, so a state's formulas can be recomputed in a process with no modules.
+const FormulaRule kRules[] = {
+    {"utilization", eval_utilization},
+    {"per_ray", eval_per_ray},
+    {"hit_rate", eval_hit_rate},
+};
+
+const FormulaRule& rule_named(const std::string& name) {
+  for (const FormulaRule& r : kRules)
+    if (name == r.name) return r;
+  throw std::logic_error("stats: no formula rule '" + name + "'");
+}
+
+// A live group's scalars as formula inputs.
+class GroupInputs : public FormulaInputs {
+ public:
+  explicit GroupInputs(const Group& g) : g_(g) {}
+  double scalar(const std::string& name) const override {
+    const auto* s = dynamic_cast<const Scalar*>(g_.find(name));
+    return s ? static_cast<double>(s->value()) : 0.0;
+  }
+  double elapsed_cycles() const override { return g_.registry().elapsed_cycles(); }
+
+ private:
+  const Group& g_;
+};
+
+}  // namespace
+
+const FormulaRule& utilization_rule() { return kRules[0]; }
+const FormulaRule& per_ray_rule() { return kRules[1]; }
+const FormulaRule& hit_rate_rule() { return kRules[2]; }
+
+double evaluate(const FormulaRule& rule, const FormulaInputs& in) {
+  const double v = rule.eval(in);
+  return std::isfinite(v) ? v : 0.0;
+}
+
+double StateInputs::scalar(const std::string& name) const {
+  for (const nlohmann::json& s : group_)
+    if (s["name"] == name && s["kind"] == "scalar") return s["value"].get<double>();
+  return 0.0;
 }
 
 Formula::Formula(Group& group, std::string name, std::string unit, std::string description,
-                 std::function<double()> formula)
+                 const FormulaRule& rule)
     : Stat(group, std::move(name), std::move(unit), std::move(description)),
-      formula_(std::move(formula)) {}
+      group_(group),
+      rule_(rule) {}
 
-double Formula::value() const {
-  const double v = formula_();
-  // 0/0 of an idle unit: report 0 so stats.json stays valid JSON (no NaN).
-  return std::isfinite(v) ? v : 0.0;
-}
+double Formula::value() const { return evaluate(rule_, GroupInputs(group_)); }
 
 nlohmann::json Formula::to_json() const {
   nlohmann::json j = stat_json(*this);
@@ -96,9 +145,6 @@ nlohmann::json Formula::to_json() const {
   return j;
 }
 
-void Formula::write_text(std::ostream& os, const std::string& prefix) const {
-  formula_text(os, prefix + name(), value(), description(), unit());
-}
 
 Histogram::Histogram(Group& group, std::string name, std::string unit,
                      std::string description, std::int64_t bucket_width, int bucket_count)
@@ -131,10 +177,6 @@ nlohmann::json Histogram::to_json() const {
   return j;
 }
 
-void Histogram::write_text(std::ostream& os, const std::string& prefix) const {
-  histogram_text(os, prefix + name(), description(), unit(), count_, sum_, min_, max_,
-                 bucket_width_, buckets_);
-}
 
 void Histogram::reset() {
   std::fill(buckets_.begin(), buckets_.end(), 0);
@@ -169,11 +211,7 @@ nlohmann::json Registry::to_json() const {
   return j;
 }
 
-void Registry::write_text(std::ostream& os) const {
-  os << kBegin;
-  for (const Group* g : groups_) g->write_text(os);
-  os << kEnd;
-}
+void Registry::write_text(std::ostream& os) const { os << text_of_state(state()); }
 
 void Registry::dump(const std::string& dir) const {
   std::filesystem::create_directories(dir);
@@ -194,61 +232,37 @@ nlohmann::json Registry::state() const {
       nlohmann::json j = s->to_json();
       j["name"] = s->name();
       if (dynamic_cast<const Scalar*>(s)) j["kind"] = "scalar";
-      else if (dynamic_cast<const Formula*>(s)) j["kind"] = "formula";
+      else if (const auto* f = dynamic_cast<const Formula*>(s)) {
+        j["kind"] = "formula";
+        j["rule"] = f->rule().name;
+      }
       else if (dynamic_cast<const Histogram*>(s)) j["kind"] = "histogram";
       else throw std::logic_error("stats: unknown kind of stat " + g->path() + "." + s->name());
       stats.push_back(std::move(j));
     }
-    groups.push_back({{"path", g->path()}, {"stats", std::move(stats)}});
+    groups.push_back({{"path", g->path()}, {"role", g->role()}, {"stats", std::move(stats)}});
   }
   return groups;
 }
 
-namespace {
-
-// A merged group's scalar by name (0 when the group has none: the formulas' inputs).
-double merged_scalar(const std::vector<nlohmann::json>& merged, const std::string& name) {
-  for (const nlohmann::json& s : merged)
-    if (s["name"] == name && s["kind"] == "scalar") return s["value"].get<double>();
-  return 0.0;
-}
-
-// The formulas' definitions over merged inputs: the same expressions as the modules'
-// Formulas (unit.h, controller.h, swap_stack.h), so one process's value comes back.
-double merged_formula(const std::string& path, const std::string& name,
-                      const std::vector<nlohmann::json>& merged, double elapsed) {
-  if (name == "utilization") return merged_scalar(merged, "busy_cycles") / elapsed;
-  if (name == "mean_cycles_per_ray")
-    return merged_scalar(merged, "cycles") / merged_scalar(merged, "rays");
-  if (name == "hit_rate") {
-    const double hits = merged_scalar(merged, "onchip_hits");
-    return hits / (hits + merged_scalar(merged, "misses"));
-  }
-  throw std::logic_error("stats: no merge rule for formula " + path + "." + name);
-}
-
-}  // namespace
-
-std::string merged_text(const std::vector<nlohmann::json>& states,
-                        const std::vector<std::uint64_t>& elapsed_cycles) {
+nlohmann::json merge_states(const std::vector<nlohmann::json>& states,
+                            const std::vector<std::uint64_t>& elapsed_cycles) {
   if (states.empty()) throw std::logic_error("stats: nothing to merge");
   if (elapsed_cycles.size() != states.size())
     throw std::logic_error("stats: one elapsed figure per state expected");
   double elapsed = 0.0;
   for (const std::uint64_t e : elapsed_cycles) elapsed += static_cast<double>(e);
-  std::ostringstream os;
-  os << kBegin;
-  const nlohmann::json& first = states.front();
-  for (std::size_t g = 0; g < first.size(); ++g) {
-    const std::string path = first[g]["path"].get<std::string>();
-    std::vector<nlohmann::json> merged = first[g]["stats"].get<std::vector<nlohmann::json>>();
+  nlohmann::json merged = states.front();
+  for (std::size_t g = 0; g < merged.size(); ++g) {
+    const std::string path = merged[g]["path"].get<std::string>();
+    nlohmann::json& stats = merged[g]["stats"];
     for (std::size_t p = 1; p < states.size(); ++p) {
       const nlohmann::json& other = states[p];
-      if (other.size() != first.size() || other[g]["path"] != path ||
-          other[g]["stats"].size() != merged.size())
+      if (other.size() != merged.size() || other[g]["path"] != path ||
+          other[g]["stats"].size() != stats.size())
         throw std::logic_error("stats: states of different elaborations (" + path + ")");
-      for (std::size_t i = 0; i < merged.size(); ++i) {
-        nlohmann::json& m = merged[i];
+      for (std::size_t i = 0; i < stats.size(); ++i) {
+        nlohmann::json& m = stats[i];
         const nlohmann::json& o = other[g]["stats"][i];
         if (o["name"] != m["name"] || o["kind"] != m["kind"])
           throw std::logic_error("stats: states of different elaborations (" + path + ")");
@@ -273,16 +287,28 @@ std::string merged_text(const std::vector<nlohmann::json>& states,
         }
       }
     }
-    const std::string prefix = path + ".";
-    for (const nlohmann::json& m : merged) {
+    // Formulas last, from the merged scalars: a ratio of sums, not a sum of ratios.
+    for (nlohmann::json& m : stats) {
+      if (m["kind"] != "formula") continue;
+      m["value"] = evaluate(rule_named(m["rule"].get<std::string>()), StateInputs(stats, elapsed));
+    }
+  }
+  return merged;
+}
+
+std::string text_of_state(const nlohmann::json& state) {
+  std::ostringstream os;
+  os << kBegin;
+  for (const nlohmann::json& group : state) {
+    const std::string prefix = group["path"].get<std::string>() + ".";
+    for (const nlohmann::json& m : group["stats"]) {
       const std::string name = prefix + m["name"].get<std::string>();
       const std::string description = m["description"].get<std::string>();
       const std::string unit = m["unit"].get<std::string>();
       if (m["kind"] == "scalar") {
         write_line(os, name, m["value"].get<std::int64_t>(), description, unit);
       } else if (m["kind"] == "formula") {
-        const double v = merged_formula(path, m["name"].get<std::string>(), merged, elapsed);
-        formula_text(os, name, std::isfinite(v) ? v : 0.0, description, unit);  // as Formula
+        formula_text(os, name, m["value"].get<double>(), description, unit);
       } else {
         histogram_text(os, name, description, unit, m["count"].get<std::int64_t>(),
                        m["sum"].get<std::int64_t>(), m["min"].get<std::int64_t>(),
@@ -299,8 +325,8 @@ void Registry::reset() {
   for (Group* g : groups_) g->reset();
 }
 
-Group::Group(std::string path, Registry& registry)
-    : path_(std::move(path)), registry_(registry) {
+Group::Group(std::string path, Registry& registry, std::string role)
+    : path_(std::move(path)), registry_(registry), role_(std::move(role)) {
   registry_.add(*this);
 }
 
@@ -330,9 +356,6 @@ nlohmann::json Group::to_json() const {
   return j;
 }
 
-void Group::write_text(std::ostream& os) const {
-  for (const Stat* s : stats_) s->write_text(os, path_ + ".");
-}
 
 void Group::reset() {
   for (Stat* s : stats_) s->reset();

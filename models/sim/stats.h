@@ -32,8 +32,6 @@ class Stat {
 
   // {"value": ..., "unit": ..., "description": ...} (histograms add their buckets).
   virtual nlohmann::json to_json() const = 0;
-  // One or more "name value # description (unit)" lines, prefixed by the group path.
-  virtual void write_text(std::ostream& os, const std::string& prefix) const = 0;
   virtual void reset() = 0;
 
  private:
@@ -43,7 +41,7 @@ class Stat {
 };
 
 // A counter or a running maximum. Integral: cycles, bytes, operations are all counts.
-// Naming rule that merging relies on (merged_text): a running maximum's name starts with
+// Naming rule that merging relies on (merge_states): a running maximum's name starts with
 // "max_" (sample_max); every other Scalar is a count and processes' values add.
 class Scalar : public Stat {
  public:
@@ -63,27 +61,49 @@ class Scalar : public Stat {
   std::int64_t value() const { return value_; }
 
   nlohmann::json to_json() const override;
-  void write_text(std::ostream& os, const std::string& prefix) const override;
   void reset() override { value_ = 0; }
 
  private:
   std::int64_t value_ = 0;
 };
 
-// A derived value, e.g. utilization = busy_cycles / total_cycles, evaluated at dump. A
-// division by zero yields 0 (an idle unit has utilization 0, not NaN, in stats.json).
+// What a Formula's value is made of: its group's scalars (0 for a name the group does not
+// have) and the simulated cycles so far.
+class FormulaInputs {
+ public:
+  virtual ~FormulaInputs() = default;
+  virtual double scalar(const std::string& name) const = 0;
+  virtual double elapsed_cycles() const = 0;
+};
+
+// A derived value declared once: the same rule computes it from live statistics
+// (Formula::value) and again from the merged statistics of --jobs workers (merge_states),
+// as gem5's statistics::Formula is recomputed after a merge, never summed.
+struct FormulaRule {
+  const char* name;  // names the rule in Registry::state()
+  double (*eval)(const FormulaInputs& in);
+};
+// The rules there are (a new formula adds its rule to the table in stats.cpp):
+const FormulaRule& utilization_rule();  // busy_cycles / simulated cycles
+const FormulaRule& per_ray_rule();      // cycles / rays
+const FormulaRule& hit_rate_rule();     // onchip_hits / (onchip_hits + misses)
+// A rule's value, 0 where it is not finite (an idle unit's 0/0: stats.json stays JSON).
+double evaluate(const FormulaRule& rule, const FormulaInputs& in);
+
+// A derived value of its group, evaluated at dump time by its rule.
 class Formula : public Stat {
  public:
   Formula(Group& group, std::string name, std::string unit, std::string description,
-          std::function<double()> formula);
+          const FormulaRule& rule);
   double value() const;
+  const FormulaRule& rule() const { return rule_; }
 
   nlohmann::json to_json() const override;
-  void write_text(std::ostream& os, const std::string& prefix) const override;
   void reset() override {}
 
  private:
-  std::function<double()> formula_;
+  const Group& group_;
+  const FormulaRule& rule_;
 };
 
 // Fixed-width buckets [0, width), [width, 2 width), ... plus an overflow bucket, with count,
@@ -103,7 +123,6 @@ class Histogram : public Stat {
   std::int64_t bucket_width() const { return bucket_width_; }
 
   nlohmann::json to_json() const override;
-  void write_text(std::ostream& os, const std::string& prefix) const override;
   void reset() override;
 
  private:
@@ -122,49 +141,72 @@ class Registry {
   const std::vector<Group*>& groups() const { return groups_; }
   const Group* find(const std::string& path) const;
 
+  // The simulated cycles so far, the formulas' elapsed_cycles (the chip's Top sets it to
+  // sc_time_stamp() / clock period); 0 until set.
+  void set_clock(std::function<double()> elapsed_cycles) { clock_ = std::move(elapsed_cycles); }
+  double elapsed_cycles() const { return clock_ ? clock_() : 0.0; }
+
   // {"<group path>": {"<stat>": {...}}} in registration order of groups and stats.
   nlohmann::json to_json() const;
-  void write_text(std::ostream& os) const;
+  void write_text(std::ostream& os) const;  // text_of_state(state())
   // Writes DIR/stats.json and DIR/stats.txt (creating DIR). Throws std::runtime_error.
   void dump(const std::string& dir) const;
   void reset();
 
-  // The registry as data a process that did not elaborate can merge (--jobs workers send it
-  // to the parent): [{"path", "stats": [{"name", "unit", "description", "kind", ...}]}] in
-  // registration order; kind "scalar" {value}, "formula" {value}, "histogram" {count, sum,
-  // min, max, bucket_width, buckets}.
+  // The registry as data a process that did not elaborate can merge and print (--jobs
+  // workers send it to the parent): [{"path", "role", "stats": [{"name", "unit",
+  // "description", "kind", ...}]}] in registration order; kind "scalar" {value}, "formula"
+  // {value, rule}, "histogram" {count, sum, min, max, bucket_width, buckets}.
   nlohmann::json state() const;
 
  private:
   std::vector<Group*> groups_;
+  std::function<double()> clock_;
 };
 
-// The stats.txt text (Registry::write_text) of one process that ran, one after another,
-// the rays that the processes of `states` (Registry::state of each, same elaboration) ran
-// apart: counts and histogram buckets add, "max_" scalars and histogram maxima take the
-// maximum (minima the minimum over processes with samples), and formulas are recomputed
-// from the merged values: utilization's denominator, the simulated cycles, is the sum of
-// `elapsed_cycles` (one per state). Throws std::logic_error for states of different
-// elaborations or a formula without a merge rule (mean_cycles_per_ray, hit_rate and
-// utilization have one: a new formula must add its rule here).
-std::string merged_text(const std::vector<nlohmann::json>& states,
-                        const std::vector<std::uint64_t>& elapsed_cycles);
+// The state of one process that ran, one after another, the rays that the processes of
+// `states` (Registry::state of each, same elaboration) ran apart: counts and histogram
+// buckets add, "max_" scalars and histogram maxima take the maximum (minima the minimum
+// over processes with samples), and every formula is recomputed by its rule from the
+// merged values, its simulated cycles the sum of `elapsed_cycles` (one per state). Throws
+// std::logic_error for states of different elaborations.
+nlohmann::json merge_states(const std::vector<nlohmann::json>& states,
+                            const std::vector<std::uint64_t>& elapsed_cycles);
+// stats.txt's text of a state (gem5's layout, between its begin and end lines).
+std::string text_of_state(const nlohmann::json& state);
+// A formula's inputs from one group of a state (a "stats" array) and the simulated cycles.
+class StateInputs : public FormulaInputs {
+ public:
+  StateInputs(const nlohmann::json& group, double elapsed_cycles)
+      : group_(group), elapsed_(elapsed_cycles) {}
+  double scalar(const std::string& name) const override;
+  double elapsed_cycles() const override { return elapsed_; }
+
+ private:
+  const nlohmann::json& group_;
+  double elapsed_;
+};
 
 class Group {
  public:
-  explicit Group(std::string path, Registry& registry = Registry::global());
+  // `role` says what the module is to readers of a state that have no objects (the engine
+  // report finds the stacks and the host interface by it): "" for most.
+  explicit Group(std::string path, Registry& registry = Registry::global(), std::string role = "");
+  Group(std::string path, std::string role)
+      : Group(std::move(path), Registry::global(), std::move(role)) {}
   ~Group();
   Group(const Group&) = delete;
   Group& operator=(const Group&) = delete;
 
   const std::string& path() const { return path_; }
+  const std::string& role() const { return role_; }
+  const Registry& registry() const { return registry_; }
   const std::vector<Stat*>& stats() const { return stats_; }
   const Stat* find(const std::string& name) const;
   // Throws std::logic_error when `name` is not a Scalar of this group (tests use this).
   std::int64_t scalar(const std::string& name) const;
 
   nlohmann::json to_json() const;
-  void write_text(std::ostream& os) const;
   void reset();
 
  private:
@@ -173,6 +215,7 @@ class Group {
 
   std::string path_;
   Registry& registry_;
+  std::string role_;
   std::vector<Stat*> stats_;
 };
 

@@ -70,11 +70,8 @@ class Unit : public sc_core::sc_module {
   stats::Group stats_;
   stats::Scalar operations_{stats_, "operations", "count", "operations performed"};
   stats::Scalar busy_cycles_{stats_, "busy_cycles", "cycle", "cycles spent operating"};
-  stats::Formula utilization_{stats_, "utilization", "ratio",
-                              "busy cycles / simulated cycles", [this] {
-                                return static_cast<double>(busy_cycles_.value()) /
-                                       (sc_core::sc_time_stamp() / clock_period_);
-                              }};
+  stats::Formula utilization_{stats_, "utilization", "ratio", "busy cycles / simulated cycles",
+                              stats::utilization_rule()};
 };
 
 // A plain LT payload: no byte enables, one streaming burst of `bytes`.

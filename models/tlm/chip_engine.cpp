@@ -100,21 +100,49 @@ void overlay(YAML::Node& root, const std::string& key, const std::string& value,
   node[parts.back()] = value;
 }
 
-std::int64_t scalar_or_zero(const sim::stats::Group& g, const char* name) {
-  const auto* s = dynamic_cast<const sim::stats::Scalar*>(g.find(name));
-  return s ? s->value() : 0;
+// A scalar of one group of a stats state, 0 when the group has none.
+std::int64_t scalar_of(const nlohmann::json& group, const char* name) {
+  for (const nlohmann::json& s : group["stats"])
+    if (s["name"] == name && s["kind"] == "scalar") return s["value"].get<std::int64_t>();
+  return 0;
 }
 
-bool ends_with(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+StackTraffic traffic_of(const nlohmann::json& group) {
+  return {scalar_of(group, "spills"), scalar_of(group, "fills"),
+          scalar_of(group, "offchip_bytes_read"), scalar_of(group, "offchip_bytes_written"),
+          scalar_of(group, "stall_cycles")};
 }
 
-void add_stack(StackTraffic& t, const sim::stats::Group& g) {
-  t.spills += scalar_or_zero(g, "spills");
-  t.fills += scalar_or_zero(g, "fills");
-  t.offchip_read_bytes += scalar_or_zero(g, "offchip_bytes_read");
-  t.offchip_write_bytes += scalar_or_zero(g, "offchip_bytes_written");
-  t.stall_cycles += scalar_or_zero(g, "stall_cycles");
+// The engine report of a stats state (one process's, or the merge of its workers'): every
+// group with busy cycles is a unit (utilization by the stats' own rule), the stacks and the
+// host interface are found by their groups' roles.
+EngineReport report_of_state(const nlohmann::json& state, std::uint64_t elapsed,
+                             const std::string& model, double clock_hz) {
+  EngineReport r;
+  r.model = model;
+  r.clock_hz = clock_hz;
+  r.elapsed_cycles = elapsed;
+  for (const nlohmann::json& g : state) {
+    const std::string path = g["path"].get<std::string>();
+    const std::string role = g["role"].get<std::string>();
+    const sim::stats::StateInputs in(g["stats"], static_cast<double>(elapsed));
+    for (const nlohmann::json& s : g["stats"]) {
+      if (s["name"] == "busy_cycles" && s["kind"] == "scalar")
+        r.units[path] = {s["value"].get<std::uint64_t>(),
+                         sim::stats::evaluate(sim::stats::utilization_rule(), in)};
+    }
+    if (role == ControlPointStack::kRole) r.cp += traffic_of(g);
+    if (role == PathStack::kRole) r.path += traffic_of(g);
+    if (role == HostInterface::kRole)
+      r.host_interface_bytes += scalar_of(g, "bytes_read") + scalar_of(g, "bytes_written");
+    // The chip's own savings of the skip switches (report.h skip_savings), summed over units.
+    for (const char* name : {"pipeline_events", "process_events_replayed", "bezier_cycles_saved",
+                             "polynomial_cycles_saved", "division_cycles_saved"})
+      r.counters[name] += scalar_of(g, name);
+  }
+  r.stats_text = sim::stats::text_of_state(state);
+  r.state = state.dump();
+  return r;
 }
 
 }  // namespace
@@ -210,35 +238,9 @@ void ChipEngine::finish() {
 }
 
 EngineReport ChipEngine::report() const {
-  EngineReport r;
-  r.model = to_string(session_.mode());
-  r.clock_hz = session_.arch().clock_mhz * 1e6;
-  // Utilization over the simulated time of the whole session (every batch), the same
-  // denominator as the model's own utilization formulas.
-  const std::uint64_t elapsed = session_.cycles();
-  r.elapsed_cycles = elapsed;
-  for (const sim::stats::Group* g : sim::stats::Registry::global().groups()) {
-    const std::string& path = g->path();
-    if (dynamic_cast<const sim::stats::Scalar*>(g->find("busy_cycles"))) {
-      UnitUsage u;
-      u.busy_cycles = static_cast<std::uint64_t>(g->scalar("busy_cycles"));
-      u.utilization = elapsed > 0 ? static_cast<double>(u.busy_cycles) / static_cast<double>(elapsed)
-                                  : 0.0;
-      r.units[path] = u;
-    }
-    if (ends_with(path, "control_point_stack")) add_stack(r.cp, *g);
-    if (ends_with(path, "path_stack")) add_stack(r.path, *g);
-    if (ends_with(path, "host_interface"))
-      r.host_interface_bytes += scalar_or_zero(*g, "bytes_read") + scalar_or_zero(*g, "bytes_written");
-    // The chip's own savings of the skip switches (report.h skip_savings), summed over units.
-    for (const char* name : {"pipeline_events", "process_events_replayed", "bezier_cycles_saved",
-                             "polynomial_cycles_saved", "division_cycles_saved"})
-      r.counters[name] += scalar_or_zero(*g, name);
-  }
-  r.stats_text = session_.stats_text();
-  // For the --jobs merger (register_chip_engines): the statistics as data.
-  r.state = sim::stats::Registry::global().state().dump();
-  return r;
+  // Utilization over the simulated time of the whole session (every batch).
+  return report_of_state(sim::stats::Registry::global().state(), session_.cycles(),
+                         to_string(session_.mode()), session_.arch().clock_mhz * 1e6);
 }
 
 InputError input_error(const ArchError& e) {
@@ -274,17 +276,21 @@ ArchParams check_chip_engine(const Scene& scene, const Settings& settings,
 
 void register_chip_engines() {
   for (const RenderModel model : {RenderModel::lt, RenderModel::at}) {
-    // --jobs: the workers' stats dumps merge into the dump of one process tracing every
-    // ray (sim::stats::merged_text); utilization over the workers' summed simulated cycles.
-    register_engine_text_merger(
+    // --jobs: the workers' statistics merge into those of one process tracing every ray
+    // (sim::stats::merge_states: formulas recomputed over the summed simulated cycles), and
+    // the report is made from the merged statistics as ChipEngine::report makes its own.
+    register_engine_merger(
         to_string(timing_mode(model)), [](const std::vector<EngineReport>& parts) {
           std::vector<nlohmann::json> states;
           std::vector<std::uint64_t> elapsed;
+          std::uint64_t total = 0;
           for (const EngineReport& p : parts) {
             states.push_back(nlohmann::json::parse(p.state));
             elapsed.push_back(p.elapsed_cycles);
+            total += p.elapsed_cycles;
           }
-          return sim::stats::merged_text(states, elapsed);
+          return report_of_state(sim::stats::merge_states(states, elapsed), total,
+                                 parts.front().model, parts.front().clock_hz);
         });
     register_trace_engine(model, [model](const EngineSetup& s) -> std::unique_ptr<TraceEngine> {
       ArchParams arch = resolve_arch(s.arch, s.arch_sets);

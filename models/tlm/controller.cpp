@@ -272,15 +272,11 @@ class StackProbe {
       : spills_(scalar(s, "spills")), fills_(scalar(s, "fills")),
         read_(scalar(s, "offchip_bytes_read")), written_(scalar(s, "offchip_bytes_written")),
         stall_(scalar(s, "stall_cycles")) {}
-  ChipStackCounters now() const {
+  StackTraffic now() const {
     return {spills_->value(), fills_->value(), read_->value(), written_->value(),
             stall_->value()};
   }
-  ChipStackCounters since(const ChipStackCounters& b) const {
-    const ChipStackCounters a = now();
-    return {a.spills - b.spills, a.fills - b.fills, a.offchip_read_bytes - b.offchip_read_bytes,
-            a.offchip_write_bytes - b.offchip_write_bytes, a.stall_cycles - b.stall_cycles};
-  }
+  StackTraffic since(const StackTraffic& before) const { return now() - before; }
 
  private:
   static const sim::stats::Scalar* scalar(const SwapStack& s, const char* name) {
@@ -321,7 +317,7 @@ void Controller::run_batch() {
     const Ray& ray = (*rays_)[index];
     tracing_ = rays_before_ + index < static_cast<std::size_t>(traced_rays_);
     const sc_core::sc_time start = qk_.get_current_time();
-    const ChipStackCounters cp_before = cp_probe.now(), path_before = path_probe.now();
+    const StackTraffic cp_before = cp_probe.now(), path_before = path_probe.now();
     ChipRayResult& r = results_.emplace_back();  // filled in place (no copy per ray)
     // The golden scene query with the chip behind its per-(ray, patch) callback: the same
     // candidates in the same order as intersect_scene(..., Units*), which wraps

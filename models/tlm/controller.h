@@ -22,6 +22,7 @@
 #include "tlm/stacks/control_point_stack.h"
 #include "tlm/host_driver.h"
 #include "tlm/host_interface.h"
+#include "engine/trace_engine.h"
 #include "golden/intersect.h"
 #include "tlm/stacks/path_stack.h"
 #include "scene/query.h"
@@ -30,19 +31,12 @@
 
 namespace rbsim::tlm {
 
-// One stack's traffic during one ray (deltas of its stats group).
-struct ChipStackCounters {
-  std::int64_t spills = 0, fills = 0;
-  std::int64_t offchip_read_bytes = 0, offchip_write_bytes = 0;
-  std::int64_t stall_cycles = 0;
-};
-
 // The golden scene query's hit (query.h SceneHit) and what it cost on the chip.
 struct ChipRayResult : SceneHit {
   std::uint64_t cycles = 0;  // from the ray's first chip operation to its last
   RayCounters counters;
   HostCounters host;            // host query work of this ray (BVH), apart from the chip's
-  ChipStackCounters cp, path;   // stack traffic of this ray
+  StackTraffic cp, path;        // stack traffic of this ray
 };
 
 class Controller : public sc_core::sc_module {
@@ -124,10 +118,8 @@ class Controller : public sc_core::sc_module {
                                    "Fig. 4 state-machine steps (one per unit request)"};
   sim::stats::Scalar cycles_{stats_, "cycles", "cycle", "cycles over all rays"};
   sim::stats::Histogram cycles_per_ray_{stats_, "cycles_per_ray", "cycle", "cycles per ray", 1000, 50};
-  sim::stats::Formula mean_cycles_{stats_, "mean_cycles_per_ray", "cycle", "cycles / rays", [this] {
-                                return static_cast<double>(cycles_.value()) /
-                                       static_cast<double>(rays_done_.value());
-                              }};
+  sim::stats::Formula mean_cycles_{stats_, "mean_cycles_per_ray", "cycle", "cycles / rays",
+                                   sim::stats::per_ray_rule()};
 };
 
 }  // namespace rbsim::tlm

@@ -16,7 +16,7 @@ HostInterface::HostInterface(sc_core::sc_module_name name, const HostInterfacePa
       regs_(static_cast<std::size_t>(banks < 1 ? 1 : banks) * reg::kBankStride, 0),
       start_(static_cast<std::size_t>(banks < 1 ? 1 : banks), 0),
       cone_valid_(start_.size(), 0),
-      stats_(this->name()) {
+      stats_(this->name(), kRole) {
   socket.register_b_transport(this, &HostInterface::b_transport);
   for (int b = 0; b < this->banks(); ++b)
     store<std::uint32_t>(static_cast<std::uint64_t>(b) * reg::kBankStride + reg::kId,

@@ -47,6 +47,7 @@ inline constexpr std::uint32_t kIdValue = 0x52425350;  // "RBSP"
 
 class HostInterface : public sc_core::sc_module {
  public:
+  static constexpr const char* kRole = "host_interface";  // its stats group's role
   // banks: one register bank per intersection unit (ArchParams::intersection_units).
   HostInterface(sc_core::sc_module_name name, const HostInterfaceParams& params,
                 sc_core::sc_time clock_period, int banks = 1);

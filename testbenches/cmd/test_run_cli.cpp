@@ -318,7 +318,7 @@ TEST_F(RunCli, JobsGiveTheSameOutputsAsOneProcess) {
     EXPECT_EQ(without_wall(ja), without_wall(jb)) << jobs;
     EXPECT_EQ(jb["model"], model);
     // The whole of stats.txt but the host wall line, the chip's statistics dump too (lt:
-    // merged by the chip engine's text merger, sim::stats::merged_text).
+    // merged by the chip engine's merger, sim::stats::merge_states).
     const std::string sa = without_wall_line(slurp(a / "stats.txt"));
     const std::string sb = without_wall_line(slurp(b / "stats.txt"));
     EXPECT_EQ(sa, sb) << jobs;

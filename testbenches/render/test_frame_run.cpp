@@ -1,5 +1,5 @@
 // The pieces of a multi-process run that must be exact: per-ray histogram bins, the merge
-// of worker engine reports (utilization = summed busy / summed elapsed cycles), merging
+// of worker engine reports (their JSON form and the engine's merger), merging
 // tiles rendered in any order, and the progress line.
 #include <gtest/gtest.h>
 
@@ -9,6 +9,8 @@
 #include "render/progress.h"
 #include "render/renderer.h"
 #include "render/run_config.h"
+#include <nlohmann/json.hpp>
+
 #include "engine/trace_engine.h"
 
 namespace rbsim {
@@ -25,52 +27,47 @@ TEST(FrameRun, HistogramBinsArePowersOfTwo) {
   EXPECT_EQ(histogram_bin(~0ull), kHistogramBins - 1);
 }
 
-TEST(FrameRun, MergedReportsAddCountersAndRecomputeUtilization) {
+TEST(FrameRun, EngineReportsTravelAsJsonAndMergeThroughTheEnginesMerger) {
   EngineReport a, b;
   a.model = b.model = "lt";
   a.clock_hz = b.clock_hz = 1e8;
   a.units["top.box"] = {300, 0.3};
   a.elapsed_cycles = 1000;
   b.units["top.box"] = {100, 0.05};
-  b.units["top.sorter"] = {50, 0.025};
-  b.elapsed_cycles = 0;  // "the sum of the rays' cycles": 2000 below
+  b.elapsed_cycles = 2000;
   a.cp.spills = 2;
-  b.cp.spills = 3;
   b.path.offchip_read_bytes = 64;
   a.host_interface_bytes = 10;
-  b.host_interface_bytes = 5;
+  a.counters["pipeline_events"] = 7;
   a.stats_text = "worker a\n";
-  b.stats_text = "worker b\n";
-  EngineReport m = merge_engine_reports({a, b}, {999, 2000});
-  EXPECT_EQ(m.model, "lt");
-  EXPECT_EQ(m.elapsed_cycles, 3000u);
-  EXPECT_EQ(m.units.at("top.box").busy_cycles, 400u);
-  EXPECT_DOUBLE_EQ(m.units.at("top.box").utilization, 400.0 / 3000.0);
-  EXPECT_DOUBLE_EQ(m.units.at("top.sorter").utilization, 50.0 / 3000.0);
-  EXPECT_EQ(m.cp.spills, 5);
-  EXPECT_EQ(m.path.offchip_read_bytes, 64);
-  EXPECT_EQ(m.host_interface_bytes, 15);
-  // Different worker texts cannot be merged: the text is rebuilt from the merged numbers.
-  EXPECT_NE(m.stats_text.find("top.box"), std::string::npos) << m.stats_text;
-  EXPECT_NE(m.stats_text.find("busy            400"), std::string::npos) << m.stats_text;
-  // No elapsed figure: recovered from the busiest unit's utilization (300 / 0.15 = 2000).
-  a.elapsed_cycles = 0;
-  a.units["top.box"].utilization = 300.0 / 2000.0;
-  m = merge_engine_reports({a, b}, {999, 2000});
-  EXPECT_EQ(m.elapsed_cycles, 4000u);
-  EXPECT_DOUBLE_EQ(m.units.at("top.box").utilization, 400.0 / 4000.0);
-  // A registered merger makes the text from the workers' reports and opaque state.
   a.state = "1";
   b.state = "2";
-  register_engine_text_merger("lt", [](const std::vector<EngineReport>& parts) {
-    std::string text = "merged";
-    for (const EngineReport& p : parts) text += " " + p.state;
-    return text;
+  // The --jobs pipe carries the JSON form: it reads back to the same report.
+  const EngineReport back = engine_report_from_json(to_json(a));
+  EXPECT_EQ(to_json(back), to_json(a));
+  EXPECT_EQ(back.units.at("top.box").busy_cycles, 300u);
+  EXPECT_EQ(back.cp.spills, 2);
+  EXPECT_EQ(back.counters.at("pipeline_events"), 7);
+  // An engine with units merges through its own merger (the chip: sim::stats rules).
+  EXPECT_THROW(merge_engine_reports({a, b}), std::logic_error);
+  register_engine_merger("lt", [](const std::vector<EngineReport>& parts) {
+    EngineReport m = parts.front();
+    m.stats_text = "merged";
+    for (const EngineReport& p : parts) m.stats_text += " " + p.state;
+    return m;
   });
-  EXPECT_EQ(merge_engine_reports({a, b}, {999, 2000}).stats_text, "merged 1 2");
-  register_engine_text_merger("lt", {});
+  EXPECT_EQ(merge_engine_reports({a, b}).stats_text, "merged 1 2");
+  register_engine_merger("lt", {});
+  // Without units (golden): counters and traffic add, the one text is kept.
+  a.units.clear();
+  b.units.clear();
   b.stats_text = a.stats_text;
-  EXPECT_EQ(merge_engine_reports({a, b}, {999, 2000}).stats_text, "worker a\n");
+  b.cp.spills = 3;
+  const EngineReport m = merge_engine_reports({a, b});
+  EXPECT_EQ(m.cp.spills, 5);
+  EXPECT_EQ(m.path.offchip_read_bytes, 64);
+  EXPECT_EQ(m.elapsed_cycles, 3000u);
+  EXPECT_EQ(m.stats_text, "worker a\n");
 }
 
 TEST(FrameRun, TilesMergedInAnyOrderGiveTheSameFrame) {

@@ -33,17 +33,43 @@ TEST(Stats, ScalarCountsAndTracksMaximum) {
 
 TEST(Stats, FormulaIsEvaluatedAtDumpNotAtDefinition) {
   Registry registry;
+  double cycles = 0.0;
+  registry.set_clock([&] { return cycles; });
   Group g("top.unit", registry);
   Scalar busy(g, "busy_cycles", "cycle", "busy");
-  Scalar total(g, "total_cycles", "cycle", "total");
-  Formula util(g, "utilization", "ratio", "busy / total", [&] {
-    return static_cast<double>(busy.value()) / static_cast<double>(total.value());
-  });
+  Formula util(g, "utilization", "ratio", "busy / simulated", utilization_rule());
   EXPECT_EQ(util.value(), 0.0);  // 0/0 of an idle unit is reported as 0, not NaN
   busy += 25;
-  total += 100;
+  cycles = 100.0;
   EXPECT_DOUBLE_EQ(util.value(), 0.25);
   EXPECT_DOUBLE_EQ(registry.to_json()["top.unit"]["utilization"]["value"].get<double>(), 0.25);
+}
+
+// Two processes' states merge into one process's: counts add, maxima take the maximum, and
+// a formula is its rule over the merged values (a ratio of sums, not a sum of ratios).
+TEST(Stats, MergedStatesRecomputeFormulasByTheirRule) {
+  auto state_of = [](std::int64_t busy_cycles, std::int64_t depth, double cycles) {
+    Registry registry;
+    registry.set_clock([cycles] { return cycles; });
+    Group g("top.unit", registry, "a_role");
+    Scalar busy(g, "busy_cycles", "cycle", "busy");
+    Scalar max_depth(g, "max_depth", "entry", "deepest");
+    Formula util(g, "utilization", "ratio", "busy / simulated", utilization_rule());
+    busy += busy_cycles;
+    max_depth.sample_max(depth);
+    return registry.state();
+  };
+  const nlohmann::json a = state_of(30, 4, 100.0), b = state_of(10, 9, 300.0);
+  EXPECT_EQ(a[0]["role"], "a_role");
+  const nlohmann::json m = merge_states({a, b}, {100, 300});
+  const StateInputs in(m[0]["stats"], 400.0);
+  EXPECT_EQ(in.scalar("busy_cycles"), 40.0);
+  EXPECT_EQ(m[0]["stats"][1]["value"], 9);  // max_ takes the maximum
+  EXPECT_DOUBLE_EQ(m[0]["stats"][2]["value"].get<double>(), 40.0 / 400.0);
+  EXPECT_DOUBLE_EQ(evaluate(utilization_rule(), in), 40.0 / 400.0);
+  // The text of a state is the text of the registry it came from.
+  EXPECT_NE(text_of_state(m).find("top.unit.utilization"), std::string::npos);
+  EXPECT_THROW(merge_states({a, nlohmann::json::array()}, {1, 1}), std::logic_error);
 }
 
 TEST(Stats, HistogramBucketsAndSummary) {

@@ -116,7 +116,7 @@ TEST(ChipSession, PerRayStackTrafficAddsUpToTheStackStats) {
   const ArchParams arch = resolve_arch("small_stack");
   ChipSession session(scene, IntersectParams{}, arch, TimingMode::lt);
   const std::vector<ChipRayResult> out = session.run(grid(12));
-  ChipStackCounters cp, path;
+  StackTraffic cp, path;
   for (const ChipRayResult& r : out) {
     cp.spills += r.cp.spills;
     cp.fills += r.cp.fills;
@@ -180,9 +180,12 @@ TEST(ChipEngine, TracesBatchesAndReportsUnitsAndStacks) {
   // The --jobs merger: one process's state merges to its own text (every formula has a
   // rule), and two equal halves merge to counts that add, maxima and formulas that stay.
   const nlohmann::json state = nlohmann::json::parse(rep.state);
-  EXPECT_EQ(sim::stats::merged_text({state}, {rep.elapsed_cycles}), rep.stats_text);
-  const std::string twice =
-      sim::stats::merged_text({state, state}, {rep.elapsed_cycles, rep.elapsed_cycles});
+  const auto merged_text = [](const std::vector<nlohmann::json>& states,
+                              const std::vector<std::uint64_t>& elapsed) {
+    return sim::stats::text_of_state(sim::stats::merge_states(states, elapsed));
+  };
+  EXPECT_EQ(merged_text({state}, {rep.elapsed_cycles}), rep.stats_text);
+  const std::string twice = merged_text({state, state}, {rep.elapsed_cycles, rep.elapsed_cycles});
   const auto line = [](const std::string& text, const std::string& name) {
     const std::size_t at = text.find("\n" + name + " ");
     return at == std::string::npos ? std::string("missing")
@@ -207,7 +210,7 @@ TEST(ChipEngine, TracesBatchesAndReportsUnitsAndStacks) {
     EXPECT_EQ(line(twice, same), line(one, same)) << same;
   EXPECT_GT(value(one, "top.control_point_stack.max_depth"), 0.0);
   EXPECT_GT(value(one, "top.control_point_stack.hit_rate"), 0.0);
-  EXPECT_THROW(sim::stats::merged_text({state, nlohmann::json::array()}, {1, 1}), std::logic_error);
+  EXPECT_THROW(merged_text({state, nlohmann::json::array()}, {1, 1}), std::logic_error);
 }
 
 TEST(ArchResolve, BuiltinConfigsAreTheFilesAndBaselineIsTheDefault) {

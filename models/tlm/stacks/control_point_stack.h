@@ -56,7 +56,10 @@ RationalPatch cp_entry_value(const RationalPatch& patch, bool with_factors,
 
 class ControlPointStack : public SwapStack {
  public:
-  using SwapStack::SwapStack;
+  static constexpr const char* kRole = "control_point_stack";
+  ControlPointStack(sc_core::sc_module_name name, const StackParams& params,
+                    sc_core::sc_time clock_period)
+      : SwapStack(name, params, clock_period, kRole) {}
   // Sizes entries for subpatches of `root` in `format` (stack must be empty).
   void configure(const RationalPatch& root, bool with_factors, const ArithFormat& format);
   bool with_factors() const { return with_factors_; }

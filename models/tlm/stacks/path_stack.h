@@ -40,7 +40,9 @@ PathEntry path_entry_value(const PathEntry& entry, const ArithFormat& format);
 
 class PathStack : public SwapStack {
  public:
-  using SwapStack::SwapStack;
+  static constexpr const char* kRole = "path_stack";
+  PathStack(sc_core::sc_module_name name, const StackParams& params, sc_core::sc_time clock_period)
+      : SwapStack(name, params, clock_period, kRole) {}
   void configure(int path_length, int max_depth, const ArithFormat& format);
   int path_length() const { return path_length_; }
   const ArithFormat& format() const { return format_; }

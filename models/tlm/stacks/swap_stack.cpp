@@ -95,13 +95,13 @@ double EntryNumbers::decode(const std::uint8_t* in) const {
 }
 
 SwapStack::SwapStack(sc_core::sc_module_name name, const StackParams& params,
-                     sc_core::sc_time clock_period)
+                     sc_core::sc_time clock_period, const char* role)
     : sc_core::sc_module(name),
       memory("memory"),
       target("target"),
       params_(params),
       clock_period_(clock_period),
-      stats_(this->name()) {
+      stats_(this->name(), role) {
   target.bind(*this);
 }
 

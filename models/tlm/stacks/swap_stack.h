@@ -75,8 +75,9 @@ struct EntryNumbers {
 
 class SwapStack : public sc_core::sc_module, public StackIf {
  public:
+  // `role` names the kind of stack in its stats group (sim::stats::Group::role).
   SwapStack(sc_core::sc_module_name name, const StackParams& params,
-            sc_core::sc_time clock_period);
+            sc_core::sc_time clock_period, const char* role);
 
   tlm_utils::simple_initiator_socket<SwapStack> memory;  // to OffchipMemory
   sc_core::sc_export<StackIf> target;                     // from the Controller
@@ -145,10 +146,7 @@ class SwapStack : public sc_core::sc_module, public StackIf {
   sim::stats::Scalar stall_cycles_{stats_, "stall_cycles", "cycle",
                               "cycles the caller waited for spill and fill bursts"};
   sim::stats::Formula hit_rate_{stats_, "hit_rate", "ratio", "on-chip hits / (hits + misses)",
-                           [this] {
-                             return static_cast<double>(onchip_hits_.value()) /
-                                    static_cast<double>(onchip_hits_.value() + misses_.value());
-                           }};
+                                sim::stats::hit_rate_rule()};
 };
 
 }  // namespace rbsim::tlm
