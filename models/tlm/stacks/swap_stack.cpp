@@ -144,9 +144,11 @@ void SwapStack::access_top(const char* what, sc_core::sc_time& delay) {
          delay, false);
   } else {
     ++onchip_hits_;
-    // AT: the top entry may belong to a prefetch block still on its way.
-    if (mode_ == TimingMode::at && onchip_count_ <= prefetched_)
-      stall_until(prefetch_ready_ - sc_core::sc_time_stamp(), delay);
+    // AT: the top entry may belong to a prefetch block still on its way (sc_time is
+    // unsigned: a block that has landed already costs nothing, not a wrapped difference).
+    const sc_core::sc_time now = sc_core::sc_time_stamp();
+    if (mode_ == TimingMode::at && onchip_count_ <= prefetched_ && prefetch_ready_ > now)
+      stall_until(prefetch_ready_ - now, delay);
   }
 }
 

@@ -273,6 +273,26 @@ TEST(PathStack, LowWatermarkPrefetchAvoidsMisses) {
   EXPECT_EQ(g.scalar("stall_cycles"), 2 * (10 + 6));
 }
 
+// AT: popping 4 prefetches the block (1, 2) in the background; once it has landed, reading
+// its entries costs no stall (it once cost a wrapped sc_time difference, ~1e17 cycles).
+TEST(PathStack, AtPrefetchThatHasLandedCostsNoStall) {
+  auto bench = elaborate(stack_params(2, 1, 2, 0, 0), stack_params(4, 2, 4, 2, 4096));
+  PathStack& s = bench->path;
+  s.set_timing(TimingMode::at);
+  s.configure(4, 12, kFp64);
+  sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
+  for (int i = 1; i <= 6; ++i) push_path(s, path_entry(i), delay);
+  for (int i = 6; i >= 4; --i) EXPECT_TRUE(pop_path(s, delay) == path_entry(i));
+  const sim::stats::Group& g = s.stats();
+  ASSERT_EQ(g.scalar("fills"), 1);
+  const std::int64_t stalls = g.scalar("stall_cycles");
+  sc_core::sc_start(kPeriod * 1000.0);  // the block lands
+  delay = sc_core::SC_ZERO_TIME;
+  for (int i = 3; i >= 1; --i) EXPECT_TRUE(pop_path(s, delay) == path_entry(i));
+  EXPECT_EQ(g.scalar("stall_cycles"), stalls);
+  EXPECT_EQ(delay, sc_core::SC_ZERO_TIME);
+}
+
 // onchip 2, block 1, high 2: pushes 3, 4 and 5 spill one 778-byte bicubic entry with
 // factors each (10 + ceil(778 / 4) = 205 cycles); the patches come back bit for bit.
 TEST(ControlPointStack, PatchesRoundTripBitExactThroughOffchipMemory) {
