@@ -4,6 +4,7 @@
 # SystemC benches need: a process elaborates a model only once).
 #   rbsim_add_gtest(NAME SOURCES a.cpp b.cpp LIBS rbsim::golden [LABEL unit|stress|cli]
 #                   [SYSTEMC] [CLI])
+#   (labels: unit, cli, stress, bad_input)
 # SYSTEMC executables link SystemC and define sc_main (sc_gtest_main.cpp). CLI tests run the
 # real executable (testbenches/common/cli_harness.h): RBSIM_EXE from ctest, else the path
 # compiled in as RBSIM_EXE_DEFAULT. Every test sees RBSIM_SOURCE_DIR / RBSIM_BINARY_DIR.

@@ -101,7 +101,7 @@ void check_stats_folder(const std::string& dir, bool force) {
 int run_rays(const RaysOptions& o) {
   const SettingRegistry& registry = settings_registry();
   if (o.list_keys) {
-    std::cout << registry.list_keys();
+    std::cout << tlm::list_keys();
     return kExitOk;
   }
   if (o.list_arch_keys) {

@@ -195,10 +195,10 @@ TEST_F(Files, StaleTemporariesOfDeadProcessesAreRemovedLiveOnesKept) {
   EXPECT_TRUE(fs::exists(other));  // another output's name
 }
 
-// ---- rows 1 and 2 of the issue: the host BVH, fixed by the scene-build work (h-cad).
-// Enable both once the new builder is on main.
+// ---- rows 1 and 2 of the issue: the host BVH (a box near DBL_MAX or of infinite extent
+// crashed the builder; a rebuild after every shape made loading quadratic).
 
-TEST(SceneBuild, DISABLED_BvhSurvivesHugeAndOverflowingExtents) {
+TEST(SceneBuild, BvhSurvivesHugeAndOverflowingExtents) {
   std::vector<rbsim::Box> boxes;
   for (int i = 0; i < 40; ++i) {
     const double x = i;
@@ -235,7 +235,7 @@ std::uint64_t bytes_to_load_teapots(int n) {
   return g_allocated.load();
 }
 
-TEST(SceneBuild, DISABLED_LoadingGrowsLinearlyInTheNumberOfShapes) {
+TEST(SceneBuild, LoadingGrowsLinearlyInTheNumberOfShapes) {
   const double ratio = static_cast<double>(bytes_to_load_teapots(500)) /
                        static_cast<double>(bytes_to_load_teapots(250));
   // Linear (or n log n): about 2; one BVH build per shape: about 4.
