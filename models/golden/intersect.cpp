@@ -119,19 +119,11 @@ struct Child {
   double t_near;
 };
 
-// Fig. 3 sort_subpatches: hit children by increasing t_near; insertion in digit order with
-// a strict comparison keeps ties in digit order.
+// The hit children in sort_hit_quadrants' order.
 int sort_hits(const RayBoxHit (&hits)[4], std::array<Child, 4>& out) {
-  int n = 0;
-  for (int digit = 0; digit < 4; ++digit) {
-    if (!hits[digit].hit) continue;
-    int k = n++;
-    while (k > 0 && out[k - 1].t_near > hits[digit].t_near) {
-      out[k] = out[k - 1];
-      --k;
-    }
-    out[k] = Child{digit, hits[digit].t_near};
-  }
+  std::array<int, 4> order{};
+  const int n = sort_hit_quadrants(hits, order);
+  for (int i = 0; i < n; ++i) out[i] = Child{order[i], hits[order[i]].t_near};
   return n;
 }
 
@@ -238,19 +230,29 @@ struct Search {
   }
 };
 
+}  // namespace
+
+// Insertion in digit order with a strict comparison keeps ties in digit order.
+int sort_hit_quadrants(const RayBoxHit (&hits)[4], std::array<int, 4>& order) {
+  int n = 0;
+  for (int digit = 0; digit < 4; ++digit) {
+    if (!hits[digit].hit) continue;
+    int k = n++;
+    while (k > 0 && hits[order[k - 1]].t_near > hits[digit].t_near) {
+      order[k] = order[k - 1];
+      --k;
+    }
+    order[k] = digit;
+  }
+  return n;
+}
+
+namespace {
+
 // Reused buffers: after the first rays of a thread no node allocates (vectors and the
 // patches' point vectors keep their capacity; copy-assignment reuses it; asserted by
 // IntersectAllocation). One workspace per (thread, Units::workspace slot), so a
 // Units must not call intersect_patch from inside its hooks with its own slot.
-struct PathEntry {
-  std::uint64_t digits;  // 2 bits per level below the control-point entry, last level low
-  double t_near;         // box entry, for ordering and `nearest` pruning
-  int depth;             // the paper's no_subdivisions is max_depth - depth
-  int ndigits;
-  int pl;                // Fig. 4 stage counter: levels left before the next push_cp
-  bool declined;         // skip.adaptive_depth: an ancestor declined a stop
-};
-
 struct CpEntry {
   RationalPatch patch;
   int depth = 0;
@@ -380,13 +382,15 @@ void run_staged(Search& s, double root_t_near) {
       batch = w.path.size();
       // Reverse sorted order: the nearest child ends on top (Fig. 4 push_path).
       for (int i = n - 1; i >= 0; --i) {
-        w.path.push_back(PathEntry{(digits << 2) | static_cast<std::uint64_t>(children[i].digit),
-                                   children[i].t_near, depth + 1, ndigits + 1,
-                                   path_length - (ndigits + 1), declined});
+        PathEntry& pushed = w.path.emplace_back();
+        pushed.digits = (digits << 2) | static_cast<std::uint64_t>(children[i].digit);
+        pushed.ndigits = ndigits + 1;
+        pushed.depth = depth + 1;
+        pushed.pl = path_length - (ndigits + 1);
+        pushed.t_near = children[i].t_near;
+        pushed.declined = declined;
         ++c.path_pushes;
-        const PathEntry& pushed = w.path.back();
-        dp.on_path_push_entry(pushed.digits, pushed.ndigits, pushed.depth, pushed.pl,
-                              pushed.t_near);
+        dp.on_path_push_entry(pushed);
       }
       c.path_max_depth = std::max(c.path_max_depth, static_cast<std::int64_t>(w.path.size()));
     }
@@ -400,7 +404,7 @@ void run_staged(Search& s, double root_t_near) {
       index = w.path.size() - 1;
       w.path.pop_back();
       ++c.path_pops;
-      dp.on_path_pop_entry(e.digits, e.ndigits, e.depth, e.pl, e.t_near);
+      dp.on_path_pop_entry(e);
       if (!s.pruned(e.t_near)) {
         found = true;
         break;
@@ -677,7 +681,7 @@ PatchHit intersect_patch(const RationalPatch& patch, const Ray& ray,
                                 ", expected >= 0");
   }
   // Path digits are 2 bits each in a 64-bit word.
-  if (params.path_length < 1 || params.path_length > 32) {
+  if (params.path_length < 1 || params.path_length > kMaxPathLength) {
     throw std::invalid_argument("path_length: " + std::to_string(params.path_length) +
                                 ", expected 1..32");
   }

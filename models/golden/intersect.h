@@ -49,9 +49,12 @@ enum class NewtonDomain {
   leaf   // only inside the leaf's cell; leaving it falls back to the box estimate
 };
 
+// Fig. 4's path_length: at most 32 levels of 2-bit quadrant digits in a 64-bit path word.
+inline constexpr int kMaxPathLength = 32;
+
 struct IntersectParams {
   int max_depth = 12;    // subdivisions from the root patch to a leaf
-  int path_length = 4;   // Fig. 4: control points are pushed every path_length levels
+  int path_length = 4;   // Fig. 4: control points are pushed every path_length levels (1..kMaxPathLength)
   HitPolicy hit = HitPolicy::nearest;
   LeafEstimate leaf = LeafEstimate::newton;
   Traversal algorithm = Traversal::staged;
@@ -115,6 +118,26 @@ struct PatchHit {
   bool newton_converged = false;
 };
 
+// A path-stack entry (Fig. 4 push_path): a pending subpatch as the path that made it, what
+// the golden staged algorithm keeps and the chip's path stack stores.
+struct PathEntry {
+  std::uint64_t digits = 0;  // 2 bits per level below the control-point entry, last level low
+  int ndigits = 0;
+  int depth = 0;         // the subpatch's level (Fig. 4's no_subdivisions is max_depth - depth)
+  int pl = 0;            // Fig. 4 stage counter: levels left before the next push_cp
+  double t_near = 0.0;   // box entry, for ordering and `nearest` pruning
+  bool declined = false; // skip.adaptive_depth: an ancestor declined a stop
+  bool operator==(const PathEntry& o) const {
+    return digits == o.digits && ndigits == o.ndigits && depth == o.depth && pl == o.pl &&
+           t_near == o.t_near && declined == o.declined;
+  }
+};
+
+// Fig. 3/4 sort_subpatches: the digits of the hit quadrants by increasing t_near, ties in
+// digit order; returns how many were hit. The golden traversal and the chip's Sorter both
+// order by it.
+int sort_hit_quadrants(const RayBoxHit (&hits)[4], std::array<int, 4>& order);
+
 // The units the algorithm drives. Each call is one unit operation of the processor.
 class Units {
  public:
@@ -143,19 +166,11 @@ class Units {
   virtual void on_path_push() {}
   virtual void on_path_pop() {}
   // The same traffic with the entries' contents (Fig. 4 push_cp, push_path, pop_path), for
-  // a model whose stacks store them (the SystemC stacks). `depth` is the subpatch's level;
-  // a path entry holds 2-bit quadrant digits below its control-point entry (last level
-  // low), their count, the Fig. 4 stage counter pl and the box entry t_near. The defaults
-  // forward to the content-free hooks above.
+  // a model whose stacks store them (the SystemC stacks); `depth` is the subpatch's level.
+  // The defaults forward to the content-free hooks above.
   virtual void on_cp_push_entry(const RationalPatch& patch, int /*depth*/) { on_cp_push(patch); }
-  virtual void on_path_push_entry(std::uint64_t /*digits*/, int /*ndigits*/, int /*depth*/,
-                                  int /*pl*/, double /*t_near*/) {
-    on_path_push();
-  }
-  virtual void on_path_pop_entry(std::uint64_t /*digits*/, int /*ndigits*/, int /*depth*/,
-                                 int /*pl*/, double /*t_near*/) {
-    on_path_pop();
-  }
+  virtual void on_path_push_entry(const PathEntry& /*entry*/) { on_path_push(); }
+  virtual void on_path_pop_entry(const PathEntry& /*entry*/) { on_path_pop(); }
 
   SubdivisionOptions options;
   // Which of the calling thread's traversal workspaces intersect_patch uses (0 = the

@@ -118,22 +118,20 @@ class Controller::TimedUnits : public Units {
     });
   }
   void on_cp_pop() override { stack_op([&](sc_core::sc_time& d) { c_.cp_stack->pop(d); }); }
-  void on_path_push_entry(std::uint64_t digits, int ndigits, int depth, int pl,
-                          double t_near) override {
+  void on_path_push_entry(const PathEntry& entry) override {
     if (pending_pushes_ > 0) {
       const int expected = sort_.order[static_cast<std::size_t>(--pending_pushes_)];
-      if (static_cast<int>(digits & 3u) != expected)
+      if (static_cast<int>(entry.digits & 3u) != expected)
         throw std::logic_error("controller: the Sorter's order differs from the golden one");
     }
     // Encoded straight into the new top entry (encode_path_entry checks nothing, so the
     // slot is never left half written).
     stack_op([&](sc_core::sc_time& d) {
-      encode_path_entry(PathEntry{digits, ndigits, depth, pl, t_near},
-                        c_.parts_.path->path_length(), options.arith, c_.path_stack->push_slot(d));
+      encode_path_entry(entry, c_.parts_.path->path_length(), options.arith,
+                        c_.path_stack->push_slot(d));
     });
   }
-  void on_path_pop_entry(std::uint64_t digits, int ndigits, int depth, int pl,
-                         double t_near) override {
+  void on_path_pop_entry(const PathEntry& golden) override {
     cp_read_pending_ = true;
     PathEntry back;
     stack_op([&](sc_core::sc_time& d) {
@@ -141,13 +139,13 @@ class Controller::TimedUnits : public Units {
                                options.arith);  // read in place, before the pop
       c_.path_stack->pop(d);
     });
-    const PathEntry golden{digits, ndigits, depth, pl, t_near};
     // fp64 stores t_near as it is; the other formats round it down (path_entry_value).
     if (!(back == (options.arith.format == NumberFormat::fp64
                        ? golden
                        : path_entry_value(golden, options.arith))))
       throw std::logic_error("controller: path stack entry differs from the golden entry");
   }
+
 
  private:
   // A new root patch: the host loads the registers, the stacks start empty.

@@ -11,12 +11,16 @@ std::size_t digit_bytes(int path_length) {
   return static_cast<std::size_t>((2 * path_length + 7) / 8);
 }
 
+// The digit count is at most kMaxPathLength (6 bits); the top bit holds `declined`.
+constexpr int kDeclinedBit = 0x80;
+
 }  // namespace
 
 std::size_t path_entry_bytes(int path_length, int max_depth, const ArithFormat& format) {
-  if (path_length < 1 || path_length > 32)
+  if (path_length < 1 || path_length > kMaxPathLength)
     throw std::invalid_argument("path stack: path_length " + std::to_string(path_length) +
-                                " outside the 32 digits of an entry");
+                                " outside the " + std::to_string(kMaxPathLength) +
+                                " digits of an entry");
   if (max_depth < 0 || max_depth > 255)
     throw std::invalid_argument("path stack: max_depth " + std::to_string(max_depth) +
                                 " does not fit the 8-bit depth field");
@@ -27,9 +31,9 @@ void encode_path_entry(const PathEntry& entry, int path_length, const ArithForma
                        std::uint8_t* out) {
   const std::size_t nd = digit_bytes(path_length);
   for (std::size_t b = 0; b < nd; ++b) out[b] = static_cast<std::uint8_t>(entry.digits >> (8 * b));
-  out[nd] = static_cast<std::uint8_t>(entry.digit_count);
+  out[nd] = static_cast<std::uint8_t>(entry.ndigits | (entry.declined ? kDeclinedBit : 0));
   out[nd + 1] = static_cast<std::uint8_t>(entry.depth);
-  out[nd + 2] = static_cast<std::uint8_t>(entry.stage);
+  out[nd + 2] = static_cast<std::uint8_t>(entry.pl);
   EntryNumbers{format}.encode(entry.t_near, out + nd + 3, EntryNumbers::Rounding::down);
 }
 
@@ -37,9 +41,10 @@ PathEntry decode_path_entry(const std::uint8_t* in, int path_length, const Arith
   const std::size_t nd = digit_bytes(path_length);
   PathEntry e;
   for (std::size_t b = 0; b < nd; ++b) e.digits |= static_cast<std::uint64_t>(in[b]) << (8 * b);
-  e.digit_count = in[nd];
+  e.ndigits = in[nd] & ~kDeclinedBit;
+  e.declined = (in[nd] & kDeclinedBit) != 0;
   e.depth = in[nd + 1];
-  e.stage = in[nd + 2];
+  e.pl = in[nd + 2];
   e.t_near = EntryNumbers{format}.decode(in + nd + 3);
   return e;
 }

@@ -1,8 +1,9 @@
 // PathStack (Fig. 7): pending subpatches stored as the path that produced them (Fig. 4,
 // push_path): quadrant digits (2 bits each) relative to the nearest control-point entry,
-// the remaining subdivisions, the stage counter pl and the box entry t_near by which the
-// subpatches were sorted. Entry size: ceil(2 * path_length / 8) digit bytes + 3 bytes
-// (digit count, remaining depth, stage) + one number (t_near) in the datapath's format
+// the subpatch's level, the stage counter pl, the adaptive-depth "declined" flag and the
+// box entry t_near by which the subpatches were sorted. Entry size: ceil(2 * path_length /
+// 8) digit bytes + 3 bytes (digit count with the declined flag in its top bit, depth,
+// stage) + one number (t_near) in the datapath's format
 // (EntryNumbers: the ray-box unit computes t_near in it). The golden slab test widens
 // t_near by its rounding bound in double, so the entry holds it rounded down into the
 // format: a lower bound still, so popping and pruning by it never drops a subpatch.
@@ -10,26 +11,15 @@
 
 #include <cstdint>
 
+#include "golden/intersect.h"
 #include "golden/number.h"
 #include "tlm/stacks/swap_stack.h"
 
 namespace rbsim::tlm {
 
-struct PathEntry {
-  std::uint64_t digits = 0;  // 2 bits per level below the control-point entry, last level low
-  int digit_count = 0;
-  int depth = 0;  // no_subdivisions of Fig. 4: subdivisions still to do
-  int stage = 0;  // pl of Fig. 4
-  double t_near = 0.0;
-
-  bool operator==(const PathEntry& o) const {
-    return digits == o.digits && digit_count == o.digit_count && depth == o.depth &&
-           stage == o.stage && t_near == o.t_near;
-  }
-};
-
-// Throws std::invalid_argument for path_length outside 1..32 (the golden model's 64-bit
-// digit word) or max_depth > 255 (the 8-bit depth field).
+// The entry is the golden model's PathEntry (intersect.h). Throws std::invalid_argument for
+// path_length outside 1..kMaxPathLength (the golden model's 64-bit digit word) or
+// max_depth > 255 (the 8-bit depth field).
 std::size_t path_entry_bytes(int path_length, int max_depth, const ArithFormat& format);
 // t_near is written rounded down into `format` (path_entry_value).
 void encode_path_entry(const PathEntry& entry, int path_length, const ArithFormat& format,

@@ -1,7 +1,7 @@
 // Sorter (Fig. 4 sort_subpatches): orders the hit subpatches of one subdivision by box
-// entry t_near, nearest first, ties in quadrant-digit order (the golden rule of
-// intersect.cpp). A 4-input sorting network has 5 compare-exchange stages' worth of
-// comparators; the unit is timed as 5 compares whatever the hit count.
+// entry t_near, nearest first, ties in quadrant-digit order: the golden model's
+// sort_hit_quadrants (intersect.h). A 4-input sorting network has 5 compare-exchange
+// stages' worth of comparators; the unit is timed as 5 compares whatever the hit count.
 #pragma once
 
 #include <array>
@@ -10,22 +10,20 @@
 
 #include "tlm/arch_params.h"
 #include "golden/box.h"
+#include "golden/intersect.h"
 #include "sim/unit.h"
 #include "sim/direct_target.h"
 
 namespace rbsim::tlm {
 
 struct SortRequest {
-  std::array<RayBoxHit, 4> hits;  // by quadrant digit
+  RayBoxHit hits[4];              // by quadrant digit
   std::array<int, 4> order{};     // out: digits of the hits, nearest first
   int count = 0;                  // out: number of hits
   std::int64_t cycles = 0;        // out
 };
 
 inline constexpr int kSortCompares = 5;
-
-// The ordering itself (also usable without a module).
-int sort_hits(const std::array<RayBoxHit, 4>& hits, std::array<int, 4>& order);
 
 class Sorter : public sim::Unit, public sim::DirectTarget {
  public:

@@ -124,7 +124,7 @@ TEST(EntrySizes, PathEntriesPerFormat) {
   // t_near is held rounded down: a lower bound for the pops and pruning.
   const ArithFormat f32 = format_of(NumberFormat::fp32);
   std::vector<std::uint8_t> bytes(path_entry_bytes(4, 12, f32));
-  const PathEntry e{0x9Bu, 4, 7, 0, 0.1};
+  const PathEntry e{0x9Bu, 4, 7, 0, 0.1, false};
   encode_path_entry(e, 4, f32, bytes.data());
   const PathEntry back = decode_path_entry(bytes.data(), 4, f32);
   EXPECT_TRUE(back == path_entry_value(e, f32));

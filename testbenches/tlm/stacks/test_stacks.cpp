@@ -70,10 +70,11 @@ std::unique_ptr<StackBench> elaborate(const StackParams& cp_params, const StackP
 PathEntry path_entry(int i) {
   PathEntry e;
   e.digits = static_cast<std::uint32_t>(i * 37) & 0xffu;
-  e.digit_count = i % 5;
+  e.ndigits = i % 5;
   e.depth = 12 - i % 12;
-  e.stage = i % 4;
+  e.pl = i % 4;
   e.t_near = 0.1 * i + 1e-300;  // keeps every bit significant
+  e.declined = i % 3 == 0;
   return e;
 }
 
@@ -99,11 +100,17 @@ TEST(PathEntryCodec, SizeFollowsPathLengthAndNumberFormat) {
   EXPECT_THROW(path_entry_bytes(33, 12, kFp64), std::invalid_argument);
   EXPECT_THROW(path_entry_bytes(4, 256, kFp64), std::invalid_argument);
   std::vector<std::uint8_t> bytes(path_entry_bytes(32, 255, kFp64));
-  PathEntry e{0xfedcba9876543210u, 32, 255, 15, -std::numeric_limits<double>::denorm_min()};
+  PathEntry e{0xfedcba9876543210u, 32, 255, 15, -std::numeric_limits<double>::denorm_min(), true};
   encode_path_entry(e, 32, kFp64, bytes.data());
-  const PathEntry back = decode_path_entry(bytes.data(), 32, kFp64);
+  PathEntry back = decode_path_entry(bytes.data(), 32, kFp64);
   EXPECT_TRUE(back == e);
   EXPECT_TRUE(std::signbit(back.t_near));
+  // The adaptive-depth flag shares the digit-count byte and comes back apart from it.
+  e.declined = false;
+  encode_path_entry(e, 32, kFp64, bytes.data());
+  back = decode_path_entry(bytes.data(), 32, kFp64);
+  EXPECT_TRUE(back == e);
+  EXPECT_EQ(back.ndigits, 32);
 }
 
 RationalPatch numbered_patch(int seed, int order, int count, bool with_factors);
