@@ -157,7 +157,9 @@ class ConfigLoader {
       }
       for (const YAML::Node& item : items) {
         const std::string path = resolve(dir, r.text(item, "include"));
-        const std::string key = fs::weakly_canonical(path).string();
+        std::error_code ec;  // a name the system refuses (too long, ...) is this line's error
+        const std::string key = fs::weakly_canonical(path, ec).string();
+        if (ec) r.fail(item, fmt::format("include: {}: {}", path, ec.message()));
         if (std::find(stack_.begin(), stack_.end(), key) != stack_.end()) {
           std::string chain;
           for (const std::string& s : stack_) chain += s + " -> ";
@@ -293,7 +295,12 @@ RunConfig parse_run_config(const std::string& text, const std::string& source,
   config.name = source == "<default>" ? "default" : fs::path(source).stem().string();
   config.materials["default"] = Material{};
   ConfigLoader loader(config);
-  if (source != "<default>") loader.stack_.push_back(fs::weakly_canonical(source).string());
+  if (source != "<default>") {
+    std::error_code ec;
+    const fs::path canonical = fs::weakly_canonical(source, ec);
+    if (ec) throw InputError(source, ec.message());
+    loader.stack_.push_back(canonical.string());
+  }
   loader.apply(text, source);
   // Camera problems name the last place that set a camera key: a --set, else the file.
   std::string camera_where = loader.camera_where.empty() ? source : loader.camera_where;

@@ -233,6 +233,15 @@ TEST_F(BadInput, FolderGivenAsAFileIsRefused) {
   EXPECT_FALSE(fs::exists(dir_ / "o.csv"));
 }
 
+// Found by fuzz_run_config: an include name the system refuses (a component over 255
+// bytes) escaped as a filesystem exception (fuzz/run_config/corpus/crash-include-name-*).
+TEST_F(BadInput, IncludeNameTheSystemRefusesIsALineError) {
+  write("run.yaml", std::string(kTinyRun) + "include: [" + std::string(300, 'x') + "]\n");
+  expect_error(rbsim("run run.yaml --no-html --no-progress --out out"),
+               "run\\.yaml:7: include: .*File name too long");
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
 // ---- row: an arch file with a key twice used the first value.
 
 TEST_F(BadInput, DuplicateArchKeyIsRefusedAtItsLine) {
