@@ -2,23 +2,18 @@
 
 namespace rbsim::tlm {
 
-void wire_unit(const UnitModules& m) {
-  m.controller->subdivision.bind(m.subdivision->target);
-  m.controller->cp_stack.bind(m.cp->target);
-  m.controller->path_stack.bind(m.path->target);
-  m.cp->memory.bind(m.memory->socket);
-  m.path->memory.bind(m.memory->socket);
-}
-
-IntersectionUnit::IntersectionUnit(sc_core::sc_module_name name, const ArchParams& p,
-                                   sc_core::sc_time clock_period)
-    : sc_core::sc_module(name),
-      subdivision("subdivision", p.subdivision, p.clock_mhz),
+IntersectionUnit::IntersectionUnit(const ArchParams& p, sc_core::sc_time clock_period)
+    : subdivision("subdivision", p.subdivision, clock_period),
       control_point_stack("control_point_stack", p.control_point_stack, clock_period),
       path_stack("path_stack", p.path_stack, clock_period),
       offchip_memory("offchip_memory", p.offchip_memory, clock_period),
       controller("controller", p.controller, clock_period) {
-  wire_unit(modules());
+  // Controller -> SubdivisionUnit and both stacks, stacks -> off-chip memory (Fig. 7).
+  controller.subdivision.bind(subdivision.target);
+  controller.cp_stack.bind(control_point_stack.target);
+  controller.path_stack.bind(path_stack.target);
+  control_point_stack.memory.bind(offchip_memory.socket);
+  path_stack.memory.bind(offchip_memory.socket);
 }
 
 }  // namespace rbsim::tlm

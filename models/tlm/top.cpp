@@ -16,34 +16,28 @@ Top::Top(sc_core::sc_module_name name, const ArchParams& p, TimingMode m)
       clock_period(p.clock_period_ns(), sc_core::SC_NS),
       host_driver("host_driver"),
       host_interface("host_interface", p.host_interface, clock_period, p.intersection_units),
-      subdivision("subdivision", p.subdivision, p.clock_mhz),
-      control_point_stack("control_point_stack", p.control_point_stack, clock_period),
-      path_stack("path_stack", p.path_stack, clock_period),
-      offchip_memory("offchip_memory", p.offchip_memory, clock_period),
-      controller("controller", p.controller, clock_period) {
+      first_unit_(p, clock_period) {
   tlm_utils::tlm_quantumkeeper::set_global_quantum(sc_core::sc_time(p.quantum_ns, sc_core::SC_NS));
   host_driver.socket.bind(host_interface.socket);
   host_interface.set_timing(mode);
-  units_.push_back({&controller, &subdivision, &control_point_stack, &path_stack,
-                    &offchip_memory});
-  wire_unit(units_[0]);
+  units_.push_back(&first_unit_);
   for (int i = 1; i < p.intersection_units; ++i) {
     more_units_.push_back(
-        std::make_unique<IntersectionUnit>(("unit" + std::to_string(i)).c_str(), p, clock_period));
-    units_.push_back(more_units_.back()->modules());
+        std::make_unique<UnitScope>(("unit" + std::to_string(i)).c_str(), p, clock_period));
+    units_.push_back(&more_units_.back()->unit);
   }
   if (p.trace.enabled()) trace_ = std::make_unique<sim::BusyTrace>("trace", p.trace);
   for (int i = 0; i < units(); ++i) {
-    const UnitModules& u = units_[static_cast<std::size_t>(i)];
-    u.controller->set_unit(i, units());
-    u.controller->set_timing(mode);
-    u.subdivision->set_timing(mode);
-    u.cp->set_timing(mode);
-    u.path->set_timing(mode);
-    u.memory->set_timing(mode);
+    IntersectionUnit& u = unit(i);
+    u.controller.set_unit(i, units());
+    u.controller.set_timing(mode);
+    u.subdivision.set_timing(mode);
+    u.control_point_stack.set_timing(mode);
+    u.path_stack.set_timing(mode);
+    u.offchip_memory.set_timing(mode);
     if (trace_) {
-      u.controller->set_traced_rays(p.trace.first_rays);
-      u.subdivision->attach_trace(trace_.get(), i, u.controller->tracing());
+      u.controller.set_traced_rays(p.trace.first_rays);
+      u.subdivision.attach_trace(trace_.get(), i, u.controller.tracing());
     }
   }
 }
@@ -57,43 +51,42 @@ Top::~Top() {
 }
 
 Controller::Parts Top::parts(int i) {
-  const UnitModules& u = units_[static_cast<std::size_t>(i)];
-  return {u.cp, u.path, &host_driver, &host_interface};
+  IntersectionUnit& u = unit(i);
+  return {&u.control_point_stack, &u.path_stack, &host_driver, &host_interface};
 }
 
 void Top::configure(const SubdivisionOptions& options) {
-  for (const UnitModules& u : units_) u.subdivision->configure(options);
+  for (IntersectionUnit* u : units_) u->subdivision.configure(options);
 }
 
 void Top::set_query_options(const QueryOptions& options) {
-  for (const UnitModules& u : units_) {
-    u.controller->set_query_options(options);
-    u.subdivision->set_event_free(options.idle_units);
+  for (IntersectionUnit* u : units_) {
+    u->controller.set_query_options(options);
+    u->subdivision.set_event_free(options.idle_units);
   }
 }
 
 void Top::enable_batches() {
-  for (const UnitModules& u : units_) u.controller->enable_batches();
+  for (IntersectionUnit* u : units_) u->controller.enable_batches();
 }
 
 void Top::reset_path_stacks() {
-  for (const UnitModules& u : units_) u.path->reset();
+  for (IntersectionUnit* u : units_) u->path_stack.reset();
 }
 
 void Top::set_job(const Scene& scene, const std::vector<Ray>& rays,
                   const IntersectParams& params_, int number_bytes) {
   for (int i = 0; i < units(); ++i)
-    units_[static_cast<std::size_t>(i)].controller->set_job(scene, rays, params_, parts(i),
-                                                           number_bytes);
+    unit(i).controller.set_job(scene, rays, params_, parts(i), number_bytes);
 }
 
 void Top::notify_batch() {
-  for (const UnitModules& u : units_) u.controller->batch_event().notify(sc_core::SC_ZERO_TIME);
+  for (IntersectionUnit* u : units_) u->controller.batch_event().notify(sc_core::SC_ZERO_TIME);
 }
 
 std::size_t Top::result_count() const {
   std::size_t total = 0;
-  for (const UnitModules& u : units_) total += u.controller->results().size();
+  for (const IntersectionUnit* u : units_) total += u->controller.results().size();
   return total;
 }
 
@@ -102,7 +95,7 @@ void Top::copy_results(std::vector<ChipRayResult>& out, std::size_t at) const {
     throw std::logic_error("Top::copy_results: no room for the job's results");
   const std::size_t n = units_.size();
   for (std::size_t i = 0; i < n; ++i) {
-    const std::vector<ChipRayResult>& r = units_[i].controller->results();
+    const std::vector<ChipRayResult>& r = units_[i]->controller.results();
     for (std::size_t k = 0; k < r.size(); ++k) out[at + k * n + i] = r[k];
   }
 }

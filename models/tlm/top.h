@@ -2,8 +2,8 @@
 // this constructor (the Accellera convention: the structure is readable in one place).
 //
 //   HostDriver --socket--> HostInterface (one register bank per intersection unit)
-//   per intersection unit (unit 0: these members; units 1..N-1: top.unitI, see
-//   intersection_unit.h):
+//   per intersection unit (intersection_unit.h; unit 0 in Top's scope, units 1..N-1 in
+//   top.unitI):
 //   Controller --subdivision--> SubdivisionUnit (bisect_u, bisect_v0/1, 4 box units,
 //        |                                       4 ray-box units, sorter)
 //        +--cp_stack--> ControlPointStack --memory--> OffchipMemory
@@ -41,18 +41,12 @@ class Top : public sc_core::sc_module {
   const sc_core::sc_time clock_period;
   HostDriver host_driver;
   HostInterface host_interface;
-  SubdivisionUnit subdivision;  // unit 0
-  ControlPointStack control_point_stack;
-  PathStack path_stack;
-  OffchipMemory offchip_memory;
-  Controller controller;
-
-  Controller::Parts parts() { return parts(0); }
-  Controller::Parts parts(int unit);
 
   // All intersection units (params.intersection_units), unit 0 first.
   int units() const { return static_cast<int>(units_.size()); }
-  const UnitModules& unit(int i) const { return units_[static_cast<std::size_t>(i)]; }
+  IntersectionUnit& unit(int i) { return *units_[static_cast<std::size_t>(i)]; }
+  const IntersectionUnit& unit(int i) const { return *units_[static_cast<std::size_t>(i)]; }
+  Controller::Parts parts(int unit);
 
   // What a session does to every unit at once (ChipSession, chip_runner.h).
   void configure(const SubdivisionOptions& options);
@@ -74,8 +68,9 @@ class Top : public sc_core::sc_module {
   void finish_traces();
 
  private:
-  std::vector<std::unique_ptr<IntersectionUnit>> more_units_;
-  std::vector<UnitModules> units_;
+  IntersectionUnit first_unit_;                        // unit 0: top.controller, ...
+  std::vector<std::unique_ptr<UnitScope>> more_units_;  // units 1..N-1: top.unitI.controller, ...
+  std::vector<IntersectionUnit*> units_;
   std::unique_ptr<sim::BusyTrace> trace_;
 };
 

@@ -41,7 +41,7 @@ struct BisectRequest {
 class BisectingUnit : public sim::Unit, public sim::DirectTarget {
  public:
   BisectingUnit(sc_core::sc_module_name name, const BisectingUnitParams& params,
-                double clock_mhz);
+                sc_core::sc_time clock_period);
 
   sim::DirectTargetSocket target;
 

@@ -8,28 +8,29 @@
 namespace rbsim::tlm {
 
 SubdivisionUnit::SubdivisionUnit(sc_core::sc_module_name name,
-                                 const SubdivisionUnitParams& params, double clock_mhz)
+                                 const SubdivisionUnitParams& params,
+                                 sc_core::sc_time clock_period)
     : sc_core::sc_module(name),
       target("target"),
-      bisect_u("bisect_u", params.bisecting_unit, clock_mhz),
-      bisect_v0("bisect_v0", params.bisecting_unit, clock_mhz),
-      bisect_v1("bisect_v1", params.bisecting_unit, clock_mhz),
+      bisect_u("bisect_u", params.bisecting_unit, clock_period),
+      bisect_v0("bisect_v0", params.bisecting_unit, clock_period),
+      bisect_v1("bisect_v1", params.bisecting_unit, clock_period),
       box_units("box_unit", 4,
                 [&](const char* n, std::size_t) {
-                  return new BoxUnit(n, params.box_unit, bisect_u.clock_period());
+                  return new BoxUnit(n, params.box_unit, clock_period);
                 }),
       ray_box_units("ray_box_unit", 4,
                     [&](const char* n, std::size_t) {
-                      return new RayBoxUnit(n, params.ray_box_unit, bisect_u.clock_period());
+                      return new RayBoxUnit(n, params.ray_box_unit, clock_period);
                     }),
-      sorter("sorter", params.sorter, bisect_u.clock_period()),
+      sorter("sorter", params.sorter, clock_period),
       to_bisect_u("to_bisect_u"),
       to_bisect_v0("to_bisect_v0"),
       to_bisect_v1("to_bisect_v1"),
       to_box("to_box", 4),
       to_ray_box("to_ray_box", 4),
       to_sorter("to_sorter"),
-      clock_period_(bisect_u.clock_period()),
+      clock_period_(clock_period),
       u_start_("u_start", 1),
       // A row FIFO holds every row of a half (at most kMaxKnots), so no producer blocks.
       to_v_("to_v", 2, [](const char* n, std::size_t) { return new sc_core::sc_fifo<int>(n, 64); }),

@@ -54,7 +54,7 @@ class SubdivisionUnit : public sc_core::sc_module, public sim::DirectTarget {
 
   SC_HAS_PROCESS(SubdivisionUnit);
   SubdivisionUnit(sc_core::sc_module_name name, const SubdivisionUnitParams& params,
-                  double clock_mhz);
+                  sc_core::sc_time clock_period);
 
   sim::DirectTargetSocket target;  // from the Controller
 

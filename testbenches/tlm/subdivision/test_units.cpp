@@ -23,7 +23,7 @@ struct UnitBench : sc_core::sc_module {
   SubdivisionUnit unit;
   sim::UnitSocket<UnitBench> socket{"socket"};
   UnitBench(sc_core::sc_module_name name, const SubdivisionUnitParams& p)
-      : sc_core::sc_module(name), unit("subdivision", p, 20.0) {
+      : sc_core::sc_module(name), unit("subdivision", p, sc_core::sc_time(50.0, sc_core::SC_NS)) {
     socket.bind(unit.target);
   }
 };
@@ -261,8 +261,8 @@ struct TwoUnitBench : sc_core::sc_module {
   sim::UnitSocket<TwoUnitBench> to_serial{"to_serial"};
   TwoUnitBench(sc_core::sc_module_name name, const SubdivisionUnitParams& serial)
       : sc_core::sc_module(name),
-        parallel_cu("parallel_cu", SubdivisionUnitParams{}, 20.0),
-        serial_cu("serial_cu", serial, 20.0) {
+        parallel_cu("parallel_cu", SubdivisionUnitParams{}, sc_core::sc_time(50.0, sc_core::SC_NS)),
+        serial_cu("serial_cu", serial, sc_core::sc_time(50.0, sc_core::SC_NS)) {
     to_parallel.bind(parallel_cu.target);
     to_serial.bind(serial_cu.target);
   }
