@@ -41,7 +41,7 @@ class Controller::TimedUnits : public Units {
       sc_core::sc_time d = c_.qk_.get_local_time();
       // Read in place, before advance() can let another process run.
       const std::uint8_t* entry = c_.cp_stack->top_entry(d);
-      const bool with_factors = c_.parts_.cp->with_factors();
+      const bool with_factors = c_.cp_stack->with_factors();
       // The entry holds the format's values: the golden patch rounded into the format
       // (the identity for kernel outputs; the root patch pushed at depth 0 is rounded).
       // (fp64 rounds nothing: compare the patch itself, without a copy.)
@@ -109,7 +109,7 @@ class Controller::TimedUnits : public Units {
   }
 
   void on_cp_push_entry(const RationalPatch& patch, int depth) override {
-    const bool with_factors = c_.parts_.cp->with_factors();
+    const bool with_factors = c_.cp_stack->with_factors();
     const std::size_t bytes = c_.cp_stack->entry_bytes();
     check_cp_entry(patch, depth, with_factors, options.arith, bytes);
     // Encoded straight into the new top entry (no copy of ~700 bytes per push).
@@ -127,7 +127,7 @@ class Controller::TimedUnits : public Units {
     // Encoded straight into the new top entry (encode_path_entry checks nothing, so the
     // slot is never left half written).
     stack_op([&](sc_core::sc_time& d) {
-      encode_path_entry(entry, c_.parts_.path->path_length(), options.arith,
+      encode_path_entry(entry, c_.path_stack->path_length(), options.arith,
                         c_.path_stack->push_slot(d));
     });
   }
@@ -135,7 +135,7 @@ class Controller::TimedUnits : public Units {
     cp_read_pending_ = true;
     PathEntry back;
     stack_op([&](sc_core::sc_time& d) {
-      back = decode_path_entry(c_.path_stack->top_entry(d), c_.parts_.path->path_length(),
+      back = decode_path_entry(c_.path_stack->top_entry(d), c_.path_stack->path_length(),
                                options.arith);  // read in place, before the pop
       c_.path_stack->pop(d);
     });
@@ -152,19 +152,19 @@ class Controller::TimedUnits : public Units {
   void begin_root(const RationalPatch& root, const Ray& ray) {
     ++c_.patches_;
     sc_core::sc_time d = c_.qk_.get_local_time();
-    c_.parts_.host->load_patch(root, d, c_.unit_);
+    c_.host->load_patch(root, d, c_.unit_);
     // The cone goes to the chip when its adaptive depth will use it (a ray without one, or
     // with skip.adaptive_depth off, costs no CONE write).
     const bool cone = c_.intersect_.adaptive_depth && ray.has_cone();
-    c_.parts_.host->load_ray(ray, d, c_.unit_, cone);
-    c_.parts_.host->start(d, c_.unit_, cone);
+    c_.host->load_ray(ray, d, c_.unit_, cone);
+    c_.host->start(d, c_.unit_, cone);
     advance(d);
     check_registers(root, ray, cone);
-    c_.parts_.cp->reset();
+    c_.cp_stack->reset();
     const bool postpone =
         options.oslo == OsloVariant::modified && options.postpone_division;
-    c_.parts_.cp->configure(root, !root.factors.empty() || postpone, options.arith);
-    c_.parts_.path->reset();
+    c_.cp_stack->configure(root, !root.factors.empty() || postpone, options.arith);
+    c_.path_stack->reset();
     cp_read_pending_ = false;
   }
 
@@ -176,28 +176,28 @@ class Controller::TimedUnits : public Units {
   // With the cone, its registers too: the traversal below reads the host's Ray, which is
   // then the chip's bit for bit (without, the traversal takes no adaptive-depth stop).
   void check_registers(const RationalPatch& root, const Ray& ray, bool cone) const {
-    const Ray r = c_.parts_.registers->ray(c_.unit_);
+    const Ray r = c_.registers->ray(c_.unit_);
     const bool ok =
-        c_.parts_.registers->holds_patch(root, c_.unit_) && same(&r.origin, &ray.origin, sizeof r.origin) &&
+        c_.registers->holds_patch(root, c_.unit_) && same(&r.origin, &ray.origin, sizeof r.origin) &&
         same(&r.direction, &ray.direction, sizeof r.direction) && r.t_min == ray.t_min &&
         (r.t_max == ray.t_max) &&
         (!cone || (same(&r.cone_width, &ray.cone_width, sizeof r.cone_width) &&
                    same(&r.cone_spread, &ray.cone_spread, sizeof r.cone_spread)));
     if (!ok) throw std::logic_error("controller: host registers differ from the host's operands");
-    c_.parts_.registers->clear_start(c_.unit_);
+    c_.registers->clear_start(c_.unit_);
   }
 
  public:
   // End of a ray: the chip posts the result registers, the host reads them back.
   void finish_ray(const SceneHit& h, const RayCounters& counters, std::uint64_t cycles) {
-    c_.parts_.registers->set_result(
+    c_.registers->set_result(
         h.hit, h.t, h.u, h.v,
         {static_cast<std::uint64_t>(counters.nodes), static_cast<std::uint64_t>(counters.leaves),
          static_cast<std::uint64_t>(counters.box_tests),
          static_cast<std::uint64_t>(counters.bisections), cycles},
         c_.unit_);
     sc_core::sc_time d = c_.qk_.get_local_time();
-    const HostResult r = c_.parts_.host->read_result(d, c_.unit_);
+    const HostResult r = c_.host->read_result(d, c_.unit_);
     advance(d);
     if (r.hit != h.hit || std::memcmp(&r.t, &h.t, sizeof r.t) != 0)
       throw std::logic_error("controller: result registers differ from the result");
@@ -240,6 +240,8 @@ Controller::Controller(sc_core::sc_module_name name, const ControllerParams& par
       subdivision("subdivision"),
       cp_stack("cp_stack"),
       path_stack("path_stack"),
+      host("host"),
+      registers("registers"),
       params_(params),
       clock_period_(clock_period),
       stats_(this->name()) {
@@ -247,43 +249,17 @@ Controller::Controller(sc_core::sc_module_name name, const ControllerParams& par
 }
 
 void Controller::set_job(const Scene& scene, const std::vector<Ray>& rays,
-                         const IntersectParams& params, const Parts& parts,
-                         int number_bytes) {
+                         const IntersectParams& params, int number_bytes) {
   scene_ = &scene;
   rays_ = &rays;
   intersect_ = params;
-  parts_ = parts;
   // The caller's bytes per number must be the format's (ArchParams has no free key for it).
   if (number_bytes != EntryNumbers::bytes_of(params.subdivision.arith))
     throw std::invalid_argument("controller: " + std::to_string(number_bytes) +
                                 " bytes per number, the format " +
                                 to_string(params.subdivision.arith.format) + " has " +
                                 std::to_string(EntryNumbers::bytes_of(params.subdivision.arith)));
-  parts.path->configure(params.path_length, params.max_depth, params.subdivision.arith);
 }
-
-namespace {
-// A stack's per-ray traffic: stat pointers looked up once, deltas per ray.
-class StackProbe {
- public:
-  explicit StackProbe(const SwapStack& s)
-      : spills_(scalar(s, "spills")), fills_(scalar(s, "fills")),
-        read_(scalar(s, "offchip_bytes_read")), written_(scalar(s, "offchip_bytes_written")),
-        stall_(scalar(s, "stall_cycles")) {}
-  StackTraffic now() const {
-    return {spills_->value(), fills_->value(), read_->value(), written_->value(),
-            stall_->value()};
-  }
-  StackTraffic since(const StackTraffic& before) const { return now() - before; }
-
- private:
-  static const sim::stats::Scalar* scalar(const SwapStack& s, const char* name) {
-    s.stats().scalar(name);  // throws when the stack has no such scalar
-    return static_cast<const sim::stats::Scalar*>(s.stats().find(name));
-  }
-  const sim::stats::Scalar *spills_, *fills_, *read_, *written_, *stall_;
-};
-}  // namespace
 
 void Controller::run() {
   for (;;) {
@@ -303,7 +279,8 @@ void Controller::set_unit(int index, int count) {
 
 void Controller::run_batch() {
   TimedUnits dp(*this);
-  const StackProbe cp_probe(*parts_.cp), path_probe(*parts_.path);
+  // The stacks' entries follow this job's parameters (they are empty between jobs).
+  path_stack->configure(intersect_.path_length, intersect_.max_depth, intersect_.subdivision.arith);
   dp.options = intersect_.subdivision;
   // Each unit's golden traversal state apart: the Controllers are coroutines on one thread.
   dp.workspace = unit_;
@@ -315,7 +292,7 @@ void Controller::run_batch() {
     const Ray& ray = (*rays_)[index];
     tracing_ = rays_before_ + index < static_cast<std::size_t>(traced_rays_);
     const sc_core::sc_time start = qk_.get_current_time();
-    const StackTraffic cp_before = cp_probe.now(), path_before = path_probe.now();
+    const StackTraffic cp_before = cp_stack->traffic(), path_before = path_stack->traffic();
     ChipRayResult& r = results_.emplace_back();  // filled in place (no copy per ray)
     // The golden scene query with the chip behind its per-(ray, patch) callback: the same
     // candidates in the same order as intersect_scene(..., Units*), which wraps
@@ -333,8 +310,8 @@ void Controller::run_batch() {
     static_cast<SceneHit&>(r) = h;
     r.cycles = static_cast<std::uint64_t>((qk_.get_current_time() - start) / clock_period_ + 0.5);
     dp.finish_ray(h, r.counters, r.cycles);
-    r.cp = cp_probe.since(cp_before);
-    r.path = path_probe.since(path_before);
+    r.cp = cp_stack->traffic() - cp_before;
+    r.path = path_stack->traffic() - path_before;
     ++rays_done_;
     cycles_ += static_cast<std::int64_t>(r.cycles);
     cycles_per_ray_.sample(static_cast<std::int64_t>(r.cycles));

@@ -45,22 +45,18 @@ class Controller : public sc_core::sc_module {
   Controller(sc_core::sc_module_name name, const ControllerParams& params,
              sc_core::sc_time clock_period);
 
+  // Everything the Controller reaches, it reaches through these (Fig. 7's wires).
   sim::UnitSocket<Controller> subdivision;
-  sc_core::sc_port<StackIf> cp_stack;
-  sc_core::sc_port<StackIf> path_stack;
+  sc_core::sc_port<ControlPointStackIf> cp_stack;
+  sc_core::sc_port<PathStackIf> path_stack;
+  sc_core::sc_port<HostDriverIf> host;            // the host software it plays (see above)
+  sc_core::sc_port<ChipRegistersIf> registers;    // its bank of the HostInterface
 
-  // The modules the Controller configures and the host side it drives (see Top).
-  struct Parts {
-    ControlPointStack* cp = nullptr;
-    PathStack* path = nullptr;
-    HostDriver* host = nullptr;
-    HostInterface* registers = nullptr;
-  };
   // The work of one simulation, given before sc_start. The stacks are sized from it, their
   // numbers in params.subdivision.arith's format; `number_bytes` must be that format's
   // (EntryNumbers::bytes_of; throws std::invalid_argument otherwise).
   void set_job(const Scene& scene, const std::vector<Ray>& rays, const IntersectParams& params,
-               const Parts& parts, int number_bytes);
+               int number_bytes);
   const std::vector<ChipRayResult>& results() const { return results_; }
   // Host-side culling of the scene query (default: QueryOptions{}); set with set_job.
   void set_query_options(const QueryOptions& options) { query_ = options; }
@@ -97,7 +93,6 @@ class Controller : public sc_core::sc_module {
   const Scene* scene_ = nullptr;
   const std::vector<Ray>* rays_ = nullptr;
   IntersectParams intersect_;
-  Parts parts_;
   std::vector<ChipRayResult> results_;
   int unit_ = 0;
   int units_ = 1;

@@ -25,21 +25,32 @@ struct HostResult {
   std::array<std::uint64_t, 5> counters{};  // nodes, leaves, box tests, bisections, cycles
 };
 
-class HostDriver : public sc_core::sc_module {
+// The host software's operations on the chip, as the Controller's thread (which plays the
+// host between the chip's root patches, docs/tlm.md) calls them through its port.
+class HostDriverIf : public virtual sc_core::sc_interface {
+ public:
+  // Throws std::invalid_argument when the patch exceeds the register map. `unit` selects
+  // the intersection unit's register bank (reg::kBankStride apart).
+  virtual void load_patch(const RationalPatch& patch, sc_core::sc_time& delay, int unit) = 0;
+  // with_cone: also the CONE registers (the chip's adaptive depth uses the ray's cone),
+  // and the start that follows must say so (start's with_cone).
+  virtual void load_ray(const Ray& ray, sc_core::sc_time& delay, int unit, bool with_cone) = 0;
+  virtual void start(sc_core::sc_time& delay, int unit, bool with_cone) = 0;
+  virtual HostResult read_result(sc_core::sc_time& delay, int unit) = 0;
+};
+
+class HostDriver : public sc_core::sc_module, public HostDriverIf {
  public:
   explicit HostDriver(sc_core::sc_module_name name);
 
   tlm_utils::simple_initiator_socket<HostDriver> socket;  // to HostInterface
 
-  // Throws std::invalid_argument when the patch exceeds the register map. `unit` selects
-  // the intersection unit's register bank (reg::kBankStride apart).
-  void load_patch(const RationalPatch& patch, sc_core::sc_time& delay, int unit = 0);
-  // with_cone: also the CONE registers (the chip's adaptive depth uses the ray's cone),
-  // and the start that follows must say so (start's with_cone).
-  void load_ray(const Ray& ray, sc_core::sc_time& delay, int unit = 0, bool with_cone = false);
-  void start(sc_core::sc_time& delay, int unit = 0, bool with_cone = false);
+  void load_patch(const RationalPatch& patch, sc_core::sc_time& delay, int unit = 0) override;
+  void load_ray(const Ray& ray, sc_core::sc_time& delay, int unit = 0,
+                bool with_cone = false) override;
+  void start(sc_core::sc_time& delay, int unit = 0, bool with_cone = false) override;
   std::uint32_t status(sc_core::sc_time& delay, int unit = 0);
-  HostResult read_result(sc_core::sc_time& delay, int unit = 0);
+  HostResult read_result(sc_core::sc_time& delay, int unit = 0) override;
 
  private:
   void access(::tlm::tlm_command command, std::uint64_t address, void* data, std::size_t bytes,

@@ -45,7 +45,19 @@ inline constexpr int kMaxPoints = 256;
 inline constexpr std::uint32_t kIdValue = 0x52425350;  // "RBSP"
 }  // namespace reg
 
-class HostInterface : public sc_core::sc_module {
+// What the chip's Controller reads and posts in its register bank (its port's interface).
+class ChipRegistersIf : public virtual sc_core::sc_interface {
+ public:
+  // Whether the patch registers of `bank` hold `p` bit for bit.
+  virtual bool holds_patch(const RationalPatch& p, int bank) const = 0;
+  // The ray registers; the cone only when the last start said it is valid (CONTROL bit 1).
+  virtual Ray ray(int bank) const = 0;
+  virtual void clear_start(int bank) = 0;
+  virtual void set_result(bool hit, double t, double u, double v,
+                          const std::array<std::uint64_t, 5>& counters, int bank) = 0;
+};
+
+class HostInterface : public sc_core::sc_module, public ChipRegistersIf {
  public:
   static constexpr const char* kRole = "host_interface";  // its stats group's role
   // banks: one register bank per intersection unit (ArchParams::intersection_units).
@@ -58,14 +70,14 @@ class HostInterface : public sc_core::sc_module {
   RationalPatch patch(int bank = 0) const;
   // Whether the patch registers hold `p` bit for bit (what patch() would return compared
   // with p, without decoding it).
-  bool holds_patch(const RationalPatch& p, int bank = 0) const;
+  bool holds_patch(const RationalPatch& p, int bank = 0) const override;
   // The ray registers; the cone (skip.adaptive_depth) only when the last start said it is
   // valid (CONTROL bit 1), otherwise zero: a ray without a cone.
-  Ray ray(int bank = 0) const;
+  Ray ray(int bank = 0) const override;
   bool start_pending(int bank = 0) const { return start_[static_cast<std::size_t>(bank)] != 0; }
-  void clear_start(int bank = 0) { start_[static_cast<std::size_t>(bank)] = 0; }
+  void clear_start(int bank = 0) override { start_[static_cast<std::size_t>(bank)] = 0; }
   void set_result(bool hit, double t, double u, double v,
-                  const std::array<std::uint64_t, 5>& counters, int bank = 0);
+                  const std::array<std::uint64_t, 5>& counters, int bank = 0) override;
   void set_busy(bool busy, int bank = 0);
   std::int64_t access_cycles(std::int64_t bytes) const;
   int banks() const { return static_cast<int>(start_.size()); }

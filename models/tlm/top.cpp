@@ -29,6 +29,8 @@ Top::Top(sc_core::sc_module_name name, const ArchParams& p, TimingMode m)
   if (p.trace.enabled()) trace_ = std::make_unique<sim::BusyTrace>("trace", p.trace);
   for (int i = 0; i < units(); ++i) {
     IntersectionUnit& u = unit(i);
+    u.controller.host.bind(host_driver);
+    u.controller.registers.bind(host_interface);
     u.controller.set_unit(i, units());
     u.controller.set_timing(mode);
     u.subdivision.set_timing(mode);
@@ -48,11 +50,6 @@ Top::~Top() {
   } catch (const std::exception& e) {
     std::cerr << "rbsim: " << e.what() << "\n";
   }
-}
-
-Controller::Parts Top::parts(int i) {
-  IntersectionUnit& u = unit(i);
-  return {&u.control_point_stack, &u.path_stack, &host_driver, &host_interface};
 }
 
 void Top::configure(const SubdivisionOptions& options) {
@@ -77,7 +74,7 @@ void Top::reset_path_stacks() {
 void Top::set_job(const Scene& scene, const std::vector<Ray>& rays,
                   const IntersectParams& params_, int number_bytes) {
   for (int i = 0; i < units(); ++i)
-    unit(i).controller.set_job(scene, rays, params_, parts(i), number_bytes);
+    unit(i).controller.set_job(scene, rays, params_, number_bytes);
 }
 
 void Top::notify_batch() {

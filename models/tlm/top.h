@@ -46,7 +46,6 @@ class Top : public sc_core::sc_module {
   int units() const { return static_cast<int>(units_.size()); }
   IntersectionUnit& unit(int i) { return *units_[static_cast<std::size_t>(i)]; }
   const IntersectionUnit& unit(int i) const { return *units_[static_cast<std::size_t>(i)]; }
-  Controller::Parts parts(int unit);
 
   // What a session does to every unit at once (ChipSession, chip_runner.h).
   void configure(const SubdivisionOptions& options);

@@ -54,15 +54,26 @@ int decode_cp_entry(const std::uint8_t* entry, bool with_factors, const ArithFor
 RationalPatch cp_entry_value(const RationalPatch& patch, bool with_factors,
                              const ArithFormat& format);
 
-class ControlPointStack : public SwapStack {
+// What the Controller sees of the control-point stack (its port's interface).
+class ControlPointStackIf : public virtual StackIf {
+ public:
+  // Sizes entries for subpatches of `root` in `format` (stack must be empty).
+  virtual void configure(const RationalPatch& root, bool with_factors,
+                         const ArithFormat& format) = 0;
+  virtual bool with_factors() const = 0;
+};
+
+class ControlPointStack : public SwapStack, public ControlPointStackIf {
  public:
   static constexpr const char* kRole = "control_point_stack";
   ControlPointStack(sc_core::sc_module_name name, const StackParams& params,
                     sc_core::sc_time clock_period)
-      : SwapStack(name, params, clock_period, kRole) {}
-  // Sizes entries for subpatches of `root` in `format` (stack must be empty).
-  void configure(const RationalPatch& root, bool with_factors, const ArithFormat& format);
-  bool with_factors() const { return with_factors_; }
+      : SwapStack(name, params, clock_period, kRole), target("target") {
+    target.bind(*this);
+  }
+  sc_core::sc_export<ControlPointStackIf> target;  // from the Controller
+  void configure(const RationalPatch& root, bool with_factors, const ArithFormat& format) override;
+  bool with_factors() const override { return with_factors_; }
   const ArithFormat& format() const { return format_; }
 
  private:

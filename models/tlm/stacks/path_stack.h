@@ -28,13 +28,24 @@ PathEntry decode_path_entry(const std::uint8_t* in, int path_length, const Arith
 // What an entry of `entry` decodes to (t_near rounded down into the format).
 PathEntry path_entry_value(const PathEntry& entry, const ArithFormat& format);
 
-class PathStack : public SwapStack {
+// What the Controller sees of the path stack (its port's interface).
+class PathStackIf : public virtual StackIf {
+ public:
+  // Sizes entries for a run's path_length, max_depth and format (stack must be empty).
+  virtual void configure(int path_length, int max_depth, const ArithFormat& format) = 0;
+  virtual int path_length() const = 0;
+};
+
+class PathStack : public SwapStack, public PathStackIf {
  public:
   static constexpr const char* kRole = "path_stack";
   PathStack(sc_core::sc_module_name name, const StackParams& params, sc_core::sc_time clock_period)
-      : SwapStack(name, params, clock_period, kRole) {}
-  void configure(int path_length, int max_depth, const ArithFormat& format);
-  int path_length() const { return path_length_; }
+      : SwapStack(name, params, clock_period, kRole), target("target") {
+    target.bind(*this);
+  }
+  sc_core::sc_export<PathStackIf> target;  // from the Controller
+  void configure(int path_length, int max_depth, const ArithFormat& format) override;
+  int path_length() const override { return path_length_; }
   const ArithFormat& format() const { return format_; }
 
  private:

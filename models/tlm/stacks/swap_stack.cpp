@@ -98,11 +98,13 @@ SwapStack::SwapStack(sc_core::sc_module_name name, const StackParams& params,
                      sc_core::sc_time clock_period, const char* role)
     : sc_core::sc_module(name),
       memory("memory"),
-      target("target"),
       params_(params),
       clock_period_(clock_period),
-      stats_(this->name(), role) {
-  target.bind(*this);
+      stats_(this->name(), role) {}
+
+StackTraffic SwapStack::traffic() const {
+  return {spills_.value(), fills_.value(), offchip_bytes_read_.value(),
+          offchip_bytes_written_.value(), stall_cycles_.value()};
 }
 
 void SwapStack::set_entry_bytes(std::size_t bytes) {

@@ -24,6 +24,7 @@
 #include <tlm>
 #include <tlm_utils/simple_initiator_socket.h>
 
+#include "engine/trace_engine.h"
 #include "tlm/arch_params.h"
 #include "golden/number.h"
 #include "sim/stats.h"
@@ -34,6 +35,11 @@ namespace rbsim::tlm {
 // caller synchronises through its quantum keeper, as with b_transport).
 class StackIf : public virtual sc_core::sc_interface {
  public:
+  // Drops every entry without traffic: a new root patch resets the stack pointers (the
+  // golden algorithm abandons its stacks when a `first`/`any` hit ends the search).
+  virtual void reset() = 0;
+  // Spills, fills, off-chip bytes and stall cycles so far (the stack's own counters).
+  virtual StackTraffic traffic() const = 0;
   virtual void push(const std::uint8_t* entry, sc_core::sc_time& delay) = 0;
   // push() whose entry the caller writes in place: the returned entry_bytes() bytes are
   // the new top entry, valid until the next operation on the stack. They hold stale bytes
@@ -73,20 +79,18 @@ struct EntryNumbers {
   double decode(const std::uint8_t* in) const;
 };
 
-class SwapStack : public sc_core::sc_module, public StackIf {
+class SwapStack : public sc_core::sc_module, public virtual StackIf {
  public:
   // `role` names the kind of stack in its stats group (sim::stats::Group::role).
   SwapStack(sc_core::sc_module_name name, const StackParams& params,
             sc_core::sc_time clock_period, const char* role);
 
   tlm_utils::simple_initiator_socket<SwapStack> memory;  // to OffchipMemory
-  sc_core::sc_export<StackIf> target;                     // from the Controller
 
   // Sets the entry size for the next patch; the stack must be empty.
   void set_entry_bytes(std::size_t bytes);
-  // Drops every entry without traffic: a new root patch resets the stack pointers (the
-  // golden algorithm abandons its stacks when a `first`/`any` hit ends the search).
-  void reset();
+  void reset() override;
+  StackTraffic traffic() const override;
 
   void push(const std::uint8_t* entry, sc_core::sc_time& delay) override;
   std::uint8_t* push_slot(sc_core::sc_time& delay) override;
