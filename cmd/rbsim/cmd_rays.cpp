@@ -188,7 +188,7 @@ void add_rays_command(CLI::App& app, std::function<int()>& run) {
                   "architecture: a built-in name (baseline, small_stack, ...) or an arch YAML "
                   "file (default baseline)");
   sub->add_option("--stats", options->stats,
-                  "write stats.json, stats.txt, config.json and config.resolved.yaml to DIR");
+                  "write stats.json, stats.txt and config.resolved.yaml to DIR");
   sub->add_option("--set", options->sets,
                   "override a setting KEY=VALUE or an architecture key arch.KEY=VALUE "
                   "(repeatable)");

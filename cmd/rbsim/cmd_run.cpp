@@ -58,9 +58,8 @@ int run_run(const RunOptions& o) {
                               : load_run_config(o.config, sets);
     config.arch_sets.insert(config.arch_sets.end(), arch_sets.begin(), arch_sets.end());
     if (!o.arch.empty()) {
-      const bool is_path = o.arch.find('/') != std::string::npos ||
-                           fs::path(o.arch).extension() == ".yaml";
-      config.arch = is_path ? fs::absolute(o.arch).lexically_normal().string() : o.arch;
+      config.arch =
+          is_file_spec(o.arch) ? fs::absolute(o.arch).lexically_normal().string() : o.arch;
     }
     out_dir = o.out.empty() ? (fs::path("out") / config.name).string() : o.out;
     std::error_code ec;

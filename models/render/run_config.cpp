@@ -215,9 +215,7 @@ class ConfigLoader {
       const std::string arch = r.text(a, "arch");
       // A name (baseline) is kept; a path is made absolute so the resolved config works
       // from any folder.
-      const bool is_path = arch.find('/') != std::string::npos ||
-                           fs::path(arch).extension() == ".yaml";
-      config_.arch = is_path ? resolve(dir, arch) : arch;
+      config_.arch = is_file_spec(arch) ? resolve(dir, arch) : arch;
     }
     // Checked against the architecture by the command (tlm::resolve_arch), which knows it.
     if (const YAML::Node sets = root["arch_set"]) {

@@ -348,4 +348,10 @@ const SettingRegistry& settings_registry() {
   return registry;
 }
 
+bool is_file_spec(const std::string& spec) {
+  const std::size_t dot = spec.rfind('.');
+  const std::string ext = dot == std::string::npos ? "" : spec.substr(dot);
+  return spec.find('/') != std::string::npos || ext == ".yaml" || ext == ".yml";
+}
+
 }  // namespace rbsim

@@ -166,4 +166,8 @@ std::string format_key_rows(const std::vector<KeyRow>& rows);
 // The registry of all rbsim keys.
 const SettingRegistry& settings_registry();
 
+// How a config the user names is found (`--arch`, a run config's `arch:`): a file when the
+// name has a '/' or ends in .yaml or .yml, else the name of a built-in one (baseline).
+bool is_file_spec(const std::string& spec);
+
 }  // namespace rbsim

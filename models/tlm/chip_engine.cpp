@@ -21,10 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool is_file_spec(const std::string& spec) {
-  const std::string ext = fs::path(spec).extension().string();
-  return spec.find('/') != std::string::npos || ext == ".yaml" || ext == ".yml";
-}
 
 const std::string* builtin_text(const std::string& name) {
   for (const auto& [n, text] : builtin_arch_configs())

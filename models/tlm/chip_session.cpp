@@ -15,18 +15,6 @@
 
 namespace rbsim::tlm {
 
-nlohmann::json intersect_json(const IntersectParams& p) {
-  return {{"max_depth", p.max_depth},
-          {"path_length", p.path_length},
-          {"hit", static_cast<int>(p.hit)},
-          {"leaf", static_cast<int>(p.leaf)},
-          {"algorithm", static_cast<int>(p.algorithm)},
-          {"oslo", p.subdivision.oslo == OsloVariant::classic ? "classic" : "modified"},
-          {"postpone_division", p.subdivision.postpone_division},
-          {"bezier_fast_path", p.subdivision.bezier_fast_path},
-          {"newton_iterations", p.newton_iterations},
-          {"newton_tolerance", p.newton_tolerance}};
-}
 
 namespace {
 
@@ -120,12 +108,6 @@ std::string ChipSession::stats_text() const {
 
 void ChipSession::write_stats(const std::string& dir) const {
   sim::stats::Registry::global().dump(dir);
-  std::ofstream config(std::filesystem::path(dir) / "config.json");
-  config << nlohmann::json{{"arch", to_json(arch_)}, {"intersect", intersect_json(params_)},
-                           {"mode", to_string(mode_)}}
-                .dump(2)
-         << "\n";
-  if (!config) throw std::runtime_error("cannot write " + dir + "/config.json");
 }
 
 std::vector<ChipRayResult> run_chip(const std::vector<RationalPatch>& patches,

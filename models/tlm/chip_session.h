@@ -60,8 +60,9 @@ class ChipSession {
 
   // The stats registry as stats.txt text (every module group).
   std::string stats_text() const;
-  // Writes DIR/stats.json, DIR/stats.txt and DIR/config.json (the resolved ArchParams and
-  // IntersectParams). Throws std::runtime_error when DIR cannot be written.
+  // Writes DIR/stats.json and DIR/stats.txt (every module group). The run's resolved
+  // configuration is the command's config.resolved.yaml. Throws std::runtime_error when
+  // DIR cannot be written.
   void write_stats(const std::string& dir) const;
 
  private:
@@ -75,11 +76,8 @@ class ChipSession {
   std::vector<Ray> chunk_;  // the rays of one policy run, handed to the Controller
 };
 
-// The resolved IntersectParams as written next to the stats (config.json, rbsim rays).
-nlohmann::json intersect_json(const IntersectParams& params);
-
 // One session over `patches` (one shape, in order) and one batch. stats_dir: when not
-// empty, writes stats.json, stats.txt and config.json there.
+// empty, writes stats.json and stats.txt there.
 std::vector<ChipRayResult> run_chip(const std::vector<RationalPatch>& patches,
                                     const std::vector<Ray>& rays, const IntersectParams& params,
                                     const ArchParams& arch, TimingMode mode,

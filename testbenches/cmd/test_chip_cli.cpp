@@ -123,8 +123,9 @@ TEST_F(ChipCli, StatsWritesGroupsAndResolvedConfig) {
                   "--set arch.clock_mhz=40 --set intersect.max_depth=10"),
             0)
       << err_;
-  for (const char* f : {"stats.json", "stats.txt", "config.json", "config.resolved.yaml"})
+  for (const char* f : {"stats.json", "stats.txt", "config.resolved.yaml"})
     EXPECT_TRUE(fs::exists(dir_ / "stats" / f)) << f;
+  EXPECT_FALSE(fs::exists(dir_ / "stats" / "config.json"));  // one resolved config
   const nlohmann::json stats = nlohmann::json::parse(slurp(dir_ / "stats" / "stats.json"));
   for (const char* group : {"top.subdivision.bisect_u", "top.subdivision.bisect_v0",
                             "top.subdivision.sorter", "top.control_point_stack",
@@ -139,6 +140,10 @@ TEST_F(ChipCli, StatsWritesGroupsAndResolvedConfig) {
   EXPECT_NE(resolved.find("clock_mhz: 40"), std::string::npos) << resolved;
   EXPECT_NE(resolved.find("name: small_stack"), std::string::npos) << resolved;
   EXPECT_NE(resolved.find("max_depth: 10"), std::string::npos) << resolved;
+  // Complete: every settings key and every arch key, enums by name.
+  for (const char* key : {"arith:", "format: fp64", "remedy: none", "hit: nearest",
+                          "algorithm: staged", "unit: parallel", "accounting: cycles"})
+    EXPECT_NE(resolved.find(key), std::string::npos) << key;
 }
 
 // skip.bezier and skip.polynomial (issue 5 item 4) on the teapot (Bézier, weights 1): each

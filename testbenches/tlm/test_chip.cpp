@@ -82,9 +82,7 @@ TEST(Chip, TeapotBaselineIsBitIdenticalToGolden) {
   EXPECT_LE(util, 1.0);
   // The baseline's on-chip stacks hold this depth: nothing leaves the chip.
   EXPECT_EQ(stats["top.offchip_memory"]["bytes_written"]["value"].get<std::int64_t>(), 0);
-  const auto config = read_json(dir / "config.json");
-  EXPECT_EQ(config["arch"]["name"], "baseline");
-  EXPECT_EQ(config["intersect"]["max_depth"], 10);
+  EXPECT_FALSE(std::filesystem::exists(dir / "config.json"));  // config.resolved.yaml is the config
   std::filesystem::remove_all(dir);
 }
 
