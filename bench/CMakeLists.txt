@@ -7,3 +7,7 @@ target_link_libraries(bench_chip PRIVATE rbsim::chip rbsim::golden benchmark::be
 # testbenches/tlm/ray_grid.h: the ray batch shared with the whole-chip testbenches.
 target_include_directories(bench_chip PRIVATE ${PROJECT_SOURCE_DIR}/testbenches/tlm)
 add_subdirectory(embree)
+# Scene load + host BVH build + one frame against patch count (tools/bench-scene).
+add_executable(bench_scene bench_scene.cpp)
+target_link_libraries(bench_scene PRIVATE rbsim::scene rbsim::warnings)
+target_include_directories(bench_scene PRIVATE ${PROJECT_SOURCE_DIR}/models)

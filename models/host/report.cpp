@@ -254,7 +254,7 @@ std::string make_stats_text(const RunConfig& config, const Frame& frame,
   o += "\n[host]  (software in front of the chip; not chip work)\n";
   o += fmt::format("bvh                  {}  ({} nodes over {} patches)\n",
                    config.settings.skip.host_bvh ? "on" : "off (every patch sent)",
-                   config.scene.bvh.nodes.size(), config.scene.patches.size());
+                   config.scene.bvh().nodes.size(), config.scene.patches.size());
   o += fmt::format("bvh nodes visited    {}  ({:.2f}/ray)\n", s.host.bvh_nodes,
                    static_cast<double>(s.host.bvh_nodes) * per_ray);
   o += fmt::format("host box tests       {}  ({:.2f}/ray)\n", s.host.bvh_box_tests,

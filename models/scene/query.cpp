@@ -47,7 +47,13 @@ void Scene::add_shape(ShapeKind kind, std::vector<RationalPatch> shape_patches, 
     patches.push_back(std::move(p));
   }
   shapes.push_back(info);
-  bvh = build_bvh(root_boxes);
+  bvh_ = std::make_shared<BvhCache>();  // copies made before keep the BVH of their patches
+}
+
+const Bvh& Scene::bvh() const {
+  BvhCache& cache = *bvh_;
+  std::call_once(cache.once, [&] { cache.bvh = build_bvh(root_boxes); });
+  return cache.bvh;
 }
 
 HostCounters& HostCounters::operator+=(const HostCounters& other) {
@@ -101,8 +107,8 @@ SceneHit intersect_scene(const Scene& scene, const Ray& ray, const IntersectPara
     }
   };
 
-  if (!options.host_bvh || scene.bvh.box_count != scene.root_boxes.size() ||
-      scene.bvh.empty()) {
+  const Bvh* bvh = options.host_bvh ? &scene.bvh() : nullptr;
+  if (bvh == nullptr || bvh->box_count != scene.root_boxes.size() || bvh->empty()) {
     // Every patch in scene order (also the path for a Scene whose BVH is stale or absent).
     for (std::size_t i = 0; i < scene.patches.size(); ++i) {
       send(static_cast<int>(i));
@@ -119,7 +125,7 @@ SceneHit intersect_scene(const Scene& scene, const Ray& ray, const IntersectPara
       std::push_heap(heap.begin(), heap.end(), std::greater<>());
     };
     ++hc.bvh_box_tests;
-    const RayBoxHit root = tester.test(scene.bvh.nodes[0].box);
+    const RayBoxHit root = tester.test(bvh->nodes[0].box);
     if (root.hit) push(root.t_near, 0, 0);
     while (!heap.empty()) {
       std::pop_heap(heap.begin(), heap.end(), std::greater<>());
@@ -133,17 +139,17 @@ SceneHit intersect_scene(const Scene& scene, const Ray& ray, const IntersectPara
         continue;
       }
       ++hc.bvh_nodes;
-      const BvhNode& node = scene.bvh.nodes[static_cast<std::size_t>(next.index)];
+      const BvhNode& node = bvh->nodes[static_cast<std::size_t>(next.index)];
       if (node.count == 0) {
         for (int child = node.first; child <= node.first + 1; ++child) {
           ++hc.bvh_box_tests;
-          const RayBoxHit b = tester.test(scene.bvh.nodes[static_cast<std::size_t>(child)].box);
+          const RayBoxHit b = tester.test(bvh->nodes[static_cast<std::size_t>(child)].box);
           if (b.hit) push(b.t_near, 0, child);
         }
         continue;
       }
       for (int k = node.first; k < node.first + node.count; ++k) {
-        const int patch = scene.bvh.items[static_cast<std::size_t>(k)];
+        const int patch = bvh->items[static_cast<std::size_t>(k)];
         ++hc.bvh_box_tests;
         // The same kernel on the same box as the chip's root test: culling here rejects
         // exactly the pairs the chip would.

@@ -6,6 +6,8 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -36,13 +38,23 @@ struct Scene {
   std::vector<Box> root_boxes;  // box_of(patches[i]), for the host-side sort
   std::vector<ShapeInfo> shapes;
   Box bounds;                   // union of root boxes (empty scene: zero box)
-  Bvh bvh;                      // host BVH over root_boxes, rebuilt by add_shape
 
-  // Appends one shape's patches (validated already by the builders), updates bounds and
-  // rebuilds the host BVH (O(n log n); scenes are built once, then queried many times).
+  // Appends one shape's patches (validated already by the builders) and updates bounds.
+  // The BVH is not rebuilt here: a scene of many shapes builds it once (O(n log n)).
   void add_shape(ShapeKind kind, std::vector<RationalPatch> shape_patches, int line = 0,
                  std::string material = {});
   Vec3 size() const { return bounds.extent(); }
+
+  // Host BVH over root_boxes, built on first use after the last add_shape (once, also
+  // when several threads ask at the same time); copies of a scene share it.
+  const Bvh& bvh() const;
+
+ private:
+  struct BvhCache {
+    std::once_flag once;
+    Bvh bvh;
+  };
+  mutable std::shared_ptr<BvhCache> bvh_ = std::make_shared<BvhCache>();
 };
 
 struct SceneHit {

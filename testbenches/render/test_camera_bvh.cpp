@@ -72,7 +72,7 @@ Scene test_scene() {
 
 TEST(HostBvh, EveryPatchInExactlyOneLeafAndBoxesNest) {
   const Scene scene = test_scene();
-  const Bvh& bvh = scene.bvh;
+  const Bvh& bvh = scene.bvh();
   ASSERT_FALSE(bvh.empty());
   EXPECT_EQ(bvh.box_count, scene.patches.size());
   std::multiset<int> seen;
@@ -198,6 +198,75 @@ TEST(HostBvh, AnyHitAgreesOnWhetherSomethingIsHit) {
     EXPECT_EQ(intersect_scene(scene, ray, params, c1, golden).hit,
               intersect_scene(scene, ray, params, c2, golden, off).hit);
   }
+}
+
+// Every item in exactly one leaf, every child box inside its parent's.
+void expect_well_formed(const Bvh& bvh, const std::vector<Box>& boxes) {
+  ASSERT_EQ(bvh.box_count, boxes.size());
+  std::vector<int> seen(boxes.size(), 0);
+  auto contains = [](const Box& outer, const Box& inner) {
+    return outer.lo.x <= inner.lo.x && outer.lo.y <= inner.lo.y && outer.lo.z <= inner.lo.z &&
+           outer.hi.x >= inner.hi.x && outer.hi.y >= inner.hi.y && outer.hi.z >= inner.hi.z;
+  };
+  for (const BvhNode& n : bvh.nodes) {
+    if (n.count > 0) {
+      for (int k = n.first; k < n.first + n.count; ++k) {
+        const auto p = static_cast<std::size_t>(bvh.items[static_cast<std::size_t>(k)]);
+        ++seen[p];
+        EXPECT_TRUE(contains(n.box, boxes[p]));
+      }
+    } else {
+      ASSERT_LT(static_cast<std::size_t>(n.first + 1), bvh.nodes.size());
+      EXPECT_TRUE(contains(n.box, bvh.nodes[static_cast<std::size_t>(n.first)].box));
+      EXPECT_TRUE(contains(n.box, bvh.nodes[static_cast<std::size_t>(n.first + 1)].box));
+    }
+  }
+  for (std::size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], 1) << "box " << i;
+}
+
+// Centres of boxes near DBL_MAX overflow lo + hi to inf; a box from -1.7e308 to 1.7e308
+// has an infinite extent and area. Neither may break the binning (the old builder indexed
+// a bin with a NaN cast and crashed).
+TEST(HostBvh, HugeAndOverflowingBoxesBuildAWellFormedTree) {
+  std::vector<Box> boxes;
+  for (int i = 0; i < 40; ++i) {
+    const double x = 8.9e307 + i * 1e305;
+    boxes.push_back(Box{Vec3(x, -1.0, 0.0), Vec3(x + 1e305, 1.0, 1.0)});
+  }
+  boxes.push_back(Box{Vec3(-1.7e308), Vec3(1.7e308)});
+  for (int i = 0; i < 40; ++i) boxes.push_back(Box{Vec3(i, 0.0, 0.0), Vec3(i + 1.0, 1.0, 1.0)});
+  boxes.push_back(Box{Vec3(-1.7e308, 0.0, 0.0), Vec3(-1.6e308, 1.0, 1.0)});
+  const Bvh bvh = build_bvh(boxes);
+  expect_well_formed(bvh, boxes);
+  EXPECT_EQ(bvh.nodes.size() % 2, 1u);  // a full binary tree
+
+  // A scene with a sphere at 9e307 builds and traces: the ray hits the unit sphere.
+  Scene scene;
+  scene.add_shape(ShapeKind::sphere, make_sphere(Vec3(9e307, 0.0, 0.0), 1.0));
+  scene.add_shape(ShapeKind::sphere, make_sphere(Vec3(0.0, 0.0, 0.0), 1.0));
+  expect_well_formed(scene.bvh(), scene.root_boxes);
+  Ray ray;
+  ray.origin = Vec3(0.0, -5.0, 0.0);
+  ray.direction = Vec3(0.0, 1.0, 0.0);
+  IntersectParams params;
+  RayCounters c;
+  const SceneHit h = intersect_scene(scene, ray, params, c);
+  ASSERT_TRUE(h.hit);
+  EXPECT_NEAR(h.t, 4.0, 1e-3);
+}
+
+// The BVH follows the patches it was asked for: built after the last add_shape (once per
+// scene, not per shape), and a copy that grows gets its own.
+TEST(HostBvh, BuiltForTheScenesCurrentPatchesAndNotSharedWithAGrownCopy) {
+  Scene a;
+  a.add_shape(ShapeKind::sphere, make_sphere(Vec3(0.0), 1.0));
+  EXPECT_EQ(a.bvh().box_count, a.patches.size());
+  Scene b = a;
+  b.add_shape(ShapeKind::torus, make_torus(Vec3(4.0, 0.0, 0.0), Vec3(0.0, 0.0, 1.0), 1.0, 0.3));
+  EXPECT_EQ(a.bvh().box_count, a.patches.size());
+  EXPECT_EQ(b.bvh().box_count, b.patches.size());
+  EXPECT_GT(b.patches.size(), a.patches.size());
+  expect_well_formed(b.bvh(), b.root_boxes);
 }
 
 }  // namespace
