@@ -1,8 +1,9 @@
 // Scene build and frame time against patch count: loads a scene file (YAML parse, the
-// shape builders, root boxes), builds the host BVH once, then traces a W x H frame of
-// primary rays through the golden scene query. Prints one JSON line:
-//   {"patches", "load_s", "bvh_s", "ready_s", "peak_rss_mib", "bvh_nodes", "frame_s",
-//    "candidates_per_ray", "bvh_nodes_per_ray"}
+// shape builders, root boxes), splits it to the baseline's 5 x 5 registers as a run does,
+// builds the host BVH once, then traces a W x H frame of primary rays through the golden
+// scene query. Prints one JSON line:
+//   {"patches_in", "patches" (after the split), "load_s", "fit_s", "bvh_s", "ready_s",
+//    "peak_rss_mib", "bvh_nodes", "frame_s", "candidates_per_ray", "bvh_nodes_per_ray"}
 // No timing is asserted anywhere (the machine is shared): tools/bench-scene tabulates it.
 //   bench_scene SCENE.yaml [WIDTH HEIGHT] [CAMERA_X CAMERA_Y CAMERA_Z]
 #include <sys/resource.h>
@@ -14,6 +15,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "scene/chip_fit.h"
 #include "scene/input_error.h"
 #include "scene/scene.h"
 
@@ -42,8 +44,12 @@ int main(int argc, char** argv) {
     const int width = argc >= 4 ? std::atoi(argv[2]) : 64;
     const int height = argc >= 4 ? std::atoi(argv[3]) : 48;
     const auto t0 = std::chrono::steady_clock::now();
-    const Scene scene = load_scene(argv[1]);
+    Scene scene = load_scene(argv[1]);
     const double load_s = seconds_since(t0);
+    // The run's split to the baseline registers (chip_fit.h), as `rbsim run` does.
+    const auto tf = std::chrono::steady_clock::now();
+    const FitReport fit = fit_scene_to_chip(scene, ChipLimits{}, argv[1]);
+    const double fit_s = seconds_since(tf);
     const auto t1 = std::chrono::steady_clock::now();
     const Bvh& bvh = scene.bvh();
     const double bvh_s = seconds_since(t1);
@@ -80,10 +86,12 @@ int main(int argc, char** argv) {
     const double frame_s = seconds_since(t2);
     const double rays = static_cast<double>(width) * height;
     std::printf(
-        "{\"patches\": %zu, \"load_s\": %.4f, \"bvh_s\": %.4f, \"ready_s\": %.4f, "
+        "{\"patches_in\": %d, \"patches\": %zu, \"load_s\": %.4f, \"fit_s\": %.4f, "
+        "\"bvh_s\": %.4f, \"ready_s\": %.4f, "
         "\"peak_rss_mib\": %.1f, \"bvh_nodes\": %zu, \"frame_s\": %.4f, "
         "\"candidates_per_ray\": %.3f, \"bvh_nodes_per_ray\": %.3f}\n",
-        scene.patches.size(), load_s, bvh_s, load_s + bvh_s, peak_rss_mib(), bvh.nodes.size(),
+        fit.patches_in, scene.patches.size(), load_s, fit_s, bvh_s, load_s + fit_s + bvh_s,
+        peak_rss_mib(), bvh.nodes.size(),
         frame_s, static_cast<double>(host.candidates) / rays,
         static_cast<double>(host.bvh_nodes) / rays);
   } catch (const InputError& e) {

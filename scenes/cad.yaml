@@ -1,11 +1,14 @@
 # CAD geometry read from files (paths relative to this folder): IGES entity-128 surfaces
 # with their entity-124 transforms, and Wavefront OBJ free-form surfaces. The IGES files
 # are in their own units (the cone in mm, the lens in inches); transforms bring them to a
-# common scale. Trim curves and B-rep topology in the files are ignored (with a warning).
+# common scale. Trim curves and B-rep topology in the files are ignored (with a warning):
+# `reader: surfaces` keeps the cone on the entity-128 reader although its file is a B-rep
+# (scenes/nist_ftc_06.yaml and the other real models show the trimmed B-rep path).
 shapes:
   # I-DEAS cone (r = 35, h = 100 along +y) and its base disc, stood up along +z.
   - iges:
       file: ../data/nurbs/iges/OCC8842_cone_Ideas.igs
+      reader: surfaces
       transform: {scale: 0.02, rotate: {axis: [1, 0, 0], degrees: 90}}
   # Nine bicubic 16x16 B-spline surfaces of a sunglasses lens (about 2.5 x 1.3 in, near
   # x = -12.8, y = -2 in the file), moved next to the cone.

@@ -99,6 +99,9 @@ int run_rays(const RaysOptions& o) {
     } catch (const tlm::ArchError& e) {
       throw tlm::input_error(e);
     }
+    // Golden and chip trace the same chip-sized pieces (chip_fit.h); `patch` names the
+    // input patch.
+    fit_scene_to_chip(scene, ChipLimits{arch.max_order, arch.max_net}, o.scene);
     check_output_path(o.out, {o.scene, o.rays}, kRaysOutputPrefix, o.force);
     const std::vector<Ray> rays = load_rays_csv(o.rays);
     if (chip) {
@@ -125,8 +128,9 @@ int run_rays(const RaysOptions& o) {
     if (chip) {
       tlm::ChipSession session(scene, settings.intersect, arch, mode, settings.skip);
       const std::vector<tlm::ChipRayResult> results = session.run(rays);
-      for (const tlm::ChipRayResult& r : results) {
+      for (tlm::ChipRayResult r : results) {
         hits += r.hit ? 1 : 0;
+        if (r.hit) r.patch = scene.source_of(r.patch);
         append_ray_row(buffer, r, r.counters);  // a ChipRayResult is a SceneHit
         append_chip_columns(buffer, r);
         flush();
@@ -148,8 +152,9 @@ int run_rays(const RaysOptions& o) {
       };
       for (const Ray& ray : rays) {
         RayCounters counters;
-        const SceneHit hit =
+        SceneHit hit =
             intersect_scene(scene, ray, settings.intersect, counters, golden, settings.skip);
+        if (hit.hit) hit.patch = scene.source_of(hit.patch);
         hits += hit.hit ? 1 : 0;
         append_ray_row(buffer, hit, counters);
         flush();

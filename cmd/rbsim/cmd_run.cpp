@@ -70,6 +70,8 @@ int run_run(const RunOptions& o) {
     if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec)) {
       throw InputError(out_dir, "exists and is not a folder");
     }
+    // Golden and chip trace the same chip-sized pieces (chip_fit.h).
+    fit_run_to_chip(config, tlm::chip_limits(config.arch, config.arch_sets));
     // A bad architecture or a run the chip cannot do is found before the run folder exists.
     const tlm::ArchParams arch =
         tlm::check_chip_engine(config.scene, config.settings, config.arch, config.arch_sets);
@@ -107,6 +109,16 @@ int run_run(const RunOptions& o) {
                  "no trace.json or trace.vcd (use render.model=lt or at)\n";
   }
 
+  if (config.lights.empty()) {
+    std::cerr << "rbsim: note: the run config gives no lights: a headlight at the camera "
+                 "lights the frame (stats.txt [scene] lights)\n";
+  }
+  if (config.fit.patches_out != config.fit.patches_in) {
+    std::cerr << fmt::format("rbsim: note: {} patches split into {} to fit the chip's "
+                             "registers (arch.max_order {}, arch.max_net {})\n",
+                             config.fit.patches_in, config.fit.patches_out,
+                             config.limits.max_order, config.limits.max_net);
+  }
   Progress progress(stderr, isatty(STDERR_FILENO) != 0);
   const FrameRun result = render_run(config, setup, o.jobs, o.no_progress ? nullptr : &progress);
   info.wall_seconds = result.wall_seconds;

@@ -4,6 +4,8 @@ name: parallel_serial
 clock_mhz: 20          # a 1987 2-um CMOS process
 quantum_ns: 100000     # LT quantum keeper (no LT result depends on it: docs/tlm.md)
 intersection_units: 1  # copies of controller + stacks + subdivision unit (1..16)
+max_order: 5            # register capacity: order k, l <= 5 (paper §5)
+max_net: 5              # and 5 x 5 control points; larger nets are split by the host
 host_interface:
   bus_bytes: 4
   access_cycles: 2

@@ -172,6 +172,30 @@ nlohmann::json by_kind_json(const FrameStats& s) {
 
 }  // namespace
 
+// What the scene is made of and what the split to the chip's limits did (chip_fit.h).
+static nlohmann::json scene_json(const RunConfig& config) {
+  const FitReport& f = config.fit;
+  nlohmann::json orders = nlohmann::json::object(), nets = nlohmann::json::object();
+  for (const auto& [k, n] : f.orders) orders[fmt::format("{}x{}", k.first, k.second)] = n;
+  for (const auto& [k, n] : f.nets) nets[fmt::format("{}x{}", k.first, k.second)] = n;
+  nlohmann::json models = nlohmann::json::array();
+  for (const ShapeInfo& shape : config.scene.shapes) {
+    if (!shape.model.empty()) models.push_back({{"name", shape.model}, {"kind", to_string(shape.kind)}});
+  }
+  return {{"patches_in", f.patches_in},
+          {"patches_after_split", f.patches_out},
+          {"fit_as_is", f.fit_as_is},
+          {"fit_paper_5x5", f.fit_paper},
+          {"max_order", config.limits.max_order},
+          {"max_net", config.limits.max_net},
+          {"trimmed_patches", config.scene.trims.size()},
+          {"orders", orders},
+          {"nets", nets},
+          {"models", models},
+          {"lights", config.lights.empty() ? "headlight (the config gives no lights)"
+                                           : fmt::format("{} from the config", config.lights.size())}};
+}
+
 nlohmann::json make_report(const RunConfig& config, const Frame& frame,
                            const EngineReport& engine, const RunInfo& info) {
   const FrameStats& s = frame.stats;
@@ -205,7 +229,11 @@ nlohmann::json make_report(const RunConfig& config, const Frame& frame,
                {"bvh_nodes", s.host.bvh_nodes},
                {"bvh_box_tests", s.host.bvh_box_tests},
                {"candidates", s.host.candidates},
+               {"trim_tests", s.host.trim_tests},
+               {"trim_rejects", s.host.trim_rejects},
+               {"requeries", s.host.requeries},
                {"host_bvh", config.settings.skip.host_bvh}};
+  j["scene"] = scene_json(config);
   j["units"] = units;
   j["stacks"] = {
       {"cp", stack_json(s.chip.cp_pushes, s.chip.cp_pops, s.chip.cp_max_depth, engine.cp)},
@@ -230,6 +258,33 @@ nlohmann::json make_report(const RunConfig& config, const Frame& frame,
   j["pixels"] = {{"file", "pixels.bin"},
                  {"layout", pixels_bin_layout()}};
   return j;
+}
+
+static std::string scene_text(const RunConfig& config) {
+  const FitReport& f = config.fit;
+  std::string o = "\n[scene]  (patches as read, and split to the chip's registers)\n";
+  for (const ShapeInfo& shape : config.scene.shapes) {
+    if (!shape.model.empty())
+      o += fmt::format("model                {} ({}, {} patches)\n", shape.model,
+                       to_string(shape.kind), shape.patch_count);
+  }
+  o += fmt::format("lights               {}\n",
+                   config.lights.empty() ? "headlight (the config gives no lights)"
+                                         : fmt::format("{} from the config", config.lights.size()));
+  o += fmt::format("patches in           {}\n", f.patches_in);
+  o += fmt::format("patches after split  {}  (arch.max_order {}, arch.max_net {})\n",
+                   f.patches_out, config.limits.max_order, config.limits.max_net);
+  o += fmt::format("fit as is            {}  ({:.1f} %)\n", f.fit_as_is,
+                   f.patches_in > 0 ? 100.0 * f.fit_as_is / f.patches_in : 0.0);
+  o += fmt::format("fit 5x5, order 5     {}  ({:.1f} %, the paper's k <= 5 and 5 x 5 net)\n",
+                   f.fit_paper, f.patches_in > 0 ? 100.0 * f.fit_paper / f.patches_in : 0.0);
+  o += fmt::format("trimmed patches      {}\n", config.scene.trims.size());
+  std::string orders, nets;
+  for (const auto& [k, n] : f.orders) orders += fmt::format(" {}x{}:{}", k.first, k.second, n);
+  for (const auto& [k, n] : f.nets) nets += fmt::format(" {}x{}:{}", k.first, k.second, n);
+  o += "orders (k x l)      " + orders + "\n";
+  o += "nets (points)       " + nets + "\n";
+  return o;
 }
 
 std::string make_stats_text(const RunConfig& config, const Frame& frame,
@@ -261,6 +316,13 @@ std::string make_stats_text(const RunConfig& config, const Frame& frame,
                    static_cast<double>(s.host.bvh_box_tests) * per_ray);
   o += fmt::format("candidates sent      {}  ({:.2f}/ray)\n", s.host.candidates,
                    static_cast<double>(s.host.candidates) * per_ray);
+  o += fmt::format("trim tests           {}  (hits tested against a face's trim)\n",
+                   s.host.trim_tests);
+  o += fmt::format("trim rejects         {}  (hits outside the trim, dropped)\n",
+                   s.host.trim_rejects);
+  o += fmt::format("re-queries           {}  (pairs sent again past a rejected hit; chip work)\n",
+                   s.host.requeries);
+  o += scene_text(config);
   o += "\n[chip counters]  (summed over rays; depths are maxima)\n";
   const RayCounters& c = s.chip;
   const std::pair<const char*, std::int64_t> rows[] = {

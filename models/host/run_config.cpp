@@ -308,6 +308,12 @@ RunConfig parse_run_config(const std::string& text, const std::string& source,
   return config;
 }
 
+void fit_run_to_chip(RunConfig& config, const ChipLimits& limits) {
+  config.fit = fit_scene_to_chip(config.scene, limits, config.scene_source);
+  config.limits = limits;
+  bind_materials(config);
+}
+
 RunConfig load_run_config(const std::string& path, const std::vector<std::string>& sets) {
   return parse_run_config(read_text_file(path), path, sets);
 }

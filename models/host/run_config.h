@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "chip_fit.h"
 #include "query.h"
 #include "settings.h"
 
@@ -60,7 +61,18 @@ struct RunConfig {
   std::vector<std::string> material_names;
   std::vector<Material> material_list;
   std::vector<int> patch_material;
+  // The scene split to the chip's limits (fit_run_to_chip): what it did; patches_in 0:
+  // not split yet.
+  FitReport fit;
+  ChipLimits limits;
+  // No `lights:` given: the renderer adds a headlight (a point light at the camera).
+  bool headlight = false;
 };
+
+// Splits the scene's patches to the chip's register limits (chip_fit.h) and rebinds the
+// materials to the pieces. Every command that traces a run calls it once, with the
+// resolved architecture's limits, before any engine sees the scene (golden included).
+void fit_run_to_chip(RunConfig& config, const ChipLimits& limits);
 
 // The compiled-in default run (`rbsim run` with no config): teapot, exact NURBS sphere
 // and torus over a bilinear ground patch, one point light, 320x240, baseline arch, lt.

@@ -4,10 +4,21 @@ add_library(rbsim_scene STATIC
   settings.cpp
   scene.cpp
   query.cpp
+  trim.cpp
+  chip_fit.cpp
   rays_csv.cpp
   output_file.cpp
   obj_reader.cpp
-  iges_reader.cpp)
+  iges_reader.cpp
+  cad_reader.cpp)
 add_library(rbsim::scene ALIAS rbsim_scene)
 target_include_directories(rbsim_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rbsim_scene PUBLIC rbsim::golden rbsim::bvh yaml-cpp fmt::fmt PRIVATE rbsim::warnings)
+if(RBSIM_OCCT)
+  # The toolkits of cmake/Dependencies.cmake: STEP/IGES translation, B-rep topology, NURBS
+  # conversion and curve sampling (TKPrim, TKBO, TKBool: the tests build small solids).
+  # OCCT's headers are system headers here (their deprecation warnings are not ours).
+  target_compile_definitions(rbsim_scene PUBLIC RBSIM_WITH_OCCT)
+  target_include_directories(rbsim_scene SYSTEM PRIVATE ${OCCT_INCLUDE_DIR})
+  target_link_libraries(rbsim_scene PRIVATE ${RBSIM_OCCT_LIBS})
+endif()

@@ -17,9 +17,13 @@
 // The surf range s0..s1, t0..t1 must equal the knot domain: evaluating a sub-range would
 // need trimming the patch, which the chip's root patch format does not express.
 //
-// Ignored with one warning each at the end: trimming (trim, hole, scrv, sp) and the other
-// statements a surface file carries (vt, vn, vp, f, l, p, curv, curv2, g, o, s, mg,
-// usemtl, mtllib, ctech, stech, ...). An unknown statement is an error (a typo never
+// Trimming: `vp u v [w]` parameter vertices, `curv2 vp...` curves in a surface's (u, v)
+// domain (the cstype and `deg du` in force; body `parm u` knots), and in a surf body
+// `trim u0 u1 curv2d ...` (the outer loop) and `hole u0 u1 curv2d ...` (an inner loop),
+// each a closed loop of curve segments: the patch's Trim (trim.h), tested by the host
+// after the chip answers. Ignored with one warning each at the end: special curves and
+// points (scrv, sp) and the other statements a surface file carries (vt, vn, f, l, p,
+// curv, g, o, s, mg, usemtl, mtllib, ctech, stech, ...). An unknown statement is an error (a typo never
 // silently drops a surface). Other basis types (bmatrix, cardinal, taylor) are errors.
 // Errors: InputError "FILE:LINE: problem" (line of the offending statement's token).
 #pragma once
@@ -28,12 +32,14 @@
 #include <vector>
 
 #include "patch.h"
+#include "trim.h"
 
 namespace rbsim {
 
 struct ObjSurfaces {
   std::vector<RationalPatch> patches;  // one per `surf`, in file order
   std::vector<int> lines;              // 1-based line of each patch's `surf`
+  std::vector<Trim> trims;             // empty, or one per patch (trim.h)
   // One line each, without the "rbsim: warning: " prefix ("file: ignored 2 trim curves").
   std::vector<std::string> warnings;
 };

@@ -1,7 +1,10 @@
 #include "query.h"
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
+#include <limits>
+#include <stdexcept>
 #include <utility>
 
 #include <glm/common.hpp>
@@ -23,12 +26,34 @@ const char* to_string(ShapeKind kind) {
     case ShapeKind::patch: return "patch";
     case ShapeKind::obj: return "obj";
     case ShapeKind::iges: return "iges";
+    case ShapeKind::step: return "step";
   }
   return "?";
 }
 
 void Scene::add_shape(ShapeKind kind, std::vector<RationalPatch> shape_patches, int line,
-                      std::string material) {
+                      std::string material, std::vector<Trim> shape_trims) {
+  if (!shape_trims.empty() && shape_trims.size() != shape_patches.size()) {
+    throw std::invalid_argument("Scene::add_shape: one trim per patch");
+  }
+  const bool trimmed = std::any_of(shape_trims.begin(), shape_trims.end(),
+                                   [](const Trim& t) { return !t.chains.empty(); });
+  if (trimmed || !patch_trim.empty()) patch_trim.resize(patches.size(), -1);
+  if (!source_patch.empty()) {  // a scene split already: the new patches are new inputs
+    const int next = input_patch_count();
+    for (std::size_t i = 0; i < shape_patches.size(); ++i) {
+      source_patch.push_back(next + static_cast<int>(i));
+    }
+  }
+  for (std::size_t i = 0; trimmed && i < shape_trims.size(); ++i) {
+    if (shape_trims[i].chains.empty()) {
+      patch_trim.push_back(-1);
+    } else {
+      patch_trim.push_back(static_cast<int>(trims.size()));
+      trims.push_back(std::move(shape_trims[i]));
+    }
+  }
+  if (!trimmed && !patch_trim.empty()) patch_trim.resize(patches.size() + shape_patches.size(), -1);
   ShapeInfo info;
   info.kind = kind;
   info.first_patch = static_cast<int>(patches.size());
@@ -50,6 +75,24 @@ void Scene::add_shape(ShapeKind kind, std::vector<RationalPatch> shape_patches, 
   bvh_ = std::make_shared<BvhCache>();  // copies made before keep the BVH of their patches
 }
 
+void Scene::replace_patches(std::vector<RationalPatch> new_patches, std::vector<Box> boxes,
+                            std::vector<ShapeInfo> new_shapes,
+                            std::vector<int> new_source_patch, std::vector<int> new_patch_trim) {
+  patches = std::move(new_patches);
+  root_boxes = std::move(boxes);
+  shapes = std::move(new_shapes);
+  source_patch = std::move(new_source_patch);
+  patch_trim = trims.empty() ? std::vector<int>{} : std::move(new_patch_trim);
+  bounds = root_boxes.empty() ? Box{} : root_boxes.front();
+  for (const Box& b : root_boxes) bounds = box_union(bounds, b);
+  bvh_ = std::make_shared<BvhCache>();
+}
+
+int Scene::input_patch_count() const {
+  if (source_patch.empty()) return static_cast<int>(patches.size());
+  return source_patch.back() + 1;  // pieces keep the input order
+}
+
 const Bvh& Scene::bvh() const {
   BvhCache& cache = *bvh_;
   std::call_once(cache.once, [&] { cache.bvh = build_bvh(root_boxes); });
@@ -60,6 +103,9 @@ HostCounters& HostCounters::operator+=(const HostCounters& other) {
   bvh_nodes += other.bvh_nodes;
   bvh_box_tests += other.bvh_box_tests;
   candidates += other.candidates;
+  trim_tests += other.trim_tests;
+  trim_rejects += other.trim_rejects;
+  requeries += other.requeries;
   return *this;
 }
 
@@ -98,7 +144,28 @@ SceneHit intersect_scene(const Scene& scene, const Ray& ray, const IntersectPara
   auto send = [&](int index) {
     ++hc.candidates;
     // intersect_patch counts patches_tested itself.
-    const PatchHit h = intersect(index, ray, counters);
+    PatchHit h = intersect(index, ray, counters);
+    if (const Trim* trim = scene.trim_for(index)) {
+      // The chip answers for the untrimmed patch: a hit outside the trim is dropped and
+      // the pair sent again past it (the same callback: chip work, as a new candidate).
+      Ray again = ray;
+      for (int n = 0; h.hit; ++n) {
+        ++hc.trim_tests;
+        if (trim->contains(h.u, h.v)) break;
+        ++hc.trim_rejects;
+        // Past the leaf box the hit came from (its cell cannot answer again) and past t.
+        const RayBoxHit leaf = RayBoxTester(again).test(h.leaf_box);
+        const double past = std::nextafter(h.t, std::numeric_limits<double>::infinity());
+        again.t_min = std::max(past, leaf.hit ? leaf.t_far : past);
+        if (n == kMaxRequeries || !(again.t_min < again.t_max)) {
+          h.hit = false;
+          break;
+        }
+        ++hc.requeries;
+        ++hc.candidates;
+        h = intersect(index, again, counters);
+      }
+    }
     if (better(h, index, best)) {
       best.hit = true;
       best.t = h.t;

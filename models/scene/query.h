@@ -16,12 +16,14 @@
 #include "intersect.h"
 #include "patch.h"
 #include "ray.h"
+#include "trim.h"
 
 namespace rbsim {
 
-// obj and iges: patches read from a CAD file (obj_reader.h, iges_reader.h).
+// obj, iges and step: patches read from a CAD file (obj_reader.h, iges_reader.h,
+// cad_reader.h).
 enum class ShapeKind {
-  sphere, cylinder, torus, cone, bilinear, teapot, teacup, teaspoon, patch, obj, iges
+  sphere, cylinder, torus, cone, bilinear, teapot, teacup, teaspoon, patch, obj, iges, step
 };
 const char* to_string(ShapeKind kind);
 
@@ -31,6 +33,7 @@ struct ShapeInfo {
   int patch_count = 0;
   int line = 0;         // 1-based line of the shape in its scene file; 0 if built in code
   std::string material; // the shape's `material:` name; empty: the run's default material
+  std::string model;    // CAD shapes: the model's name (product or file name)
 };
 
 struct Scene {
@@ -39,11 +42,36 @@ struct Scene {
   std::vector<ShapeInfo> shapes;
   Box bounds;                   // union of root boxes (empty scene: zero box)
 
-  // Appends one shape's patches (validated already by the builders) and updates bounds.
+  // Trimmed faces (trim.h): trims[patch_trim[i]] bounds patch i; patch_trim empty or -1:
+  // untrimmed. Kept beside the patches: the chip's registers hold untrimmed patches.
+  std::vector<Trim> trims;
+  std::vector<int> patch_trim;
+  // Input patch of each patch once a scene is split to the chip's limits (chip_fit.h);
+  // empty: patch i is input patch i.
+  std::vector<int> source_patch;
+
+  // Appends one shape's patches (validated already by the builders) and updates bounds;
+  // `shape_trims`, when not empty, holds one Trim per patch (no chains: untrimmed).
   // The BVH is not rebuilt here: a scene of many shapes builds it once (O(n log n)).
   void add_shape(ShapeKind kind, std::vector<RationalPatch> shape_patches, int line = 0,
-                 std::string material = {});
+                 std::string material = {}, std::vector<Trim> shape_trims = {});
+  // Replaces every patch at once (the split of chip_fit.h); drops the BVH.
+  void replace_patches(std::vector<RationalPatch> new_patches, std::vector<Box> boxes,
+                       std::vector<ShapeInfo> new_shapes, std::vector<int> new_source_patch,
+                       std::vector<int> new_patch_trim);
   Vec3 size() const { return bounds.extent(); }
+  int source_of(int patch) const {
+    return source_patch.empty() ? patch : source_patch[static_cast<std::size_t>(patch)];
+  }
+  int trim_of(int patch) const {
+    return patch_trim.empty() ? -1 : patch_trim[static_cast<std::size_t>(patch)];
+  }
+  const Trim* trim_for(int patch) const {
+    const int t = trim_of(patch);
+    return t < 0 ? nullptr : &trims[static_cast<std::size_t>(t)];
+  }
+  // Input patches (before a split).
+  int input_patch_count() const;
 
   // Host BVH over root_boxes, built on first use after the last add_shape (once, also
   // when several threads ask at the same time); copies of a scene share it.
@@ -85,6 +113,11 @@ struct HostCounters {
   std::int64_t bvh_nodes = 0;      // BVH nodes visited (popped from the host's queue)
   std::int64_t bvh_box_tests = 0;  // host ray-box tests (BVH nodes and root boxes)
   std::int64_t candidates = 0;     // (ray, patch) pairs sent to the chip
+  // Trimmed faces: hits tested against their trims, those outside (rejected), and the
+  // pairs sent again past a rejected hit (chip work, also in `candidates`).
+  std::int64_t trim_tests = 0;
+  std::int64_t trim_rejects = 0;
+  std::int64_t requeries = 0;
 
   HostCounters& operator+=(const HostCounters& other);
 };
@@ -101,6 +134,15 @@ using PatchIntersector = std::function<PatchHit(int patch, const Ray& ray, RayCo
 // order candidates are sent in; `any` and `occlusion` stop at the first patch hit (an
 // occlusion hit gets no normal). Chip counters are summed over the patches sent; host work
 // goes to `host` when given.
+//
+// Trimmed patches (Scene::trims): the chip knows nothing of trims, so the host tests each
+// hit's (u, v) against the patch's trim after the chip answers; a hit outside is dropped
+// and the same pair is sent again through `intersect` with t_min just past it (past the
+// leaf box the hit came from), up to kMaxRequeries times, until the chip answers a hit
+// inside the trim or a miss. Golden and chip run this same loop, so they stay identical.
+// An occlusion hit's (u, v) is its leaf cell's centre (not refined), so its trim test is
+// within one leaf cell of the exact one.
+inline constexpr int kMaxRequeries = 16;
 SceneHit intersect_scene(const Scene& scene, const Ray& ray, const IntersectParams& params,
                          RayCounters& counters, const PatchIntersector& intersect,
                          const QueryOptions& options = {}, HostCounters* host = nullptr);

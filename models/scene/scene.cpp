@@ -10,6 +10,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "cad_reader.h"
 #include "iges_reader.h"
 #include "input_error.h"
 #include "obj_reader.h"
@@ -208,9 +209,42 @@ RationalPatch read_patch(const Parser& parser, MapReader& shape) {
   return make_patch(order_u, order_v, std::move(knots_u), std::move(knots_v), net);
 }
 
-// obj/iges: `file` relative to the scene file's folder. Reader warnings (ignored trim
+// Patches of a shape, with the trims and model name of CAD B-reps.
+struct ShapePatches {
+  ShapePatches() = default;
+  ShapePatches(std::vector<RationalPatch> p) : patches(std::move(p)) {}  // NOLINT: untrimmed
+  std::vector<RationalPatch> patches;
+  std::vector<Trim> trims;  // empty, or one per patch
+  std::string model;
+};
+
+// IGES entities that make a B-rep or trimmed surface: 143 bounded surface, 144 trimmed
+// surface, 186 manifold solid, 510 face, 514 shell. Files with any of them go through
+// OpenCASCADE (when built with it); the rest through the entity-128 reader.
+bool iges_has_brep(const std::string& text) {
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    const std::string_view line(text.data() + pos, end - pos);
+    // First line of a D entry: 'D' in column 73, an odd sequence number, type in 1-8.
+    if (line.size() >= 80 && line[72] == 'D' && (line[79] - '0') % 2 == 1) {
+      long long type = 0;
+      std::string field(line.substr(0, 8));
+      field.erase(0, field.find_first_not_of(' '));
+      if (parse_integer(field, type) &&
+          (type == 143 || type == 144 || type == 186 || type == 510 || type == 514)) {
+        return true;
+      }
+    }
+    pos = end + 1;
+  }
+  return false;
+}
+
+// obj/iges/step: `file` relative to the scene file's folder. Reader warnings (ignored trim
 // curves, skipped entities) go to stderr, one line each; reader errors name the CAD file.
-std::vector<RationalPatch> read_cad_file(const Parser& parser, ShapeKind kind, MapReader& s) {
+ShapePatches read_cad_file(const Parser& parser, ShapeKind kind, MapReader& s) {
   const YAML::Node file = s.take("file");
   if (!file.IsScalar() || file.Scalar().empty()) {
     parser.fail(file, fmt::format("{}.file: expected a path", s.what()));
@@ -221,23 +255,53 @@ std::vector<RationalPatch> read_cad_file(const Parser& parser, ShapeKind kind, M
   if (!std::filesystem::is_regular_file(path, ec)) {
     parser.fail(file, fmt::format("{}.file: no such file '{}'", s.what(), path.string()));
   }
-  std::vector<RationalPatch> patches;
+  ShapePatches out;
   std::vector<std::string> warnings;
-  if (kind == ShapeKind::obj) {
+  bool brep = kind == ShapeKind::step;
+  if (kind == ShapeKind::step && !occt_available()) {
+    parser.fail(file, "step: rbsim was built without OpenCASCADE, so it cannot read STEP "
+                      "files (install libocct-*-dev, see tools/install-deps, and rebuild)");
+  }
+  if (kind == ShapeKind::iges) {
+    // reader: auto (B-rep entities and OCCT: brep; else surfaces), brep, surfaces.
+    std::string reader = "auto";
+    if (s.has("reader")) {
+      const YAML::Node r = s.take("reader");
+      reader = r.IsScalar() ? r.Scalar() : "";
+      if (reader != "auto" && reader != "brep" && reader != "surfaces") {
+        parser.fail(r, "iges.reader: expected auto, brep or surfaces");
+      }
+      if (reader == "brep" && !occt_available()) {
+        parser.fail(r, "iges.reader: brep needs OpenCASCADE, and rbsim was built without it");
+      }
+    }
+    brep = reader == "brep" ||
+           (reader == "auto" && occt_available() && iges_has_brep(read_text_file(path.string())));
+  }
+  if (brep) {
+    BrepModel m = load_brep(path.string());
+    std::fprintf(stderr, "rbsim: %s: model '%s', %d faces\n", path.string().c_str(),
+                 m.name.c_str(), m.faces);
+    out.patches = std::move(m.patches);
+    out.trims = std::move(m.trims);
+    out.model = std::move(m.name);
+    warnings = std::move(m.warnings);
+  } else if (kind == ShapeKind::obj) {
     ObjSurfaces r = load_obj(path.string());
-    patches = std::move(r.patches);
+    out.patches = std::move(r.patches);
+    out.trims = std::move(r.trims);
     warnings = std::move(r.warnings);
   } else {
     IgesSurfaces r = load_iges(path.string());
-    patches = std::move(r.patches);
+    out.patches = std::move(r.patches);
     warnings = std::move(r.warnings);
   }
   for (const std::string& w : warnings) std::fprintf(stderr, "rbsim: warning: %s\n", w.c_str());
-  return patches;
+  return out;
 }
 
 // Builds one shape's patches (transform not applied yet).
-std::vector<RationalPatch> read_shape(const Parser& parser, ShapeKind kind, MapReader& s) {
+ShapePatches read_shape(const Parser& parser, ShapeKind kind, MapReader& s) {
   switch (kind) {
     case ShapeKind::sphere: {
       const Vec3 center = s.vec3("center");
@@ -268,9 +332,10 @@ std::vector<RationalPatch> read_shape(const Parser& parser, ShapeKind kind, MapR
     case ShapeKind::teapot: return teapot();
     case ShapeKind::teacup: return teacup();
     case ShapeKind::teaspoon: return teaspoon();
-    case ShapeKind::patch: return {read_patch(parser, s)};
+    case ShapeKind::patch: return std::vector<RationalPatch>{read_patch(parser, s)};
     case ShapeKind::obj:
-    case ShapeKind::iges: return read_cad_file(parser, kind, s);
+    case ShapeKind::iges:
+    case ShapeKind::step: return read_cad_file(parser, kind, s);
   }
   return {};
 }
@@ -279,7 +344,7 @@ bool shape_kind_of(const std::string& name, ShapeKind& kind) {
   static const ShapeKind kinds[] = {ShapeKind::sphere,   ShapeKind::cylinder, ShapeKind::torus,
                                     ShapeKind::cone,     ShapeKind::bilinear, ShapeKind::teapot,
                                     ShapeKind::teacup,   ShapeKind::teaspoon, ShapeKind::patch,
-                                    ShapeKind::obj,      ShapeKind::iges};
+                                    ShapeKind::obj,      ShapeKind::iges,     ShapeKind::step};
   for (ShapeKind k : kinds) {
     if (name == to_string(k)) {
       kind = k;
@@ -301,18 +366,19 @@ void read_shapes(const Parser& parser, const YAML::Node& shapes, Scene& scene) {
     ShapeKind kind{};
     if (!shape_kind_of(name, kind)) {
       parser.fail(kv.first, fmt::format("unknown shape '{}' (sphere, cylinder, torus, cone, "
-                                        "bilinear, teapot, teacup, teaspoon, patch, obj, iges)",
+                                        "bilinear, teapot, teacup, teaspoon, patch, obj, iges, step)",
                                         name));
     }
     const int line = line_of(kv.first);
     MapReader reader(parser, kv.second, name, line);
-    std::vector<RationalPatch> patches;
+    ShapePatches shape;
     try {
-      patches = read_shape(parser, kind, reader);
+      shape = read_shape(parser, kind, reader);
       if (reader.has("transform")) {
         const YAML::Node transform = reader.take("transform");
         const glm::dmat4 m = read_transform(parser, transform, line_of(transform));
-        for (RationalPatch& p : patches) {
+        // Trims live in (u, v): a transform of the surface leaves them as they are.
+        for (RationalPatch& p : shape.patches) {
           transform_patch(p, m);
           validate(p);  // a transform can overflow coordinates to inf
         }
@@ -330,7 +396,9 @@ void read_shapes(const Parser& parser, const YAML::Node& shapes, Scene& scene) {
       material = m.Scalar();
     }
     reader.finish();
-    scene.add_shape(kind, std::move(patches), line, std::move(material));
+    scene.add_shape(kind, std::move(shape.patches), line, std::move(material),
+                    std::move(shape.trims));
+    scene.shapes.back().model = std::move(shape.model);
   }
 }
 

@@ -10,7 +10,11 @@
 //   patch:    {order: [k, l], knots_u: [...], knots_v: [...],
 //              points: [[[x,y,z,w], ...], ...]}   points[i][j]: i along u, j along v
 //   obj:      {file: path.obj}   Wavefront free-form surfaces (obj_reader.h)
-//   iges:     {file: path.igs}   IGES entity 128 surfaces with 124 transforms (iges_reader.h)
+//   iges:     {file: path.igs}   IGES entity 128 surfaces with 124 transforms (iges_reader.h);
+//             a file with B-rep or trimmed surfaces (143, 144, 186, 510, 514) is read as
+//             a B-rep through OpenCASCADE when rbsim has it (cad_reader.h); `reader:
+//             surfaces` forces the entity-128 reader, `reader: brep` OpenCASCADE
+//   step:     {file: path.stp}   STEP B-rep: one trimmed NURBS patch per face (cad_reader.h)
 //             (paths relative to the scene file's folder)
 // and any shape may carry `material: NAME` (a material of the run config; `rbsim run`) and
 // `transform: {translate: [..], scale: s | [sx,sy,sz],

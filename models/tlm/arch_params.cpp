@@ -186,7 +186,8 @@ void validate_stack(const StackParams& s, const std::string& name, const ArchPar
 
 const char* to_string(TimingMode mode) { return mode == TimingMode::lt ? "lt" : "at"; }
 
-ArchParams parse_arch_params(const std::string& yaml_text, const std::string& source_name) {
+ArchParams parse_arch_params(const std::string& yaml_text, const std::string& source_name,
+                             bool cross_checks) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -204,6 +205,8 @@ ArchParams parse_arch_params(const std::string& yaml_text, const std::string& so
                                  "ceil((int_bits + frac_bits + 1) / 8))");
   r.number("quantum_ns", p.quantum_ns, 0.0, 1e12);
   r.number("intersection_units", p.intersection_units, 1, 16);
+  r.number("max_order", p.max_order, 2, 16);
+  r.number("max_net", p.max_net, 2, 16);
   section(r, "host_interface", [&](MapReader& s) {
     s.number("bus_bytes", p.host_interface.bus_bytes, 1, 64);
     s.number("access_cycles", p.host_interface.access_cycles, 1, 1000);
@@ -234,7 +237,7 @@ ArchParams parse_arch_params(const std::string& yaml_text, const std::string& so
     s.number("bytes_per_cycle", p.offchip_memory.bytes_per_cycle, 1, 1 << 16);
   });
   r.finish();
-  validate(p, source_name);
+  if (cross_checks) validate(p, source_name);
   return p;
 }
 
@@ -247,6 +250,11 @@ ArchParams load_arch_params(const std::string& file) {
 }
 
 void validate(const ArchParams& p, const std::string& source_name) {
+  // A single span has max_order points: a net of fewer cannot hold every patch's pieces.
+  if (p.max_net < p.max_order)
+    throw ArchError(source_name + ": max_net " + std::to_string(p.max_net) +
+                    " is below max_order " + std::to_string(p.max_order) +
+                    " (one span of order k has k control points)");
   validate_stack(p.control_point_stack, "control_point_stack", p, source_name);
   validate_stack(p.path_stack, "path_stack", p, source_name);
   if (p.control_point_stack.offchip_base == p.path_stack.offchip_base)
@@ -261,6 +269,8 @@ nlohmann::json to_json(const ArchParams& p) {
       {"clock_mhz", p.clock_mhz},
       {"quantum_ns", p.quantum_ns},
       {"intersection_units", p.intersection_units},
+      {"max_order", p.max_order},
+      {"max_net", p.max_net},
       {"host_interface",
        {{"bus_bytes", p.host_interface.bus_bytes},
         {"access_cycles", p.host_interface.access_cycles}}},

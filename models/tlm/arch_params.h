@@ -108,6 +108,12 @@ struct ArchParams {
   // Intersection units (controller + stacks + subdivision unit + off-chip memory each)
   // sharing one host interface; the host keeps one ray in flight per unit. 1..16.
   int intersection_units = 1;
+  // Register capacity (paper §5: "k <= 5 and a control point net of 5 by 5 are
+  // sufficient"): patches of order <= max_order with <= max_net points per direction. The
+  // host splits larger nets by knot insertion (models/scene/chip_fit.h); the register map
+  // (docs/tlm.md) and the control point stack's entries are sized from these.
+  int max_order = 5;
+  int max_net = 5;
   HostInterfaceParams host_interface;
   ControllerParams controller;
   SubdivisionUnitParams subdivision;
@@ -122,7 +128,10 @@ struct ArchParams {
 // Loads and validates FILE (throws ArchError "FILE:LINE: problem").
 ArchParams load_arch_params(const std::string& file);
 // Same from YAML text; `source_name` stands for FILE in messages.
-ArchParams parse_arch_params(const std::string& yaml_text, const std::string& source_name);
+// `cross_checks` false skips validate() (the overrides of resolve_arch, checked once all
+// are applied: `--set arch.max_order=9 --set arch.max_net=9` passes through 9 > 5).
+ArchParams parse_arch_params(const std::string& yaml_text, const std::string& source_name,
+                             bool cross_checks = true);
 // Cross-field checks (watermarks within capacity, stack regions inside memory and apart).
 // Throws ArchError "source_name: problem" (no line: the problem spans several keys).
 void validate(const ArchParams& params, const std::string& source_name);

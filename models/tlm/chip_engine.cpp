@@ -108,6 +108,8 @@ const std::vector<std::pair<const char*, const char*>>& meanings() {
       {"quantum_ns", "LT: the quantum keeper's global quantum in ns (no cycle count depends on it)"},
       {"intersection_units",
        "intersection units (controller, stacks, subdivision unit) sharing one host interface"},
+      {"max_order", "register capacity: largest patch order k, l (the host refuses higher orders)"},
+      {"max_net", "register capacity: control points per direction (the host splits larger nets)"},
       {"host_interface.bus_bytes", "host bus width in bytes per beat"},
       {"host_interface.access_cycles", "cycles per bus beat (address + data phase)"},
       {"controller.state_cycles", "cycles per Fig. 4 state transition (one per unit request)"},
@@ -210,7 +212,8 @@ ArchParams resolve_arch(const std::string& spec, const std::vector<std::string>&
   ArchParams params = parse_arch_params(text, source);  // the file's own errors, with lines
   if (overrides.empty()) return params;
   YAML::Node root = YAML::Load(text);  // parsed above, so it loads
-  for (const std::string& o : overrides) {
+  for (std::size_t k = 0; k < overrides.size(); ++k) {
+    const std::string& o = overrides[k];
     const std::string where = "--set arch." + o;
     const std::size_t eq = o.find('=');
     if (eq == std::string::npos) throw ArchError(where + ": expected arch.KEY=VALUE");
@@ -218,7 +221,8 @@ ArchParams resolve_arch(const std::string& spec, const std::vector<std::string>&
     YAML::Emitter out;
     out << root;
     try {
-      params = parse_arch_params(out.c_str(), where);
+      // Cross-key checks once every override is in (max_net may follow max_order).
+      params = parse_arch_params(out.c_str(), where, k + 1 == overrides.size());
     } catch (const ArchError& e) {
       rethrow_at(e, where);
     }
@@ -352,6 +356,15 @@ InputError input_error(const ArchError& e) {
   const std::size_t colon = msg.find(": ");
   if (colon == std::string::npos) return InputError("arch", msg);
   return InputError(msg.substr(0, colon), msg.substr(colon + 2));
+}
+
+ChipLimits chip_limits(const std::string& arch, const std::vector<std::string>& arch_sets) {
+  try {
+    const ArchParams params = resolve_arch(arch, arch_sets);
+    return ChipLimits{params.max_order, params.max_net};
+  } catch (const ArchError& e) {
+    throw input_error(e);
+  }
 }
 
 ArchParams check_chip_engine(const Scene& scene, const Settings& settings,

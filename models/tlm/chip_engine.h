@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "arch_params.h"
+#include "chip_fit.h"
 #include "chip_runner.h"
 #include "input_error.h"
 #include "settings.h"
@@ -85,6 +86,10 @@ class ChipEngine : public TraceEngine {
 // chip can run the scene with these settings; golden resolves only when there are
 // overrides (a bad key is an error whatever the model). Returns the resolved architecture.
 // Throws InputError ("FILE:LINE: problem", "--set arch.K=V: problem", "render.model=at: ...").
+// The register limits of `arch` with `arch_sets` (arch.max_order, arch.max_net), which
+// every model of a run (golden too) splits the scene to. Throws InputError as below.
+ChipLimits chip_limits(const std::string& arch, const std::vector<std::string>& arch_sets);
+
 ArchParams check_chip_engine(const Scene& scene, const Settings& settings,
                              const std::string& arch,
                              const std::vector<std::string>& arch_sets = {});

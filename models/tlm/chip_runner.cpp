@@ -8,7 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "chip_fit.h"
 #include "host_interface.h"
+#include "input_error.h"
 #include "path_stack.h"
 #include "query.h"
 #include "top.h"
@@ -45,11 +47,14 @@ void check_chip_run(const Scene& scene, const IntersectParams& params, const Arc
   // thread would surface as an sc_report, and the process could not elaborate again).
   for (std::size_t i = 0; i < scene.patches.size(); ++i) {
     const RationalPatch& p = scene.patches[i];
-    if (p.count_u + p.order_u > reg::kMaxKnots || p.count_v + p.order_v > reg::kMaxKnots ||
-        p.points.size() > static_cast<std::size_t>(reg::kMaxPoints))
-      throw std::invalid_argument("patch " + std::to_string(i) + " (" +
-                                  std::to_string(p.count_u) + " x " + std::to_string(p.count_v) +
-                                  " points) exceeds the host interface's registers");
+    if (p.count_u > arch.max_net || p.count_v > arch.max_net || p.order_u > arch.max_order ||
+        p.order_v > arch.max_order)
+      throw std::invalid_argument(
+          "patch " + std::to_string(i) + " (" + std::to_string(p.count_u) + " x " +
+          std::to_string(p.count_v) + " points, order " + std::to_string(p.order_u) + " x " +
+          std::to_string(p.order_v) + ") exceeds the registers (arch.max_net " +
+          std::to_string(arch.max_net) + ", arch.max_order " + std::to_string(arch.max_order) +
+          "): the host splits a scene to them first (fit_run_to_chip)");
   }
   path_entry_bytes(params.path_length, params.max_depth, params.subdivision.arith);  // throws
   BisectingUnit::check_options(arch.subdivision.bisecting_unit, params.subdivision, "chip");
@@ -134,6 +139,11 @@ std::vector<ChipRayResult> run_chip(const std::vector<RationalPatch>& patches,
                                     const std::string& stats_dir) {
   Scene scene;
   scene.add_shape(ShapeKind::patch, patches);
+  try {
+    fit_scene_to_chip(scene, ChipLimits{arch.max_order, arch.max_net}, "run_chip");
+  } catch (const InputError& e) {
+    throw std::invalid_argument(e.what());  // an order above arch.max_order
+  }
   ChipSession session(scene, params, arch, mode);
   std::vector<ChipRayResult> results = session.run(rays);
   if (!stats_dir.empty()) session.write_stats(stats_dir);

@@ -78,8 +78,9 @@ class ChipSession {
 // The resolved IntersectParams as written next to the stats (config.json, rbsim rays).
 nlohmann::json intersect_json(const IntersectParams& params);
 
-// One session over `patches` (one shape, in order) and one batch. stats_dir: when not
-// empty, writes stats.json, stats.txt and config.json there.
+// One session over `patches` (one shape, in order, split to arch.max_order / arch.max_net
+// as fit_scene_to_chip does: ChipRayResult::patch indexes the pieces) and one batch.
+// stats_dir: when not empty, writes stats.json, stats.txt and config.json there.
 std::vector<ChipRayResult> run_chip(const std::vector<RationalPatch>& patches,
                                     const std::vector<Ray>& rays, const IntersectParams& params,
                                     const ArchParams& arch, TimingMode mode,

@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "chip_fit.h"
 #include "chip_runner.h"
 #include "ray_grid.h"
 #include "query.h"
@@ -70,10 +71,13 @@ inline std::string text_from_child(const std::function<std::string()>& produce) 
 }
 
 // Returns the number of hits; every field must match the golden query.
+// The patches are split to `limits` as run_chip splits them (the baseline's 5 x 5).
 inline int expect_golden(const std::vector<RationalPatch>& patches, const std::vector<Ray>& rays,
-                  const IntersectParams& params, const std::vector<ChipRayResult>& chip) {
+                  const IntersectParams& params, const std::vector<ChipRayResult>& chip,
+                  const ChipLimits& limits = {}) {
   Scene scene;
   scene.add_shape(ShapeKind::patch, patches);
+  fit_scene_to_chip(scene, limits, "expect_golden");
   EXPECT_EQ(chip.size(), rays.size());
   int hits = 0;
   for (std::size_t i = 0; i < rays.size() && i < chip.size(); ++i) {

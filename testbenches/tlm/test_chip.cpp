@@ -161,10 +161,14 @@ TEST(Chip, UnsupportedRunsAreRefusedBeforeElaboration) {
   recursive.algorithm = Traversal::recursive;  // the chip runs Fig. 4 only
   EXPECT_THROW(run_chip({}, {}, recursive, ArchParams{}, TimingMode::at, ""),
                std::invalid_argument);
-  RationalPatch big = teapot()[0];
-  big.count_u = big.count_v = 20;  // 400 points > 256 registers
-  big.points.resize(400);
-  EXPECT_THROW(run_chip({big}, {}, IntersectParams{}, ArchParams{}, TimingMode::lt, ""),
+  // A net larger than the registers is split by the host (chip_fit.h); an order above
+  // arch.max_order cannot be, and is refused before elaboration.
+  std::vector<std::vector<glm::dvec4>> net(6, std::vector<glm::dvec4>(6));
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) net[i][j] = glm::dvec4(i, j, (i * j) % 3, 1.0);
+  const RationalPatch order6 = make_patch(6, 6, {0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1},
+                                          {0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1}, net);
+  EXPECT_THROW(run_chip({order6}, {}, IntersectParams{}, ArchParams{}, TimingMode::lt, ""),
                std::invalid_argument);
   IntersectParams deep;
   deep.max_depth = 256;  // the path entry's depth field has 8 bits

@@ -234,6 +234,7 @@ int expect_hits_golden(const std::vector<RationalPatch>& patches, const std::vec
                        const IntersectParams& params, const ChipRun& run) {
   Scene scene;
   scene.add_shape(ShapeKind::patch, patches);
+  fit_scene_to_chip(scene, ChipLimits{}, "expect_hits_golden");  // as run_chip splits them
   EXPECT_EQ(run.rays.size(), rays.size());
   int hits = 0;
   for (std::size_t i = 0; i < rays.size() && i < run.rays.size(); ++i) {

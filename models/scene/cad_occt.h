@@ -1,0 +1,33 @@
+// The OpenCASCADE side of cad_reader.h, for code that holds OCCT shapes itself (the tests
+// compare against OCCT's own classifier and ray intersector). Only with RBSIM_WITH_OCCT.
+#pragma once
+
+#include <string>
+
+#include <TopoDS_Face.hxx>
+#include <TopoDS_Shape.hxx>
+
+#include "patch.h"
+#include "trim.h"
+
+namespace rbsim {
+
+// The shape of a STEP or IGES file (TransferRoots + OneShape), OCCT's messages silenced.
+// `name`: the product or file name (empty when the file has none); `untransferred`: roots
+// OCCT could not transfer. Throws InputError "FILE: problem".
+TopoDS_Shape read_brep_shape(const std::string& path, std::string& name, int& untransferred);
+
+// One face as load_brep converts it. `nurbs` is the face after BRepBuilderAPI_NurbsConvert
+// (its (u, v) are the patch's, except that a reversed face's patch has u' = u_sum - u);
+// throws Standard_Failure or GeometryError when the face cannot be converted.
+struct ConvertedFace {
+  TopoDS_Face nurbs;
+  bool reversed = false;
+  double u_sum = 0.0;
+  RationalPatch patch;
+  Trim trim;
+  int missing_curves = 0;  // trim edges without a curve on the face (skipped)
+};
+ConvertedFace convert_face(const TopoDS_Face& face);
+
+}  // namespace rbsim

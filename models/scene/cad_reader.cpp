@@ -1,0 +1,279 @@
+#include "cad_reader.h"
+
+#include <algorithm>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "input_error.h"
+
+#ifdef RBSIM_WITH_OCCT
+#include "cad_occt.h"
+#include <BRepAdaptor_Surface.hxx>
+#include <BRepBuilderAPI_NurbsConvert.hxx>
+#include <BRepTools.hxx>
+#include <BRep_Tool.hxx>
+#include <GCPnts_QuasiUniformDeflection.hxx>
+#include <Geom2dAdaptor_Curve.hxx>
+#include <GeomConvert.hxx>
+#include <Geom_BSplineSurface.hxx>
+#include <IFSelect_ReturnStatus.hxx>
+#include <IGESControl_Reader.hxx>
+#include <IGESData_GlobalSection.hxx>
+#include <IGESData_IGESModel.hxx>
+#include <Interface_Static.hxx>
+#include <Message.hxx>
+#include <Message_Messenger.hxx>
+#include <Message_Printer.hxx>
+#include <STEPControl_Reader.hxx>
+#include <StepBasic_Product.hxx>
+#include <StepData_StepModel.hxx>
+#include <Standard_Failure.hxx>
+#include <TCollection_HAsciiString.hxx>
+#include <TopExp_Explorer.hxx>
+#include <TopoDS.hxx>
+#include <TopoDS_Edge.hxx>
+#include <TopoDS_Face.hxx>
+#endif
+
+namespace rbsim {
+
+#ifndef RBSIM_WITH_OCCT
+
+bool occt_available() { return false; }
+
+BrepModel load_brep(const std::string& path) {
+  throw InputError(path, "rbsim was built without OpenCASCADE: STEP and IGES B-rep files "
+                         "cannot be read (install libocct-*-dev and rebuild)");
+}
+
+#else
+
+bool occt_available() { return true; }
+
+namespace {
+
+const char* surface_type_name(GeomAbs_SurfaceType t) {
+  switch (t) {
+    case GeomAbs_Plane: return "plane";
+    case GeomAbs_Cylinder: return "cylinder";
+    case GeomAbs_Cone: return "cone";
+    case GeomAbs_Sphere: return "sphere";
+    case GeomAbs_Torus: return "torus";
+    case GeomAbs_BezierSurface: return "bezier";
+    case GeomAbs_BSplineSurface: return "bspline";
+    case GeomAbs_SurfaceOfRevolution: return "revolution";
+    case GeomAbs_SurfaceOfExtrusion: return "extrusion";
+    case GeomAbs_OffsetSurface: return "offset";
+    case GeomAbs_OtherSurface: return "other";
+  }
+  return "other";
+}
+
+// OCCT writes its progress and messages to stdout: rbsim's output stays its own.
+void silence_occt() {
+  static const bool done = [] {
+    const Handle(Message_Messenger)& m = Message::DefaultMessenger();
+    m->RemovePrinters(STANDARD_TYPE(Message_Printer));
+    return true;
+  }();
+  (void)done;
+}
+
+RationalPatch patch_of(const Geom_BSplineSurface& s) {
+  const TColStd_Array1OfReal& ku = s.UKnotSequence();
+  const TColStd_Array1OfReal& kv = s.VKnotSequence();
+  std::vector<double> knots_u(ku.begin(), ku.end());
+  std::vector<double> knots_v(kv.begin(), kv.end());
+  const int nu = s.NbUPoles();
+  const int nv = s.NbVPoles();
+  std::vector<std::vector<glm::dvec4>> net(static_cast<std::size_t>(nu));
+  for (int i = 1; i <= nu; ++i) {
+    for (int j = 1; j <= nv; ++j) {
+      const gp_Pnt p = s.Pole(i, j);
+      net[static_cast<std::size_t>(i - 1)].emplace_back(p.X(), p.Y(), p.Z(), s.Weight(i, j));
+    }
+  }
+  return make_patch(s.UDegree() + 1, s.VDegree() + 1, std::move(knots_u), std::move(knots_v),
+                    net);
+}
+
+// The face's trim chains in the (u, v) of `s` (after SetNotPeriodic and a u reversal).
+// Periodic surfaces: a curve lying a period away from the domain is shifted into it.
+Trim trim_of(const TopoDS_Face& face, const Geom_BSplineSurface& s, bool reversed,
+             double u_period, double v_period, int& missing_curves) {
+  Trim trim;
+  double u0 = 0, u1 = 0, v0 = 0, v1 = 0;
+  BRepTools::UVBounds(face, u0, u1, v0, v1);
+  const double diag = std::hypot(u1 - u0, v1 - v0);
+  trim.tolerance = kTrimTolerance * diag;
+  double su0 = 0, su1 = 0, sv0 = 0, sv1 = 0;
+  s.Bounds(su0, su1, sv0, sv1);
+  for (TopExp_Explorer ex(face, TopAbs_EDGE); ex.More(); ex.Next()) {
+    const TopoDS_Edge edge = TopoDS::Edge(ex.Current());
+    double first = 0, last = 0;
+    const Handle(Geom2d_Curve) c = BRep_Tool::CurveOnSurface(edge, face, first, last);
+    if (c.IsNull()) {
+      ++missing_curves;
+      continue;
+    }
+    Geom2dAdaptor_Curve curve(c, first, last);
+    GCPnts_QuasiUniformDeflection sampler(curve, trim.tolerance, first, last);
+    std::vector<glm::dvec2> chain;
+    if (sampler.IsDone() && sampler.NbPoints() >= 2) {
+      for (int i = 1; i <= sampler.NbPoints(); ++i) {
+        const gp_Pnt2d p = c->Value(sampler.Parameter(i));
+        chain.emplace_back(p.X(), p.Y());
+      }
+    } else {
+      const gp_Pnt2d a = c->Value(first), b = c->Value(last);
+      chain = {{a.X(), a.Y()}, {b.X(), b.Y()}};
+    }
+    // Shift by whole periods so the chain's middle lies in the surface's domain.
+    const glm::dvec2 mid = chain[chain.size() / 2];
+    double du = 0.0, dv = 0.0;
+    if (u_period > 0.0) {
+      while (mid.x + du < su0 - trim.tolerance) du += u_period;
+      while (mid.x + du > su1 + trim.tolerance) du -= u_period;
+    }
+    if (v_period > 0.0) {
+      while (mid.y + dv < sv0 - trim.tolerance) dv += v_period;
+      while (mid.y + dv > sv1 + trim.tolerance) dv -= v_period;
+    }
+    for (glm::dvec2& p : chain) {
+      p += glm::dvec2(du, dv);
+      if (reversed) p.x = su0 + su1 - p.x;  // Geom_BSplineSurface::UReversedParameter
+    }
+    trim.chains.push_back(std::move(chain));
+  }
+  trim.finish();
+  return trim;
+}
+
+std::string product_name(const STEPControl_Reader& reader) {
+  const Handle(StepData_StepModel) model = reader.StepModel();
+  if (model.IsNull()) return {};
+  for (int i = 1; i <= model->NbEntities(); ++i) {
+    const Handle(StepBasic_Product) p = Handle(StepBasic_Product)::DownCast(model->Value(i));
+    if (!p.IsNull() && !p->Name().IsNull() && p->Name()->Length() > 0) {
+      return p->Name()->ToCString();
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
+TopoDS_Shape read_brep_shape(const std::string& path, std::string& name, int& untransferred) {
+  silence_occt();
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  const bool step = ext == ".stp" || ext == ".step";
+  if (!step && ext != ".igs" && ext != ".iges") {
+    throw InputError(path, "expected a .stp, .step, .igs or .iges file");
+  }
+  {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "cannot read: no such file");
+  }
+  TopoDS_Shape shape;
+  int roots = 0, transferred = 0;
+  try {
+    if (step) {
+      STEPControl_Reader reader;
+      if (reader.ReadFile(path.c_str()) != IFSelect_RetDone) {
+        throw InputError(path, "not a readable STEP file (OpenCASCADE could not parse it)");
+      }
+      roots = reader.NbRootsForTransfer();
+      transferred = reader.TransferRoots();
+      if (reader.NbShapes() > 0) shape = reader.OneShape();
+      name = product_name(reader);
+    } else {
+      IGESControl_Reader reader;
+      if (reader.ReadFile(path.c_str()) != IFSelect_RetDone) {
+        throw InputError(path, "not a readable IGES file (OpenCASCADE could not parse it)");
+      }
+      roots = reader.NbRootsForTransfer();
+      transferred = reader.TransferRoots();
+      if (reader.NbShapes() > 0) shape = reader.OneShape();
+      const Handle(IGESData_IGESModel) m = reader.IGESModel();
+      if (!m.IsNull() && !m->GlobalSection().FileName().IsNull()) {
+        name = m->GlobalSection().FileName()->ToCString();
+      }
+    }
+  } catch (const InputError&) {
+    throw;
+  } catch (const Standard_Failure& e) {
+    throw InputError(path, fmt::format("OpenCASCADE failed to read it: {}", e.GetMessageString()));
+  }
+  if (name.empty()) name = std::filesystem::path(path).stem().string();
+  untransferred = std::max(0, roots - transferred);
+  if (shape.IsNull()) throw InputError(path, "no shape could be read from the file");
+  return shape;
+}
+
+ConvertedFace convert_face(const TopoDS_Face& face) {
+  ConvertedFace c;
+  BRepBuilderAPI_NurbsConvert convert(face, /*Copy=*/Standard_True);
+  c.nurbs = TopoDS::Face(convert.Shape());
+  const Handle(Geom_Surface) surface = BRep_Tool::Surface(c.nurbs);  // location applied
+  Handle(Geom_BSplineSurface) s = Handle(Geom_BSplineSurface)::DownCast(surface);
+  if (s.IsNull()) s = GeomConvert::SurfaceToBSplineSurface(surface);
+  s = Handle(Geom_BSplineSurface)::DownCast(s->Copy());
+  const double u_period = s->IsUPeriodic() ? s->UPeriod() : 0.0;
+  const double v_period = s->IsVPeriodic() ? s->VPeriod() : 0.0;
+  if (s->IsUPeriodic()) s->SetUNotPeriodic();
+  if (s->IsVPeriodic()) s->SetVNotPeriodic();
+  c.reversed = face.Orientation() == TopAbs_REVERSED;
+  double u0 = 0, u1 = 0, v0 = 0, v1 = 0;
+  s->Bounds(u0, u1, v0, v1);
+  c.u_sum = u0 + u1;
+  c.trim = trim_of(c.nurbs, *s, c.reversed, u_period, v_period, c.missing_curves);
+  if (c.reversed) s->UReverse();
+  c.patch = patch_of(*s);
+  return c;
+}
+
+BrepModel load_brep(const std::string& path) {
+  BrepModel model;
+  int untransferred = 0;
+  const TopoDS_Shape shape = read_brep_shape(path, model.name, untransferred);
+
+  int missing_curves = 0, not_converted = 0;
+  for (TopExp_Explorer ex(shape, TopAbs_FACE); ex.More(); ex.Next()) {
+    const TopoDS_Face face = TopoDS::Face(ex.Current());
+    ++model.faces;
+    try {
+      ++model.surface_types[surface_type_name(BRepAdaptor_Surface(face, false).GetType())];
+      ConvertedFace c = convert_face(face);
+      missing_curves += c.missing_curves;
+      model.patches.push_back(std::move(c.patch));
+      model.trims.push_back(std::move(c.trim));
+    } catch (const Standard_Failure&) {
+      ++not_converted;
+    } catch (const GeometryError&) {
+      ++not_converted;
+    }
+  }
+  model.unsupported = untransferred + not_converted;
+  if (model.patches.empty()) {
+    throw InputError(path, model.faces == 0 ? "the file holds no faces"
+                                            : "no face could be converted to a B-spline");
+  }
+  if (model.unsupported > 0) {
+    model.warnings.push_back(fmt::format(
+        "{}: {} unsupported entities skipped ({} roots not transferred, {} faces not "
+        "converted)",
+        path, model.unsupported, untransferred, not_converted));
+  }
+  if (missing_curves > 0) {
+    model.warnings.push_back(fmt::format("{}: {} trim edges without a curve on their face "
+                                         "(ignored)",
+                                         path, missing_curves));
+  }
+  return model;
+}
+
+#endif
+
+}  // namespace rbsim
