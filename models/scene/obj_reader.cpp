@@ -74,13 +74,31 @@ struct SurfBlock {
   std::vector<Token> vertices;       // control vertex references as written
   std::vector<long long> indices;    // 1-based absolute (negatives already resolved)
   std::optional<ParmVector> parm_u, parm_v;
+  // `trim` (outer) and `hole` loops: each a list of (u0, u1, curv2 index) segments.
+  struct Segment {
+    double u0 = 0, u1 = 0;
+    long long curve = 0;  // 1-based index of a curv2
+    int line = 0;
+  };
+  std::vector<std::vector<Segment>> loops;
+};
+
+// One `curv2 ... end` block: a curve in a surface's (u, v) domain over `vp` vertices.
+struct Curve2Block {
+  int line = 0;
+  Basis basis = Basis::none;
+  bool rational = false;
+  int deg = -1;
+  std::vector<Token> vertices;
+  std::vector<long long> indices;  // 1-based into the vp list
+  std::optional<ParmVector> parm;
 };
 
 // Statements a surface file may contain that carry nothing for the chip.
 const std::set<std::string>& skipped_statements() {
   static const std::set<std::string> names = {
-      "vt",     "vn",       "vp",       "f",   "fo",         "l",         "p",      "curv",
-      "curv2",  "g",        "o",        "s",   "mg",         "usemtl",    "mtllib", "ctech",
+      "vt",     "vn",       "f",   "fo",         "l",         "p",      "curv",
+      "g",        "o",        "s",   "mg",         "usemtl",    "mtllib", "ctech",
       "stech",  "bevel",    "c_interp", "d_interp", "lod",   "shadow_obj", "trace_obj",
       "maplib", "usemap",   "con",      "call", "csh",       "res",       "bmat",   "step"};
   return names;
@@ -96,15 +114,19 @@ class ObjReader {
       fail(block_line_, fmt::format("'{}' has no 'end'", block_ == Block::surf ? "surf" : "curv"));
     }
     ObjSurfaces out;
+    bool trimmed = false;
     for (const SurfBlock& s : surfs_) {
       out.patches.push_back(build(s));
       out.lines.push_back(s.line);
+      out.trims.push_back(trim_of(s, out.patches.back()));
+      trimmed = trimmed || !s.loops.empty();
     }
+    if (!trimmed) out.trims.clear();
     if (out.patches.empty()) fail(0, "no free-form surface (surf ... end) in the file");
-    if (trim_curves_ > 0 || special_points_ > 0) {
-      std::string w = fmt::format("{}: ignored {} trim curves", source_, trim_curves_);
-      if (special_points_ > 0) w += fmt::format(" and {} special points", special_points_);
-      out.warnings.push_back(w + " (surfaces are used untrimmed)");
+    if (special_curves_ > 0 || special_points_ > 0) {
+      out.warnings.push_back(fmt::format("{}: ignored {} special curves (scrv) and {} special "
+                                         "points (sp)",
+                                         source_, special_curves_, special_points_));
     }
     if (!skipped_.empty()) {
       int total = 0;
@@ -120,7 +142,7 @@ class ObjReader {
   }
 
  private:
-  enum class Block { none, surf, curve };
+  enum class Block { none, surf, curve, curve2 };
 
   [[noreturn]] void fail(int line, const std::string& problem) const {
     throw InputError::at(source_, line, problem);
@@ -155,6 +177,13 @@ class ObjReader {
       glm::dvec4 v(number(st[1], "v x"), number(st[2], "v y"), number(st[3], "v z"), 1.0);
       if (st.size() == 5) v.w = number(st[4], "v w");  // spec: w defaults to 1
       vertices_.push_back(v);
+    } else if (key == "vp") {
+      if (st.size() != 3 && st.size() != 4) {
+        fail(line, fmt::format("vp: expected u v [w], got {} values", st.size() - 1));
+      }
+      glm::dvec3 p(number(st[1], "vp u"), number(st[2], "vp v"), 1.0);
+      if (st.size() == 4) p.z = number(st[3], "vp w");
+      param_vertices_.push_back(p);
     } else if (key == "cstype") {
       std::size_t i = 1;
       const bool rational = st.size() > 1 && st[1].text == "rat";
@@ -179,7 +208,9 @@ class ObjReader {
       deg_v_ = st.size() == 3 ? small_int(st[2], "deg") : -1;
     } else if (key == "surf") {
       surf(st);
-    } else if (key == "curv" || key == "curv2") {
+    } else if (key == "curv2") {
+      curve2(st);
+    } else if (key == "curv") {
       ++skipped_[key];
       block_ = Block::curve;
       block_line_ = line;
@@ -234,12 +265,51 @@ class ObjReader {
     block_line_ = line;
   }
 
+  void curve2(const Statement& st) {
+    const int line = st[0].line;
+    if (st.size() < 3) fail(line, "curv2: expected at least 2 parameter vertices");
+    Curve2Block c;
+    c.line = line;
+    c.basis = basis_;
+    c.rational = rational_;
+    c.deg = deg_u_;
+    for (std::size_t k = 1; k < st.size(); ++k) {
+      long long index = 0;
+      if (!parse_integer(st[k].text, index) || index == 0) {
+        fail(st[k].line, fmt::format("curv2: expected a vp index, got '{}'", st[k].text));
+      }
+      if (index < 0) index += static_cast<long long>(param_vertices_.size()) + 1;
+      if (index < 1 || index > static_cast<long long>(param_vertices_.size())) {
+        fail(st[k].line, fmt::format("curv2: vp index {} out of range ({} vp read so far)",
+                                     st[k].text, param_vertices_.size()));
+      }
+      c.vertices.push_back(st[k]);
+      c.indices.push_back(index);
+    }
+    curves_.push_back(std::move(c));
+    block_ = Block::curve2;
+    block_line_ = line;
+  }
+
   void body_statement(const Statement& st) {
     const std::string& key = st[0].text;
     const int line = st[0].line;
     if (key == "end") {
       block_ = Block::none;
       return;
+    }
+    if (block_ == Block::curve2) {
+      if (key == "parm" && st.size() >= 3 && st[1].text == "u") {
+        Curve2Block& c = curves_.back();
+        if (c.parm) fail(line, "parm u: given twice for this curv2");
+        ParmVector p;
+        p.line = line;
+        for (std::size_t k = 2; k < st.size(); ++k) p.values.push_back(number(st[k], "parm"));
+        c.parm = std::move(p);
+        return;
+      }
+      if (key == "sp") return;
+      fail(line, fmt::format("'{}' inside a curv2 body (expected parm u, sp or end)", key));
     }
     if (block_ == Block::curve) {
       // A skipped curve's own body (parm, sp) goes with it.
@@ -258,11 +328,29 @@ class ObjReader {
       for (std::size_t k = 2; k < st.size(); ++k) p.values.push_back(number(st[k], "parm"));
       target = std::move(p);
     } else if (key == "trim" || key == "hole" || key == "scrv") {
-      // Each curve reference is a triple u0 u1 curv2d.
+      // Each curve reference is a triple u0 u1 curv2d; a trim or hole is one closed loop.
       if (st.size() < 4 || (st.size() - 1) % 3 != 0) {
         fail(line, fmt::format("{}: expected triples u0 u1 curv2d", key));
       }
-      trim_curves_ += static_cast<int>((st.size() - 1) / 3);
+      if (key == "scrv") {
+        special_curves_ += static_cast<int>((st.size() - 1) / 3);
+        return;
+      }
+      std::vector<SurfBlock::Segment> loop;
+      for (std::size_t k = 1; k + 2 < st.size(); k += 3) {
+        SurfBlock::Segment seg;
+        seg.u0 = number(st[k], "trim u0");
+        seg.u1 = number(st[k + 1], "trim u1");
+        long long c = 0;
+        if (!parse_integer(st[k + 2].text, c) || c == 0) {
+          fail(st[k + 2].line, fmt::format("{}: expected a curv2 index, got '{}'", key,
+                                           st[k + 2].text));
+        }
+        seg.curve = c;
+        seg.line = st[k + 2].line;
+        loop.push_back(seg);
+      }
+      s.loops.push_back(std::move(loop));
     } else if (key == "sp") {
       special_points_ += static_cast<int>(st.size() - 1);
     } else {
@@ -360,6 +448,90 @@ class ObjReader {
     }
   }
 
+  // A curv2 at parameter t: de Boor on the homogeneous (u w, v w, w) points.
+  static glm::dvec2 curve_point(int order, const std::vector<double>& knots,
+                                const std::vector<glm::dvec3>& points, double t) {
+    const int n = static_cast<int>(points.size());
+    int span = order - 1;
+    while (span < n - 1 && t >= knots[static_cast<std::size_t>(span + 1)]) ++span;
+    std::vector<glm::dvec3> d(static_cast<std::size_t>(order));
+    for (int j = 0; j < order; ++j) {
+      const glm::dvec3& p = points[static_cast<std::size_t>(span - order + 1 + j)];
+      d[static_cast<std::size_t>(j)] = glm::dvec3(p.x * p.z, p.y * p.z, p.z);
+    }
+    for (int r = 1; r < order; ++r) {
+      for (int j = order - 1; j >= r; --j) {
+        const int i = span - order + 1 + j;
+        const double a = knots[static_cast<std::size_t>(i)];
+        const double b = knots[static_cast<std::size_t>(i + order - r)];
+        const double alpha = b > a ? (t - a) / (b - a) : 0.0;
+        d[static_cast<std::size_t>(j)] =
+            (1.0 - alpha) * d[static_cast<std::size_t>(j - 1)] + alpha * d[static_cast<std::size_t>(j)];
+      }
+    }
+    const glm::dvec3& h = d[static_cast<std::size_t>(order - 1)];
+    return glm::dvec2(h.x / h.z, h.y / h.z);
+  }
+
+  // The surface's trim: every loop's segments sampled at kSamples points per knot span
+  // they cross; Trim::tolerance is the largest distance found between a chord's
+  // midpoint and the curve's point at the mid parameter (a measured bound of the
+  // polylines' error, not a guaranteed one).
+  Trim trim_of(const SurfBlock& s, const RationalPatch& patch) const {
+    Trim trim;
+    constexpr int kSamples = 32;
+    for (const auto& loop : s.loops) {
+      std::vector<glm::dvec2> points;
+      for (const SurfBlock::Segment& seg : loop) {
+        if (seg.curve < 0 || seg.curve > static_cast<long long>(curves_.size())) {
+          fail(seg.line, fmt::format("trim: curv2 {} is not defined ({} curv2 in the file)",
+                                     seg.curve, curves_.size()));
+        }
+        const Curve2Block& c = curves_[static_cast<std::size_t>(seg.curve - 1)];
+        if (c.basis == Basis::none || c.deg < 1) {
+          fail(c.line, "curv2: needs cstype and deg (degree >= 1) before it");
+        }
+        SurfBlock as_surf;  // knots() reads the basis and line only
+        as_surf.basis = c.basis;
+        as_surf.line = c.line;
+        int count = 0;
+        const std::vector<double> knots = this->knots(as_surf, c.parm, c.deg, 'u', count);
+        if (static_cast<int>(c.indices.size()) != count) {
+          fail(c.line, fmt::format("curv2: {} vertices, degree {} and its parm need {}",
+                                   c.indices.size(), c.deg, count));
+        }
+        std::vector<glm::dvec3> pts;
+        for (long long i : c.indices) {
+          glm::dvec3 p = param_vertices_[static_cast<std::size_t>(i - 1)];
+          if (!c.rational) p.z = 1.0;
+          pts.push_back(p);
+        }
+        const int order = c.deg + 1;
+        const double lo = knots[static_cast<std::size_t>(order - 1)];
+        const double hi = knots[static_cast<std::size_t>(count)];
+        if (std::min(seg.u0, seg.u1) < lo || std::max(seg.u0, seg.u1) > hi) {
+          fail(seg.line, fmt::format("trim: range [{}, {}] outside the curv2's domain [{}, {}]",
+                                     seg.u0, seg.u1, lo, hi));
+        }
+        const int steps = kSamples * std::max(1, count - order + 1);
+        for (int k = 0; k <= steps; ++k) {
+          const double t = seg.u0 + (seg.u1 - seg.u0) * k / steps;
+          points.push_back(curve_point(order, knots, pts, t));
+          if (k > 0) {
+            const double tm = seg.u0 + (seg.u1 - seg.u0) * (k - 0.5) / steps;
+            const glm::dvec2 mid = 0.5 * (points[points.size() - 2] + points.back());
+            const glm::dvec2 d = curve_point(order, knots, pts, tm) - mid;
+            trim.tolerance = std::max(trim.tolerance, std::sqrt(d.x * d.x + d.y * d.y));
+          }
+        }
+      }
+      trim.add_loop(std::move(points));
+    }
+    (void)patch;
+    trim.finish();
+    return trim;
+  }
+
   std::string source_;
   std::vector<glm::dvec4> vertices_;  // x, y, z, w as written
   Basis basis_ = Basis::none;
@@ -368,7 +540,9 @@ class ObjReader {
   Block block_ = Block::none;
   int block_line_ = 0;
   std::vector<SurfBlock> surfs_;
-  int trim_curves_ = 0;
+  std::vector<glm::dvec3> param_vertices_;  // vp u v w
+  std::vector<Curve2Block> curves_;
+  int special_curves_ = 0;
   int special_points_ = 0;
   std::map<std::string, int> skipped_;
 };

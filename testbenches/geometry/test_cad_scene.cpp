@@ -30,14 +30,18 @@ TEST(CadScene, ExampleSceneLoadsEveryShapeAndWarnsOncePerFile) {
   EXPECT_EQ(scene.patches.size(), 13u);
   EXPECT_STREQ(to_string(ShapeKind::obj), "obj");
   EXPECT_STREQ(to_string(ShapeKind::iges), "iges");
-  // One warning line for the cone's skipped entities, one for the bump's object name, two
-  // for the cylinder's trim curve and its skipped g/vn statements; the lens is clean.
+  // One warning line for the cone's skipped entities, one for the bump's object name, one
+  // for the cylinder's skipped g/vn statements (its trim is read); the lens is clean.
   EXPECT_NE(err.find("rbsim: warning: " + kScenes +
                      "../data/nurbs/iges/OCC8842_cone_Ideas.igs: skipped 15 entities"),
             std::string::npos)
       << err;
-  EXPECT_NE(err.find("quarter_cylinder.obj: ignored 1 trim curves"), std::string::npos) << err;
-  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 4) << err;
+  EXPECT_EQ(err.find("quarter_cylinder.obj: ignored"), std::string::npos) << err;  // trimmed now
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 3) << err;
+  // The quarter cylinder's trim (a diamond hole) stays with its patch.
+  ASSERT_EQ(scene.trims.size(), 1u);
+  EXPECT_EQ(scene.trim_of(12), 0);
+  EXPECT_EQ(scene.trim_of(0), -1);
 }
 
 TEST(CadScene, TransformAppliesToEveryPatchOfTheFile) {
@@ -46,6 +50,7 @@ TEST(CadScene, TransformAppliesToEveryPatchOfTheFile) {
       "shapes:\n"
       "  - iges:\n"
       "      file: iges/OCC8842_cone_Ideas.igs\n"
+      "      reader: surfaces\n"
       "      transform: {translate: [0, 0, 7], scale: 0.01}\n",
       kDataScene);
   ::testing::internal::GetCapturedStderr();

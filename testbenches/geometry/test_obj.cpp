@@ -69,12 +69,52 @@ TEST(Obj, RationalQuarterCylinderLiesOnItsCylinder) {
   const Vec3 end = evaluate_point(p, 1.0, 0.0);
   EXPECT_NEAR(end.x, 0.0, 1e-15);
   EXPECT_NEAR(end.y, 2.0, 1e-15);
-  ASSERT_EQ(obj.warnings.size(), 2u);
-  EXPECT_NE(obj.warnings[0].find("quarter_cylinder.obj: ignored 1 trim curves"),
-            std::string::npos)
+  ASSERT_EQ(obj.warnings.size(), 1u);
+  EXPECT_NE(obj.warnings[0].find("skipped 2 statements of kinds g, vn"), std::string::npos)
       << obj.warnings[0];
-  EXPECT_NE(obj.warnings[1].find("skipped 2 statements of kinds g, vn"), std::string::npos)
-      << obj.warnings[1];
+  // The trim: the whole domain with a diamond hole around (0.5, 1.5) (degree-1 curv2s,
+  // so the polylines are exact).
+  ASSERT_EQ(obj.trims.size(), 1u);
+  const Trim& t = obj.trims[0];
+  EXPECT_EQ(t.chains.size(), 2u);
+  EXPECT_LT(t.tolerance, 1e-12);
+  EXPECT_TRUE(t.contains(0.1, 0.2));
+  EXPECT_TRUE(t.contains(0.9, 2.9));
+  EXPECT_FALSE(t.contains(0.5, 1.5));   // in the hole
+  EXPECT_FALSE(t.contains(0.6, 1.45));  // in the hole
+  EXPECT_TRUE(t.contains(0.75, 1.1));   // beside it
+  EXPECT_FALSE(t.contains(1.2, 1.0));   // outside the domain
+}
+
+TEST(Obj, TrimCurvesAreCheckedAndRationalArcsSampledWithinTheirTolerance) {
+  // A rational quadratic full circle (radius 0.4 around (0.5, 0.5)) as the outer loop.
+  const std::string circle =
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\ncstype bspline\ndeg 1 1\n"
+      "surf 0 1 0 1 1 2 3 4\nparm u 0 0 1 1\nparm v 0 0 1 1\ntrim 0 4 1\nend\n"
+      "vp 0.9 0.5 1\nvp 0.9 0.9 0.70710678118654757\nvp 0.5 0.9 1\n"
+      "vp 0.1 0.9 0.70710678118654757\nvp 0.1 0.5 1\nvp 0.1 0.1 0.70710678118654757\n"
+      "vp 0.5 0.1 1\nvp 0.9 0.1 0.70710678118654757\nvp 0.9 0.5 1\n"
+      "cstype rat bspline\ndeg 2\ncurv2 1 2 3 4 5 6 7 8 9\n"
+      "parm u 0 0 0 1 1 2 2 3 3 4 4 4\nend\n";
+  const ObjSurfaces obj = parse_obj(circle, "circle.obj");
+  ASSERT_EQ(obj.trims.size(), 1u);
+  const Trim& t = obj.trims[0];
+  EXPECT_GT(t.tolerance, 0.0);
+  EXPECT_LT(t.tolerance, 1e-3);
+  EXPECT_TRUE(t.contains(0.5, 0.5));
+  EXPECT_TRUE(t.contains(0.5 + 0.39 * std::cos(1.0), 0.5 + 0.39 * std::sin(1.0)));
+  EXPECT_FALSE(t.contains(0.5 + 0.41 * std::cos(2.0), 0.5 + 0.41 * std::sin(2.0)));
+  EXPECT_FALSE(t.contains(0.05, 0.05));
+  // A trim naming a curv2 that is not there is an error at its line.
+  try {
+    parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\ncstype bspline\ndeg 1 1\n"
+              "surf 0 1 0 1 1 2 3 4\nparm u 0 0 1 1\nparm v 0 0 1 1\ntrim 0 1 3\nend\n",
+              "bad.obj");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where(), "bad.obj:10");
+    EXPECT_NE(e.problem().find("curv2 3 is not defined"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Obj, BezierParmBreakpointsBecomeAClampedKnotVector) {
