@@ -105,8 +105,17 @@ void add_radiance(PixelSample& p, const Vec3& c) {
 
 }  // namespace
 
+std::vector<Light> effective_lights(const RunConfig& config) {
+  if (!config.lights.empty()) return config.lights;
+  Light head;
+  head.kind = Light::Kind::point;
+  head.position = config.settings.camera.position;
+  return {head};
+}
+
 Renderer::Renderer(const RunConfig& config, TraceEngine& engine)
-    : config_(config), engine_(engine), camera_(make_camera(config)) {
+    : config_(config), engine_(engine), camera_(make_camera(config)),
+      lights_(effective_lights(config)) {
   epsilon_ = config.settings.render.ray_epsilon * config.scene.bounds.diagonal();
   for (const Box& b : config.scene.root_boxes) patch_diagonal_.push_back(b.diagonal());
 }
@@ -179,7 +188,7 @@ TileResult Renderer::render_tile(const Tile& tile) {
         s.nx = static_cast<float>(h.normal.x);
         s.ny = static_cast<float>(h.normal.y);
         s.nz = static_cast<float>(h.normal.z);
-        s.patch = static_cast<float>(h.patch);
+        s.patch = static_cast<float>(config_.scene.source_of(h.patch));  // the input patch
         s.u = static_cast<float>(h.u);
         s.v = static_cast<float>(h.v);
       }
@@ -205,7 +214,7 @@ TileResult Renderer::render_tile(const Tile& tile) {
       const double footprint =
           in.cone_width + in.cone_spread * h.t * glm::length(in.direction);
       radiance[p] += st.weight * rs.ambient * m.color;
-      for (const Light& light : config_.lights) {
+      for (const Light& light : lights_) {
         Ray ray;
         ray.origin = origin;
         ray.cone_width = footprint;

@@ -76,6 +76,11 @@ struct TileResult {
   FrameStats stats;
 };
 
+// The lights a frame is lit by: the config's, or, when it gives none, one headlight (a
+// white point light of intensity 1 at the camera, so every visible surface facing the
+// camera is lit; without it such a frame showed only the flat ambient term).
+std::vector<Light> effective_lights(const RunConfig& config);
+
 class Renderer {
  public:
   // Throws InputError (the config's source) for a camera that cannot be built.
@@ -88,6 +93,7 @@ class Renderer {
   Camera camera_;
   double epsilon_ = 0.0;  // absolute secondary-ray offset
   std::vector<double> patch_diagonal_;  // root box diagonal per patch (leaf offset)
+  std::vector<Light> lights_;           // effective_lights(config)
 };
 
 struct Frame {

@@ -71,6 +71,45 @@ shapes:
 )";
 }
 
+// A config without lights gets one headlight at the camera: the sphere's brightest pixel
+// faces the camera and every visible pixel is lit above the ambient term (before, such a
+// frame was flat ambient grey).
+TEST(Shading, NoLightsGiveAHeadlightAtTheCamera) {
+  const RunConfig c = config_of(R"(
+camera: {position: [0, -6, 2], look_at: [0, 0, 0], up: [0, 0, 1], fov_degrees: 30,
+         width: 32, height: 32}
+render: {ambient: 0.05, max_depth: 0}
+intersect: {max_depth: 8}
+shapes: [{sphere: {center: [0, 0, 0], radius: 1}}]
+)");
+  ASSERT_TRUE(c.lights.empty());
+  const std::vector<Light> lights = effective_lights(c);
+  ASSERT_EQ(lights.size(), 1u);
+  EXPECT_EQ(lights[0].kind, Light::Kind::point);
+  EXPECT_EQ(lights[0].position, Vec3(0, -6, 2));
+  const Frame f = render(c);
+  std::size_t best = 0;
+  int visible = 0;
+  for (std::size_t i = 0; i < f.pixels.size(); ++i) {
+    if (f.pixels[i].r > f.pixels[best].r) best = i;
+    if (f.pixels[i].patch >= 0.0f) {
+      ++visible;
+      EXPECT_GT(f.pixels[i].r, static_cast<float>(0.05 * 0.8)) << "pixel " << i;
+    }
+  }
+  EXPECT_GT(visible, 100);
+  const PixelSample& p = f.pixels[best];
+  const Vec3 n(p.nx, p.ny, p.nz);
+  EXPECT_GT(glm::dot(n, glm::normalize(Vec3(0, -6, 2) - n)), 0.99);
+  // Lights given: those, and no headlight.
+  const RunConfig lit = config_of(R"(
+lights: [{directional: {direction: [0, 0, -1]}}]
+shapes: [{sphere: {center: [0, 0, 0], radius: 1}}]
+)");
+  ASSERT_EQ(effective_lights(lit).size(), 1u);
+  EXPECT_EQ(effective_lights(lit)[0].kind, Light::Kind::directional);
+}
+
 TEST(Shading, ShadowedPointGetsOnlyAmbientLitPointGetsTheLight) {
   const Frame shadowed = render(config_of(one_pixel("[0, 0, -1]")));
   const Frame lit = render(config_of(one_pixel("[3, 0, -1]")));
