@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "cad_mask.h"
-#include "input_error.h"
+#include "scene/input_error.h"
 
 using namespace rbsim;
 

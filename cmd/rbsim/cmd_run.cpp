@@ -14,15 +14,15 @@
 
 #include <fmt/format.h>
 
-#include "chip_engine.h"
+#include "tlm/chip_engine.h"
 #include "commands.h"
-#include "frame_run.h"
-#include "input_error.h"
-#include "progress.h"
-#include "renderer.h"
-#include "report.h"
-#include "run_config.h"
-#include "trace_engine.h"
+#include "render/frame_run.h"
+#include "scene/input_error.h"
+#include "render/progress.h"
+#include "render/renderer.h"
+#include "render/report.h"
+#include "render/run_config.h"
+#include "engine/trace_engine.h"
 
 namespace rbsim::cmd {
 namespace {
@@ -112,12 +112,6 @@ int run_run(const RunOptions& o) {
   if (config.lights.empty()) {
     std::cerr << "rbsim: note: the run config gives no lights: a headlight at the camera "
                  "lights the frame (stats.txt [scene] lights)\n";
-  }
-  if (config.fit.patches_out != config.fit.patches_in) {
-    std::cerr << fmt::format("rbsim: note: {} patches split into {} to fit the chip's "
-                             "registers (arch.max_order {}, arch.max_net {})\n",
-                             config.fit.patches_in, config.fit.patches_out,
-                             config.limits.max_order, config.limits.max_net);
   }
   Progress progress(stderr, isatty(STDERR_FILENO) != 0);
   const FrameRun result = render_run(config, setup, o.jobs, o.no_progress ? nullptr : &progress);

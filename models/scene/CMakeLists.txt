@@ -1,7 +1,9 @@
-# Scene description, settings and ray files: the input side of every command.
+# Scene description, settings, ray files, CAD readers and the host BVH with the scene
+# query: the input side of every command, and the host software in front of the chip.
 add_library(rbsim_scene STATIC
   input_error.cpp
   settings.cpp
+  bvh.cpp
   scene.cpp
   query.cpp
   trim.cpp
@@ -12,8 +14,8 @@ add_library(rbsim_scene STATIC
   iges_reader.cpp
   cad_reader.cpp)
 add_library(rbsim::scene ALIAS rbsim_scene)
-target_include_directories(rbsim_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rbsim_scene PUBLIC rbsim::golden rbsim::bvh yaml-cpp fmt::fmt PRIVATE rbsim::warnings)
+target_include_directories(rbsim_scene PUBLIC ${PROJECT_SOURCE_DIR}/models)
+target_link_libraries(rbsim_scene PUBLIC rbsim::golden yaml-cpp fmt::fmt PRIVATE rbsim::warnings)
 if(RBSIM_OCCT)
   # The toolkits of cmake/Dependencies.cmake: STEP/IGES translation, B-rep topology, NURBS
   # conversion and curve sampling (TKPrim, TKBO, TKBool: the tests build small solids).

@@ -7,8 +7,8 @@
 #include <TopoDS_Face.hxx>
 #include <TopoDS_Shape.hxx>
 
-#include "patch.h"
-#include "trim.h"
+#include "golden/patch.h"
+#include "scene/trim.h"
 
 namespace rbsim {
 

@@ -1,14 +1,14 @@
-#include "cad_reader.h"
+#include "scene/cad_reader.h"
 
 #include <algorithm>
 #include <filesystem>
 
 #include <fmt/format.h>
 
-#include "input_error.h"
+#include "scene/input_error.h"
 
 #ifdef RBSIM_WITH_OCCT
-#include "cad_occt.h"
+#include "scene/cad_occt.h"
 #include <BRepAdaptor_Surface.hxx>
 #include <BRepBuilderAPI_NurbsConvert.hxx>
 #include <BRepTools.hxx>

@@ -1,11 +1,11 @@
-#include "chip_fit.h"
+#include "scene/chip_fit.h"
 
 #include <algorithm>
 
 #include <fmt/format.h>
 
-#include "input_error.h"
-#include "subdivide.h"
+#include "scene/input_error.h"
+#include "golden/subdivide.h"
 
 namespace rbsim {
 namespace {

@@ -17,8 +17,8 @@
 #include <utility>
 #include <vector>
 
-#include "patch.h"
-#include "query.h"
+#include "golden/patch.h"
+#include "scene/query.h"
 
 namespace rbsim {
 

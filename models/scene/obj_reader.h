@@ -31,8 +31,8 @@
 #include <string>
 #include <vector>
 
-#include "patch.h"
-#include "trim.h"
+#include "golden/patch.h"
+#include "scene/trim.h"
 
 namespace rbsim {
 

@@ -11,12 +11,12 @@
 #include <string>
 #include <vector>
 
-#include "box.h"
-#include "bvh.h"
-#include "intersect.h"
-#include "patch.h"
-#include "ray.h"
-#include "trim.h"
+#include "golden/box.h"
+#include "scene/bvh.h"
+#include "golden/intersect.h"
+#include "golden/patch.h"
+#include "golden/ray.h"
+#include "scene/trim.h"
 
 namespace rbsim {
 

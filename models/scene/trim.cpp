@@ -1,4 +1,4 @@
-#include "trim.h"
+#include "scene/trim.h"
 
 #include <algorithm>
 #include <utility>
