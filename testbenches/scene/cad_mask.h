@@ -2,9 +2,10 @@
 // which the chip matches bit for bit, with the trims) against OpenCASCADE casting the
 // same camera rays at the same B-rep (IntCurvesFace_ShapeIntersector::PerformNearest).
 // A pixel whose masks differ counts as an edge pixel when some pixel within `band` pixels
-// of it (Chebyshev distance) has the other OCCT answer: a silhouette or hole boundary
-// crosses it, and the two tracers may fall on either side (rbsim's leaf resolution,
-// the trim tolerance, OCCT's own tolerance). Shared by test_cad_mask (a small frame) and
+// of it (Chebyshev distance) has another OCCT answer (a miss where it hits, or another
+// face): an edge of the B-rep (a silhouette, a hole, or two faces' common edge) crosses
+// it, and the two tracers may fall on either side (rbsim's leaf resolution, the trims'
+// polyline tolerance, OCCT's own tolerance). Shared by test_cad_mask (a small frame) and
 // bench/cad_mask (full-size frames, and an lt run's pixels.bin).
 #pragma once
 
@@ -14,6 +15,8 @@
 #include <vector>
 
 #include <IntCurvesFace_ShapeIntersector.hxx>
+#include <TopExp.hxx>
+#include <TopTools_IndexedMapOfShape.hxx>
 #include <Precision.hxx>
 #include <gp_Lin.hxx>
 
@@ -30,6 +33,7 @@ struct Masks {
   int width = 0, height = 0;
   std::vector<std::uint8_t> rbsim, occt;  // 1: primary hit
   std::vector<double> rbsim_t, occt_t;    // hit distance (ray parameter), NaN on a miss
+  std::vector<int> occt_face;             // OCCT's hit face (1-based), 0 on a miss
 };
 
 inline Masks cast(const RunConfig& config, const TopoDS_Shape& shape) {
@@ -40,11 +44,14 @@ inline Masks cast(const RunConfig& config, const TopoDS_Shape& shape) {
   const Camera camera(cs);
   IntCurvesFace_ShapeIntersector occt;
   occt.Load(shape, Precision::Confusion());
+  TopTools_IndexedMapOfShape faces;
+  TopExp::MapShapes(shape, TopAbs_FACE, faces);
   const std::size_t n = static_cast<std::size_t>(m.width) * m.height;
   m.rbsim.assign(n, 0);
   m.occt.assign(n, 0);
   m.rbsim_t.assign(n, std::nan(""));
   m.occt_t.assign(n, std::nan(""));
+  m.occt_face.assign(n, 0);
   for (int y = 0; y < m.height; ++y) {
     for (int x = 0; x < m.width; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * m.width + x;
@@ -62,6 +69,7 @@ inline Masks cast(const RunConfig& config, const TopoDS_Shape& shape) {
       if (occt.IsDone() && occt.NbPnt() > 0) {
         m.occt[i] = 1;
         m.occt_t[i] = occt.WParameter(1);
+        m.occt_face[i] = faces.FindIndex(occt.Face(1));
       }
     }
   }
@@ -91,7 +99,7 @@ inline Comparison compare(const Masks& m, int band, double depth_tol,
           const int xx = x + dx, yy = y + dy;
           if (xx < 0 || yy < 0 || xx >= m.width || yy >= m.height) continue;
           const std::size_t j = at(xx, yy);
-          if (m.occt[j] != m.occt[i]) mask_edge = true;
+          if (m.occt[j] != m.occt[i] || m.occt_face[j] != m.occt_face[i]) mask_edge = true;
           if (m.occt[j] && m.occt[i] && std::abs(m.occt_t[j] - m.occt_t[i]) > depth_tol)
             depth_edge = true;
         }
