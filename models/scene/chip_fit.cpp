@@ -118,6 +118,27 @@ std::vector<RationalPatch> split_to_fit(const RationalPatch& patch, const ChipLi
 }
 
 FitReport fit_scene_to_chip(Scene& scene, const ChipLimits& limits, const std::string& source) {
+  // Nothing to split (every net within max_net, every order within max_order): the
+  // report only; the scene, its boxes and its BVH stay (no copy of 100 000 patches).
+  bool split_any = false;
+  for (const RationalPatch& p : scene.patches) {
+    if (p.count_u > limits.max_net || p.count_v > limits.max_net ||
+        p.order_u > limits.max_order || p.order_v > limits.max_order) {
+      split_any = true;
+      break;
+    }
+  }
+  if (!split_any) {
+    FitReport report;
+    for (const RationalPatch& p : scene.patches) {
+      ++report.orders[{p.order_u, p.order_v}];
+      ++report.nets[{p.count_u, p.count_v}];
+      if (p.order_u <= 5 && p.order_v <= 5 && p.count_u <= 5 && p.count_v <= 5) ++report.fit_paper;
+    }
+    report.patches_in = report.patches_out = report.fit_as_is =
+        static_cast<int>(scene.patches.size());
+    return report;
+  }
   FitReport report;
   std::vector<RationalPatch> pieces;
   std::vector<Box> boxes;
