@@ -168,7 +168,8 @@ ArchParams resolve_arch(const std::string& spec, const std::vector<std::string>&
   ArchParams params = parse_arch_params(text, source);  // the file's own errors, with lines
   if (overrides.empty()) return params;
   YAML::Node root = YAML::Load(text);  // parsed above, so it loads
-  for (const std::string& o : overrides) {
+  for (std::size_t k = 0; k < overrides.size(); ++k) {
+    const std::string& o = overrides[k];
     const std::string where = "--set arch." + o;
     const std::size_t eq = o.find('=');
     if (eq == std::string::npos) throw ArchError(where + ": expected arch.KEY=VALUE");
@@ -176,7 +177,8 @@ ArchParams resolve_arch(const std::string& spec, const std::vector<std::string>&
     YAML::Emitter out;
     out << root;
     try {
-      params = parse_arch_params(out.c_str(), where);
+      // Cross-key checks once every override is in (max_net may follow max_order).
+      params = parse_arch_params(out.c_str(), where, k + 1 == overrides.size());
     } catch (const ArchError& e) {
       rethrow_at(e, where);
     }
@@ -244,6 +246,15 @@ InputError input_error(const ArchError& e) {
   const std::size_t colon = msg.find(": ");
   if (colon == std::string::npos) return InputError("arch", msg);
   return InputError(msg.substr(0, colon), msg.substr(colon + 2));
+}
+
+ChipLimits chip_limits(const std::string& arch, const std::vector<std::string>& arch_sets) {
+  try {
+    const ArchParams params = resolve_arch(arch, arch_sets);
+    return ChipLimits{params.max_order, params.max_net};
+  } catch (const ArchError& e) {
+    throw input_error(e);
+  }
 }
 
 ArchParams check_chip_engine(const Scene& scene, const Settings& settings,

@@ -76,8 +76,9 @@ class ChipSession {
   std::vector<Ray> chunk_;  // the rays of one policy run, handed to the Controller
 };
 
-// One session over `patches` (one shape, in order) and one batch. stats_dir: when not
-// empty, writes stats.json and stats.txt there.
+// One session over `patches` (one shape, in order, split to arch.max_order / arch.max_net
+// as fit_scene_to_chip does: ChipRayResult::patch indexes the pieces) and one batch.
+// stats_dir: when not empty, writes stats.json and stats.txt there.
 std::vector<ChipRayResult> run_chip(const std::vector<RationalPatch>& patches,
                                     const std::vector<Ray>& rays, const IntersectParams& params,
                                     const ArchParams& arch, TimingMode mode,

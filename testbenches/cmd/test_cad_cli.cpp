@@ -35,7 +35,9 @@ TEST_F(CadCli, ExampleSceneRunsAndWarnsOneLineEach) {
   for (std::string line; std::getline(lines, line);) {
     if (line.rfind("rbsim: warning: ", 0) == 0) ++warnings;
   }
-  EXPECT_EQ(warnings, 4) << r.err;
+  // The cone's skipped entities, the bump's object name, the cylinder's g/vn statements
+  // (its trim loops are read: no warning).
+  EXPECT_EQ(warnings, 3) << r.err;
   // Both rays hit: the cone's apex region at the origin and the lens at x = 3.
   const std::string hits = slurp(out);
   EXPECT_NE(hits.find("\n1,"), std::string::npos) << hits;

@@ -178,11 +178,17 @@ TEST_F(RunCli, DefaultOutFolderIsOutSlashConfigName) {
   std::ofstream(dir_ / "tiny.yaml") << "camera: {width: 6, height: 4}\n"
                                        "render: {model: golden}\n"
                                        "shapes: [{sphere: {center: [0, 0, 0], radius: 1}}]\n";
+  // Golden reads only the architecture's register limits (it traces the patches split to
+  // them, as the chip would): the file must exist.
+  fs::create_directories(dir_ / "arch");
+  fs::copy_file(fs::path(RBSIM_SOURCE_DIR) / "configs/arch/baseline.yaml", dir_ / "arch" / "mine.yaml");
   const Result r = run("tiny.yaml --set camera.look_at=0,0,0 --arch arch/mine.yaml --no-html");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_TRUE(r.err.empty()) << r.err;  // golden requested: no fallback note
+  // Golden requested: no fallback note; the config has no lights: the headlight's note.
+  EXPECT_EQ(r.err, "rbsim: note: the run config gives no lights: a headlight at the camera "
+                   "lights the frame (stats.txt [scene] lights)\n");
   EXPECT_TRUE(fs::exists(dir_ / "out" / "tiny" / "frame.exr"));
-  // --arch is stored (absolute) for the chip engine; golden ignores it.
+  // --arch is stored (absolute) for the chip engine; golden uses only its limits.
   const nlohmann::json j = nlohmann::json::parse(slurp(dir_ / "out" / "tiny" / "report.json"));
   EXPECT_EQ(j["arch"], (fs::canonical(dir_) / "arch" / "mine.yaml").string());
   EXPECT_EQ(j["model"], "golden");

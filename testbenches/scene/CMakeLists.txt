@@ -3,3 +3,14 @@
 rbsim_add_gtest(test_scene
   SOURCES test_settings.cpp test_scene.cpp test_obj.cpp test_iges.cpp test_cad_scene.cpp
   LIBS rbsim::scene)
+# The host's split of patches to the chip's registers (arch.max_order, arch.max_net).
+rbsim_add_gtest(test_chip_fit SOURCES test_chip_fit.cpp LIBS rbsim::scene)
+if(RBSIM_OCCT)
+  # STEP / IGES B-reps through OpenCASCADE: import, trims against OCCT's classifier, errors.
+  rbsim_add_gtest(test_step SOURCES test_step.cpp LIBS rbsim::scene ${RBSIM_OCCT_LIBS})
+  target_include_directories(test_step SYSTEM PRIVATE ${OCCT_INCLUDE_DIR})
+  # A real model's hit mask against OpenCASCADE ray casting (label cad: seconds of OCCT).
+  rbsim_add_gtest(test_cad_mask SOURCES test_cad_mask.cpp
+    LIBS rbsim::render ${RBSIM_OCCT_LIBS} LABEL cad)
+  target_include_directories(test_cad_mask SYSTEM PRIVATE ${OCCT_INCLUDE_DIR})
+endif()
