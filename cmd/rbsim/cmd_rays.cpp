@@ -138,6 +138,9 @@ int run_rays(const RaysOptions& o) {
     } catch (const tlm::ArchError& e) {
       throw tlm::input_error(e);
     }
+    // Golden and chip trace the same chip-sized pieces (chip_fit.h); `patch` names the
+    // input patch.
+    fit_scene_to_chip(scene, ChipLimits{arch.max_order, arch.max_net}, o.scene);
     const std::vector<Ray> rays = load_rays_csv(o.rays);
     // After every input is read: --out must be none of them (scene, CAD files, arch, rays).
     check_output_path(o.out, {o.scene, o.rays}, kRaysOutputPrefix, o.force);
@@ -168,8 +171,9 @@ int run_rays(const RaysOptions& o) {
     if (chip) {
       tlm::ChipSession session(scene, settings.intersect, arch, mode, settings.skip);
       const std::vector<tlm::ChipRayResult> results = session.run(rays);
-      for (const tlm::ChipRayResult& r : results) {
+      for (tlm::ChipRayResult r : results) {
         hits += r.hit ? 1 : 0;
+        if (r.hit) r.patch = scene.source_of(r.patch);
         append_ray_row(buffer, r, r.counters);  // a ChipRayResult is a SceneHit
         append_chip_columns(buffer, r);
         flush();
@@ -192,8 +196,9 @@ int run_rays(const RaysOptions& o) {
       };
       for (const Ray& ray : rays) {
         RayCounters counters;
-        const SceneHit hit =
+        SceneHit hit =
             intersect_scene(scene, ray, settings.intersect, counters, golden, settings.skip);
+        if (hit.hit) hit.patch = scene.source_of(hit.patch);
         hits += hit.hit ? 1 : 0;
         append_ray_row(buffer, hit, counters);
         flush();
@@ -235,7 +240,7 @@ void add_rays_command(CLI::App& app, std::function<int()>& run) {
                   "architecture: a built-in name (baseline, small_stack, ...) or an arch YAML "
                   "file (default baseline)");
   sub->add_option("--stats", options->stats,
-                  "write stats.json, stats.txt, config.json and config.resolved.yaml to DIR");
+                  "write stats.json, stats.txt and config.resolved.yaml to DIR");
   sub->add_option("--set", options->sets,
                   "override a setting KEY=VALUE or an architecture key arch.KEY=VALUE "
                   "(repeatable)");

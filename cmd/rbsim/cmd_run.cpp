@@ -60,9 +60,8 @@ int run_run(const RunOptions& o) {
                               : load_run_config(o.config, sets);
     config.arch_sets.insert(config.arch_sets.end(), arch_sets.begin(), arch_sets.end());
     if (!o.arch.empty()) {
-      const bool is_path = o.arch.find('/') != std::string::npos ||
-                           fs::path(o.arch).extension() == ".yaml";
-      config.arch = is_path ? fs::absolute(o.arch).lexically_normal().string() : o.arch;
+      config.arch =
+          is_file_spec(o.arch) ? fs::absolute(o.arch).lexically_normal().string() : o.arch;
     }
     out_dir = o.out.empty() ? (fs::path("out") / config.name).string() : o.out;
     std::error_code ec;
@@ -80,6 +79,8 @@ int run_run(const RunOptions& o) {
       throw InputError(out_dir, "exists and is not an rbsim run folder (no report.json); "
                                 "--force replaces only run folders");
     }
+    // Golden and chip trace the same chip-sized pieces (chip_fit.h).
+    fit_run_to_chip(config, tlm::chip_limits(config.arch, config.arch_sets));
     // A bad architecture or a run the chip cannot do is found before the run folder exists.
     const tlm::ArchParams arch =
         tlm::check_chip_engine(config.scene, config.settings, config.arch, config.arch_sets);
@@ -115,6 +116,10 @@ int run_run(const RunOptions& o) {
                  "no trace.json or trace.vcd (use render.model=lt or at)\n";
   }
 
+  if (config.lights.empty()) {
+    std::cerr << "rbsim: note: the run config gives no lights: a headlight at the camera "
+                 "lights the frame (stats.txt [scene] lights)\n";
+  }
   Progress progress(stderr, isatty(STDERR_FILENO) != 0);
   const FrameRun result = render_run(config, setup, o.jobs, o.no_progress ? nullptr : &progress);
   info.wall_seconds = result.wall_seconds;

@@ -215,9 +215,7 @@ class ConfigLoader {
       const std::string arch = r.text(a, "arch");
       // A name (baseline) is kept; a path is made absolute so the resolved config works
       // from any folder.
-      const bool is_path = arch.find('/') != std::string::npos ||
-                           fs::path(arch).extension() == ".yaml";
-      config_.arch = is_path ? resolve(dir, arch) : arch;
+      config_.arch = is_file_spec(arch) ? resolve(dir, arch) : arch;
     }
     // Checked against the architecture by the command (tlm::resolve_arch), which knows it.
     if (const YAML::Node sets = root["arch_set"]) {
@@ -326,6 +324,12 @@ RunConfig parse_run_config(const std::string& text, const std::string& source,
     throw InputError(camera_where, e.what());
   }
   return config;
+}
+
+void fit_run_to_chip(RunConfig& config, const ChipLimits& limits) {
+  config.fit = fit_scene_to_chip(config.scene, limits, config.scene_source);
+  config.limits = limits;
+  bind_materials(config);
 }
 
 RunConfig load_run_config(const std::string& path, const std::vector<std::string>& sets) {

@@ -172,6 +172,14 @@ std::vector<KeyDecl> make_table() {
       "intersection_units", 1, 16, "",
       "intersection units (controller, stacks, subdivision unit) sharing one host interface",
       [](ArchParams& p) -> int& { return p.intersection_units; }));
+  t.push_back(number_key<int>(
+      "max_order", 2, 16, "",
+      "register capacity: largest patch order k, l (the host refuses higher orders)",
+      [](ArchParams& p) -> int& { return p.max_order; }));
+  t.push_back(number_key<int>(
+      "max_net", 2, 16, "point",
+      "register capacity: control points per direction (the host splits larger nets)",
+      [](ArchParams& p) -> int& { return p.max_net; }));
   t.push_back(number_key<int>("host_interface.bus_bytes", 1, 64, "byte",
                               "host bus width per beat",
                               [](ArchParams& p) -> int& { return p.host_interface.bus_bytes; }));
@@ -349,7 +357,8 @@ void emit_json(YAML::Emitter& out, const nlohmann::json& j) {
 
 }  // namespace
 
-ArchParams parse_arch_params(const std::string& yaml_text, const std::string& source_name) {
+ArchParams parse_arch_params(const std::string& yaml_text, const std::string& source_name,
+                             bool cross_checks) {
   YAML::Node root;
   try {
     root = load_yaml(yaml_text, source_name);
@@ -359,7 +368,7 @@ ArchParams parse_arch_params(const std::string& yaml_text, const std::string& so
   ArchParams p;
   if (!root.IsDefined() || root.IsNull()) return p;
   read_map(root, "", source_name, p);
-  validate(p, source_name);
+  if (cross_checks) validate(p, source_name);
   return p;
 }
 
@@ -374,6 +383,11 @@ ArchParams load_arch_params(const std::string& file) {
 }
 
 void validate(const ArchParams& p, const std::string& source_name) {
+  // A single span has max_order points: a net of fewer cannot hold every patch's pieces.
+  if (p.max_net < p.max_order)
+    throw ArchError(source_name + ": max_net " + std::to_string(p.max_net) +
+                    " is below max_order " + std::to_string(p.max_order) +
+                    " (one span of order k has k control points)");
   validate_stack(p.control_point_stack, "control_point_stack", p, source_name);
   validate_stack(p.path_stack, "path_stack", p, source_name);
   if (p.control_point_stack.offchip_base == p.path_stack.offchip_base)
