@@ -10,6 +10,8 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "golden/shapes.h"
+#include "golden/teaset.h"
 #include "scene/cad_reader.h"
 #include "scene/iges_reader.h"
 #include "scene/input_error.h"
@@ -416,8 +418,8 @@ void read_shapes(const Parser& parser, const YAML::Node& shapes, Scene& scene) {
       // GeometryError from validate (weights, knots, non-finite), or a builder's own check.
       parser.fail(line, fmt::format("{}: {}", name, e.what()));
     }
-    check_extent(parser, line, name, patches);
-    const std::uint64_t total = scene.patches.size() + patches.size();
+    check_extent(parser, line, name, shape.patches);
+    const std::uint64_t total = scene.patches.size() + shape.patches.size();
     if (total > limit(LimitId::scene_patches)) {
       parser.fail(line, limit_problem(LimitId::scene_patches,
                                       fmt::format("{}: the scene's patches with this shape", name),
