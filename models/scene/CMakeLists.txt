@@ -2,6 +2,8 @@
 # query: the input side of every command, and the host software in front of the chip.
 add_library(rbsim_scene STATIC
   input_error.cpp
+  resource_limits.cpp
+  yaml_input.cpp
   settings.cpp
   bvh.cpp
   scene.cpp

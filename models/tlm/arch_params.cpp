@@ -1,7 +1,6 @@
 #include "tlm/arch_params.h"
 
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <functional>
 #include <map>
@@ -14,6 +13,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "golden/patch.h"
+#include "scene/input_error.h"
+#include "scene/yaml_input.h"
 
 namespace rbsim::tlm {
 
@@ -360,9 +361,9 @@ ArchParams parse_arch_params(const std::string& yaml_text, const std::string& so
                              bool cross_checks) {
   YAML::Node root;
   try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw ArchError(source_name + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    root = load_yaml(yaml_text, source_name);
+  } catch (const InputError& e) {
+    throw ArchError(e.what());
   }
   ArchParams p;
   if (!root.IsDefined() || root.IsNull()) return p;
@@ -372,11 +373,13 @@ ArchParams parse_arch_params(const std::string& yaml_text, const std::string& so
 }
 
 ArchParams load_arch_params(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw ArchError(file + ":1: cannot open file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_arch_params(text.str(), file);
+  std::string text;
+  try {
+    text = read_text_file(file);
+  } catch (const InputError& e) {
+    throw ArchError(e.what());
+  }
+  return parse_arch_params(text, file);
 }
 
 void validate(const ArchParams& p, const std::string& source_name) {
