@@ -167,12 +167,18 @@ SignalBlock::~SignalBlock() { ::pthread_sigmask(SIG_SETMASK, &saved_, nullptr); 
 AtomicOutputFile::AtomicOutputFile(std::string path) : path_(std::move(path)) {
   remove_stale_temporaries(path_);
   std::string pattern = temp_prefix(path_, "tmp") + "XXXXXX";
-  const int fd = mkstemp(pattern.data());
+  int fd = -1;
+  {
+    // A stop signal between creating the file and registering it would leave it behind:
+    // it waits until the handler knows the file.
+    const SignalBlock block;
+    fd = mkstemp(pattern.data());
+    if (fd >= 0) register_temp(pattern);
+  }
   if (fd < 0) {
     throw InputError(path_, std::string("cannot create output: ") + std::strerror(errno));
   }
   temp_path_ = pattern;
-  register_temp(temp_path_);
   ::fchmod(fd, static_cast<mode_t>(output_file_mode()));  // mkstemp makes 0600
   file_ = fdopen(fd, "wb");
   if (file_ == nullptr) {
