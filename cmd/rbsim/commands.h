@@ -21,5 +21,7 @@ void add_demo_command(CLI::App& app, std::function<int()>& run);
 void add_datapath_command(CLI::App& app, std::function<int()>& run);
 // Registers `run`: render a frame through a trace engine and write the run folder.
 void add_run_command(CLI::App& app, std::function<int()>& run);
+// Registers `sweep`: design-space sweeps of run points, local or on Slurm (see README).
+void add_sweep_command(CLI::App& app, std::function<int()>& run);
 
 }  // namespace rbsim::cmd

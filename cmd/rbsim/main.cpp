@@ -32,6 +32,7 @@ int sc_main(int argc, char* argv[]) {
   rbsim::cmd::add_demo_command(app, run);
   rbsim::cmd::add_datapath_command(app, run);
   rbsim::cmd::add_run_command(app, run);
+  rbsim::cmd::add_sweep_command(app, run);
 
   try {
     app.parse(argc, argv);

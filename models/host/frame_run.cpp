@@ -496,6 +496,10 @@ bool write_report_html(const std::string& dir, std::string& reason) {
   const char* script_env = std::getenv("RBSIM_REPORT_SCRIPT");
   const std::string script =
       script_env != nullptr && *script_env != '\0' ? script_env : RBSIM_REPORT_SCRIPT_DEFAULT;
+  return run_report_script(script, dir, reason);
+}
+
+bool run_report_script(const std::string& script, const std::string& dir, std::string& reason) {
   if (!fs::is_regular_file(script)) {
     reason = script + " not found";
     return false;
@@ -521,7 +525,7 @@ bool write_report_html(const std::string& dir, std::string& reason) {
     std::string text;
     const int code = run_script(python, script, dir, text);
     if (code == 0) return true;
-    if (code == 3) {  // make_report.py: no matplotlib/numpy in this interpreter
+    if (code == 3) {  // the report scripts: no matplotlib/numpy in this interpreter
       reason = "python3 has no matplotlib/numpy (Debian: python3-matplotlib python3-numpy)";
       continue;
     }

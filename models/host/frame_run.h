@@ -52,5 +52,8 @@ void write_run_outputs(const std::string& dir, const RunConfig& config, const Fr
 // RBSIM_PYTHON and RBSIM_REPORT_SCRIPT override them). Returns false with a one-line
 // reason when the page could not be made; never throws for a missing tool.
 bool write_report_html(const std::string& dir, std::string& reason);
+// `python3 script dir` with the interpreters write_report_html tries (exit 3 from the
+// script: no matplotlib/numpy there, try the next); the same contract.
+bool run_report_script(const std::string& script, const std::string& dir, std::string& reason);
 
 }  // namespace rbsim

@@ -239,17 +239,21 @@ def main():
         print("usage: make_report.py RUN_DIR", file=sys.stderr)
         return 2
     run_dir = sys.argv[1]
-    page = build(run_dir)
-    fd, temp = tempfile.mkstemp(prefix="report.html.tmp-", dir=run_dir)
+    write_page(run_dir, build(run_dir))
+    return 0
+
+
+def write_page(folder, page):
+    """folder/report.html via a temporary file renamed over it (never a truncated page)."""
+    fd, temp = tempfile.mkstemp(prefix="report.html.tmp-", dir=folder)
     os.fchmod(fd, 0o644)  # mkstemp's 0600 would survive the rename
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(page)
-        os.replace(temp, os.path.join(run_dir, "report.html"))
+        os.replace(temp, os.path.join(folder, "report.html"))
     except BaseException:
         os.unlink(temp)
         raise
-    return 0
 
 
 if __name__ == "__main__":

@@ -1,0 +1,228 @@
+// `rbsim sweep SWEEP.yaml`: design-space exploration. Every point of the sweep file is an
+// ordinary `rbsim run` in DIR/points/<id>/ (id: a hash of its resolved config, so a rerun
+// resumes), run here N at a time or as one Slurm job array; then results.csv, pareto.csv
+// and report.html. `--collect DIR` rebuilds the tables from the point folders.
+#include <unistd.h>  // isatty
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "commands.h"
+#include "frame_run.h"
+#include "input_error.h"
+#include "sweep/executor.h"
+#include "sweep/layout.h"
+#include "sweep/plan.h"
+#include "sweep/results.h"
+#include "sweep/sweep_file.h"
+
+namespace rbsim::cmd {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace rbsim::sweep;
+
+constexpr int kExitInterrupted = 130;
+
+struct SweepOptions {
+  std::string file;
+  std::string out;
+  std::string executor = "local";
+  int jobs = 0;
+  bool dry_run = false;
+  std::string collect;
+  double point_timeout = 0;
+  int check_at = 0;
+  bool submit_only = false;
+  std::vector<std::string> slurm_args;
+  int max_array = 0;
+  bool no_progress = false;
+  bool no_html = false;
+  int run_task = -1;
+};
+
+std::string self_exe() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("rbsim") : p.string();
+}
+
+void write_report(const Layout& layout, bool no_html) {
+  std::error_code ignored;
+  fs::remove(layout.dir() / "report.html", ignored);  // an old page would describe other points
+  if (no_html) return;
+  const char* env = std::getenv("RBSIM_SWEEP_REPORT_SCRIPT");
+  const std::string script = env != nullptr && *env != '\0' ? env : RBSIM_SWEEP_REPORT_SCRIPT_DEFAULT;
+  std::string reason;
+  if (!run_report_script(script, layout.dir().string(), reason)) {
+    std::cerr << "rbsim: warning: report.html skipped: " << reason << "\n";
+  }
+}
+
+int finish(const Layout& layout, const SweepPlan& plan, bool no_html, bool interrupted) {
+  const Summary s = write_tables(layout, plan);
+  write_report(layout, no_html);
+  std::cout << fmt::format("rbsim sweep: {} points: {} ok, {} failed, {} not run{} -> {}/\n",
+                           s.points, s.ok, s.failed, s.not_run,
+                           interrupted ? " (stopped; rerun the same command to resume)" : "",
+                           layout.dir().string());
+  if (interrupted) return kExitInterrupted;
+  return s.ok == s.points ? kExitOk : kExitFailure;
+}
+
+int run_sweep(const SweepOptions& o) {
+  PointRunner runner;
+  runner.exe = self_exe();
+  runner.point_timeout = o.point_timeout;
+  if (o.run_task >= 0) return run_slurm_task(o.file, o.run_task, runner);
+
+  if (!o.collect.empty()) {
+    const Layout layout(fs::absolute(o.collect).lexically_normal());
+    SweepPlan plan;
+    try {
+      plan = read_manifest(layout.manifest());
+    } catch (const InputError& e) {
+      std::cerr << "rbsim: error: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    return finish(layout, plan, o.no_html, false);
+  }
+
+  if (o.file.empty()) {
+    std::cerr << "rbsim: error: sweep: give a sweep file (or --collect DIR)\n";
+    return kExitBadInput;
+  }
+  SweepFile sweep;
+  SweepPlan plan;
+  fs::path out;
+  try {
+    sweep = parse_sweep_file(o.file);
+    plan = make_plan(sweep, o.check_at);
+    out = o.out.empty() ? fs::path("out") / "sweeps" / fs::path(o.file).stem() : fs::path(o.out);
+    out = fs::absolute(out).lexically_normal();
+    std::error_code ec;
+    if (fs::exists(out, ec) && !fs::is_directory(out, ec)) throw InputError(out.string(), "exists and is not a folder");
+    if (fs::is_directory(out, ec) && !fs::is_empty(out, ec) && !fs::exists(out / "sweep.json", ec)) {
+      throw InputError(out.string(), "folder exists and is not a sweep folder (no sweep.json); "
+                                     "give another --out");
+    }
+  } catch (const InputError& e) {
+    std::cerr << "rbsim: error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  const Layout layout(out);
+  const auto jobs_all = runnable(layout, plan);
+  std::vector<Job> todo;
+  int done = 0, invalid = 0;
+  for (const auto& [p, job] : jobs_all) {
+    if (finished(job.out)) {
+      ++done;
+    } else {
+      todo.push_back(job);
+    }
+  }
+  for (const PlannedPoint& p : plan.points) invalid += p.error.empty() ? 0 : 1;
+  const std::string counts = fmt::format(
+      "{} point{}{}{}: {} already done, {} to run, {} invalid", plan.points.size(),
+      plan.points.size() == 1 ? "" : "s", plan.reference_id.empty() ? "" : " and the reference",
+      plan.duplicates > 0 ? fmt::format(" ({} duplicates dropped)", plan.duplicates) : "", done,
+      todo.size(), invalid);
+
+  if (o.dry_run) {
+    std::cout << fmt::format("rbsim sweep --dry-run: {} -> {}/\n", counts, out.string());
+    std::string header = "id               kind      state";
+    for (const std::string& a : plan.axes) header += "  " + a;
+    std::cout << header << "\n";
+    const auto show = [&](const PlannedPoint& p) {
+      const Job job = layout.job(p.id, p.kind);
+      const std::string state = !p.error.empty() ? "invalid" : finished(job.out) ? "done" : "to run";
+      std::string line = fmt::format("{} {:9} {:7}", p.id, to_string(p.kind), state);
+      for (const std::string& v : p.axis_values) line += "  " + v;
+      if (!p.error.empty()) line += "  (" + p.error + ")";
+      std::cout << line << "\n";
+    };
+    if (!plan.reference_id.empty()) show(plan.reference);
+    for (const PlannedPoint& p : plan.points) show(p);
+    return kExitOk;
+  }
+
+  install_sweep_stop_handlers();
+  write_plan(layout, plan, sweep);
+  std::cerr << "rbsim sweep: " << counts << " -> " << out.string() << "/\n";
+  ProgressLine progress(!o.no_progress, isatty(STDERR_FILENO) != 0);
+  bool completed = true;
+  if (o.executor == "slurm") {
+    SlurmRequest request;
+    request.options = sweep.slurm;
+    request.extra_args = o.slurm_args;
+    request.parallel = o.jobs;
+    request.max_tasks = o.max_array;
+    request.submit_only = o.submit_only;
+    std::string message;
+    try {
+      completed = run_slurm(layout, todo, runner, request, &progress, message);
+    } catch (const std::runtime_error& e) {
+      std::cerr << "rbsim: error: " << e.what() << "\n";
+      return kExitFailure;
+    }
+    if (!message.empty()) std::cerr << "rbsim sweep: " << message << "\n";
+    if (o.submit_only) {
+      std::cout << fmt::format("rbsim sweep: submitted; when the job has ended: rbsim sweep --collect {}\n",
+                               out.string());
+      return kExitOk;
+    }
+  } else {
+    const int parallel = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    completed = run_local(todo, runner, parallel, &progress);
+  }
+  return finish(layout, plan, o.no_html, !completed);
+}
+
+}  // namespace
+
+void add_sweep_command(CLI::App& app, std::function<int()>& run) {
+  auto o = std::make_shared<SweepOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "sweep", "Run a design-space sweep: every point an rbsim run, then results.csv, pareto.csv, report.html");
+  sub->add_option("sweep", o->file, "sweep file (YAML: run, set, grid, points, random, reference, slurm)");
+  sub->add_option("--out", o->out, "sweep folder (default out/sweeps/<sweep file name>/); a rerun resumes");
+  sub->add_option("--executor", o->executor, "local (default) or slurm (one job array)")
+      ->check(CLI::IsMember({"local", "slurm"}));
+  sub->add_option("--jobs", o->jobs,
+                  "local: points run at once (default: number of cores); slurm: array tasks at once (%N)")
+      ->check(CLI::Range(1, 4096));
+  sub->add_flag("--dry-run", o->dry_run, "list the points and what would run; run nothing, write nothing");
+  sub->add_option("--collect", o->collect, "rebuild results.csv, pareto.csv and report.html of sweep folder DIR");
+  sub->add_option("--point-timeout", o->point_timeout,
+                  "seconds a point may run before it is stopped and recorded as failed (default: none)")
+      ->check(CLI::Range(0.0, 1e9));
+  sub->add_option("--check-at", o->check_at,
+                  "rerun K lt points in at and add lt's cycle error (at_cycles, lt_cycle_error)")
+      ->check(CLI::Range(0, 100000));
+  sub->add_flag("--submit-only", o->submit_only, "slurm: return after submitting (then --collect DIR)");
+  sub->add_option("--slurm-arg", o->slurm_args, "extra sbatch argument (repeatable), after the file's slurm: map");
+  sub->add_option("--max-array", o->max_array,
+                  "slurm: at most N array tasks, points dealt round robin (default: MaxArraySize)")
+      ->check(CLI::Range(1, 1000000));
+  sub->add_flag("--no-progress", o->no_progress, "no progress output on stderr");
+  sub->add_flag("--no-html", o->no_html, "do not make report.html");
+  sub->add_option("--run-task", o->run_task, "(internal) run one Slurm array task of submission folder SWEEP")
+      ->group("");
+  sub->callback([o, &run] {
+    run = [o] {
+      if (o->submit_only && o->executor != "slurm") {
+        std::cerr << "rbsim: error: --submit-only: needs --executor slurm\n";
+        return kExitBadInput;
+      }
+      return run_sweep(*o);
+    };
+  });
+}
+
+}  // namespace rbsim::cmd

@@ -1,0 +1,131 @@
+#include "sweep/layout.h"
+
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "input_error.h"
+#include "output_file.h"
+
+namespace rbsim::sweep {
+
+Job Layout::job(const std::string& id, PointKind kind) const {
+  Job j;
+  j.id = id;
+  j.config = dir_ / "configs" / (id + ".yaml");
+  j.out = dir_ / (kind == PointKind::reference ? "reference" : "points") / id;
+  j.log = dir_ / "logs" / (id + ".log");
+  j.failed = dir_ / "failed" / (id + ".txt");
+  return j;
+}
+
+bool finished(const fs::path& run_folder) {
+  std::ifstream in(run_folder / "report.json");
+  if (!in) return false;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    return j.is_object() && j.contains("frame") && !j.value("partial", false);
+  } catch (const nlohmann::json::exception&) {
+    return false;
+  }
+}
+
+namespace {
+
+nlohmann::json point_json(const PlannedPoint& p) {
+  return {{"id", p.id},           {"kind", to_string(p.kind)}, {"line", p.line},
+          {"values", p.axis_values}, {"error", p.error},       {"checks", p.checks},
+          {"width", p.width},     {"height", p.height},        {"lt", p.lt}};
+}
+
+PlannedPoint point_from(const nlohmann::json& j) {
+  PlannedPoint p;
+  p.id = j.at("id").get<std::string>();
+  const std::string kind = j.at("kind").get<std::string>();
+  p.kind = kind == "reference" ? PointKind::reference
+           : kind == "check_at" ? PointKind::check_at
+                                : PointKind::point;
+  p.line = j.at("line").get<int>();
+  p.axis_values = j.at("values").get<std::vector<std::string>>();
+  p.error = j.at("error").get<std::string>();
+  p.checks = j.at("checks").get<std::string>();
+  p.width = j.at("width").get<int>();
+  p.height = j.at("height").get<int>();
+  p.lt = j.at("lt").get<bool>();
+  return p;
+}
+
+void write_if_changed(const fs::path& path, const std::string& text) {
+  std::ifstream in(path, std::ios::binary);
+  if (in) {
+    std::ostringstream old;
+    old << in.rdbuf();
+    if (old.str() == text) return;
+  }
+  AtomicOutputFile out(path.string());
+  out.write(text);
+  out.commit();
+}
+
+}  // namespace
+
+nlohmann::json manifest_json(const SweepPlan& plan, const SweepFile& sweep) {
+  nlohmann::json points = nlohmann::json::array();
+  for (const PlannedPoint& p : plan.points) points.push_back(point_json(p));
+  nlohmann::json j = {{"format", "rbsim-sweep 1"},
+                      {"sweep_file", sweep.path},
+                      {"axes", plan.axes},
+                      {"duplicates", plan.duplicates},
+                      {"points", points}};
+  j["reference"] = plan.reference_id.empty() ? nlohmann::json() : point_json(plan.reference);
+  return j;
+}
+
+SweepPlan read_manifest(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string(), "cannot read (not a sweep folder: no sweep.json)");
+  SweepPlan plan;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    const auto format = j.find("format");
+    if (format == j.end() || *format != "rbsim-sweep 1") {
+      throw InputError(path.string(), "not an rbsim sweep manifest");
+    }
+    plan.axes = j.at("axes").get<std::vector<std::string>>();
+    plan.duplicates = j.at("duplicates").get<int>();
+    for (const nlohmann::json& p : j.at("points")) plan.points.push_back(point_from(p));
+    if (!j.at("reference").is_null()) {
+      plan.reference = point_from(j.at("reference"));
+      plan.reference_id = plan.reference.id;
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path.string(), fmt::format("malformed sweep manifest: {}", e.what()));
+  }
+  return plan;
+}
+
+void write_plan(const Layout& layout, const SweepPlan& plan, const SweepFile& sweep) {
+  for (const char* sub : {"configs", "points", "logs", "failed"}) fs::create_directories(layout.dir() / sub);
+  if (!plan.reference_id.empty()) fs::create_directories(layout.dir() / "reference");
+  const auto write_config = [&](const PlannedPoint& p) {
+    if (p.error.empty()) write_if_changed(layout.job(p.id, p.kind).config, p.config_text);
+  };
+  if (!plan.reference_id.empty()) write_config(plan.reference);
+  for (const PlannedPoint& p : plan.points) write_config(p);
+  write_if_changed(layout.dir() / "sweep.yaml", sweep.text);
+  write_if_changed(layout.manifest(), manifest_json(plan, sweep).dump(1) + "\n");
+}
+
+std::vector<std::pair<const PlannedPoint*, Job>> runnable(const Layout& layout, const SweepPlan& plan) {
+  std::vector<std::pair<const PlannedPoint*, Job>> jobs;
+  if (!plan.reference_id.empty()) {
+    jobs.emplace_back(&plan.reference, layout.job(plan.reference.id, PointKind::reference));
+  }
+  for (const PlannedPoint& p : plan.points) {
+    if (p.error.empty()) jobs.emplace_back(&p, layout.job(p.id, p.kind));
+  }
+  return jobs;
+}
+
+}  // namespace rbsim::sweep

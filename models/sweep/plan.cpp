@@ -1,0 +1,240 @@
+#include "sweep/plan.h"
+
+#include <algorithm>
+#include <cctype>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "chip_engine.h"
+#include "input_error.h"
+#include "run_config.h"
+#include "scene.h"
+
+namespace rbsim::sweep {
+namespace {
+
+bool is_arch_key(const std::string& key) { return key.rfind("arch.", 0) == 0; }
+
+// "--set arch.K=V: problem" (resolve_arch's message for an override) without its prefix.
+std::string override_problem(const std::string& message) {
+  const std::size_t colon = message.find(": ");
+  return message.rfind("--set ", 0) == 0 && colon != std::string::npos ? message.substr(colon + 2)
+                                                                      : message;
+}
+
+// The value of `key` in a resolved point: what the results table shows in its column.
+std::string axis_value(const RunConfig& config, const tlm::ArchParams& arch,
+                       const std::string& key) {
+  if (key == "arch") return config.arch;
+  if (key == "scene") return config.scene_path.empty() ? "inline" : config.scene_path;
+  if (is_arch_key(key)) {
+    const nlohmann::json* node = nullptr;
+    const nlohmann::json j = tlm::to_json(arch);
+    node = &j;
+    std::istringstream parts(key.substr(5));
+    for (std::string part; std::getline(parts, part, '.');) {
+      if (!node->is_object() || !node->contains(part)) return "";
+      node = &(*node)[part];
+    }
+    return node->is_string() ? node->get<std::string>() : node->dump();
+  }
+  const Setting* s = settings_registry().find(key);
+  return s != nullptr ? s->format(config.settings) : "";
+}
+
+class Resolver {
+ public:
+  Resolver(const SweepFile& sweep, std::vector<std::string> axes)
+      : sweep_(sweep), axes_(std::move(axes)), base_(parse_run_config(sweep.base_text, sweep.base_source)) {}
+
+  // Single values: a bad one is the sweep file's error, whatever it is combined with.
+  void check_value(const Assignment& a) {
+    if (!checked_.insert(a.key + "=" + a.value).second) return;
+    try {
+      if (a.key == "arch") {
+        tlm::resolve_arch(a.value);
+      } else if (is_arch_key(a.key)) {
+        tlm::resolve_arch(base_.arch, {a.key.substr(5) + "=" + a.value});
+      }
+    } catch (const tlm::ArchError& e) {
+      const std::string message = e.what();
+      // An arch file's own error names its own line; everything else is this line's.
+      if (a.key == "arch" && message.rfind(a.value + ":", 0) == 0 && message.size() > a.value.size() + 1 &&
+          std::isdigit(static_cast<unsigned char>(message[a.value.size() + 1]))) {
+        throw InputError(a.value, message.substr(a.value.size() + 1));
+      }
+      throw InputError::at(sweep_.path, a.line,
+                           fmt::format("{}: {}", a.key, a.key == "arch" ? message : override_problem(message)));
+    }
+    if (a.key == "scene") scene_text(a);
+  }
+
+  // The point (base + set + `point` + `extra` --set assignments) as a planned point.
+  PlannedPoint resolve(const std::vector<Assignment>& point, const std::vector<std::string>& extra,
+                       PointKind kind, int line) {
+    PlannedPoint p;
+    p.kind = kind;
+    p.line = line;
+    p.assignments = point;
+    std::vector<std::string> sets, arch_sets;
+    std::string arch, text = sweep_.base_text, invalid = "invalid";
+    std::vector<Assignment> all = sweep_.set;
+    all.insert(all.end(), point.begin(), point.end());
+    for (const Assignment& a : all) {
+      check_value(a);
+      invalid += "\n" + a.key + "=" + a.value;
+      if (a.key == "arch") {
+        arch = a.value;
+      } else if (a.key == "scene") {
+        text = scene_text(a);
+      } else if (is_arch_key(a.key)) {
+        arch_sets.push_back(a.key.substr(5) + "=" + a.value);
+      } else {
+        sets.push_back(a.key + "=" + a.value);
+      }
+    }
+    sets.insert(sets.end(), extra.begin(), extra.end());
+    for (const std::string& e : extra) invalid += "\n" + e;
+    try {
+      RunConfig config = parse_run_config(text, sweep_.base_source, sets);
+      config.arch_sets.insert(config.arch_sets.end(), arch_sets.begin(), arch_sets.end());
+      if (!arch.empty()) config.arch = arch;
+      const tlm::ArchParams params =
+          tlm::check_chip_engine(config.scene, config.settings, config.arch, config.arch_sets);
+      // As `rbsim run` writes it, so the point folder's config.resolved.yaml is this text.
+      if (config.settings.render.model != RenderModel::golden || !config.arch_sets.empty()) {
+        config.arch_resolved_yaml = tlm::arch_yaml(params);
+      }
+      p.config_text = resolved_config_yaml(config);
+      // The first line names the source, the same file for every point.
+      p.id = point_id(p.config_text.substr(p.config_text.find('\n') + 1));
+      p.width = config.settings.camera.width;
+      p.height = config.settings.camera.height;
+      for (const std::string& key : axes_) p.axis_values.push_back(axis_value(config, params, key));
+      p.lt = config.settings.render.model == RenderModel::lt;
+    } catch (const InputError& e) {
+      p.error = e.what();
+      p.id = point_id(invalid);
+      for (const std::string& key : axes_) {
+        std::string value;
+        for (const Assignment& a : point) {
+          if (a.key == key) value = a.value;
+        }
+        p.axis_values.push_back(value);
+      }
+    }
+    return p;
+  }
+
+ private:
+  // The base run config with its scene replaced by the file `a` names (as if its `scene:`
+  // named that file: the scene file's settings maps apply under the config's own).
+  std::string scene_text(const Assignment& a) {
+    const auto it = scenes_.find(a.value);
+    if (it != scenes_.end()) return it->second;
+    try {
+      load_scene(a.value);
+    } catch (const InputError& e) {
+      if (e.where() == a.value && e.problem().rfind("cannot read", 0) == 0) {
+        throw InputError::at(sweep_.path, a.line, "scene: " + e.problem());
+      }
+      throw;  // the scene file's own FILE:LINE
+    }
+    YAML::Node root = YAML::Load(sweep_.base_text);
+    root.remove("shapes");
+    root["scene"] = a.value;
+    YAML::Emitter out;
+    out << root;
+    return scenes_[a.value] = std::string(out.c_str()) + "\n";
+  }
+
+  const SweepFile& sweep_;
+  std::vector<std::string> axes_;
+  RunConfig base_;
+  std::set<std::string> checked_;
+  std::map<std::string, std::string> scenes_;
+};
+
+}  // namespace
+
+const char* to_string(PointKind kind) {
+  switch (kind) {
+    case PointKind::point: return "point";
+    case PointKind::reference: return "reference";
+    case PointKind::check_at: return "check_at";
+  }
+  return "?";
+}
+
+std::string point_id(const std::string& text) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (const unsigned char c : text) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  return fmt::format("{:016x}", h);
+}
+
+SweepPlan make_plan(const SweepFile& sweep, int check_at) {
+  SweepPlan plan;
+  plan.axes = sweep.axes;
+  Resolver resolver(sweep, plan.axes);  // a bad base config is its own FILE:LINE error
+  // Every single value first: a typo anywhere stops the sweep before anything runs.
+  for (const Assignment& a : sweep.set) resolver.check_value(a);
+  for (const auto& point : sweep.points) {
+    for (const Assignment& a : point) resolver.check_value(a);
+  }
+  for (const Assignment& a : sweep.reference) resolver.check_value(a);
+
+  std::set<std::string> seen;
+  for (std::size_t n = 0; n < sweep.points.size(); ++n) {
+    PlannedPoint p = resolver.resolve(sweep.points[n], {}, PointKind::point, sweep.point_lines[n]);
+    if (!seen.insert(p.id).second) {
+      ++plan.duplicates;
+      continue;
+    }
+    plan.points.push_back(std::move(p));
+  }
+  if (sweep.has_reference) {
+    plan.reference = resolver.resolve(sweep.reference, {}, PointKind::reference, sweep.reference_line);
+    if (!plan.reference.error.empty()) {
+      throw InputError::at(sweep.path, sweep.reference_line, "reference: " + plan.reference.error);
+    }
+    plan.reference_id = plan.reference.id;
+    for (const PlannedPoint& p : plan.points) {
+      if (p.error.empty() && (p.width != plan.reference.width || p.height != plan.reference.height)) {
+        throw InputError::at(sweep.path, p.line,
+                             fmt::format("a point renders {}x{}, the reference {}x{} (image error "
+                                         "needs the same frame size)",
+                                         p.width, p.height, plan.reference.width,
+                                         plan.reference.height));
+      }
+    }
+  }
+  if (check_at > 0) {
+    std::vector<std::size_t> lt;
+    for (std::size_t n = 0; n < plan.points.size(); ++n) {
+      if (plan.points[n].error.empty() && plan.points[n].lt) lt.push_back(n);
+    }
+    const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(check_at), lt.size());
+    std::vector<std::size_t> picks;
+    for (std::size_t i = 0; i < k; ++i) {
+      picks.push_back(lt[k == 1 ? 0 : i * (lt.size() - 1) / (k - 1)]);
+    }
+    for (const std::size_t n : picks) {
+      const PlannedPoint src = plan.points[n];
+      // Re-resolve from the same assignments with render.model=at: the lt point's settings.
+      PlannedPoint at = resolver.resolve(src.assignments, {"render.model=at"}, PointKind::check_at, src.line);
+      at.checks = src.id;
+      if (seen.insert(at.id).second) plan.points.push_back(std::move(at));
+    }
+  }
+  return plan;
+}
+
+}  // namespace rbsim::sweep

@@ -1,0 +1,48 @@
+// The points of a sweep resolved to run configs (rbsim sweep): every point of the sweep
+// file is the base run config with `set:` and its own keys applied, checked the way
+// `rbsim run` checks its config (settings, architecture, the chip can run the scene),
+// written out as config.resolved.yaml text. Its id is a hash of that text, so the same
+// settings always land in the same folder (a rerun resumes; a changed file adds folders).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sweep/sweep_file.h"
+
+namespace rbsim::sweep {
+
+enum class PointKind { point, reference, check_at };
+const char* to_string(PointKind kind);
+
+struct PlannedPoint {
+  std::string id;
+  PointKind kind = PointKind::point;
+  int line = 0;                         // where the sweep file names it
+  std::vector<std::string> axis_values;  // resolved value of every axis (SweepPlan::axes)
+  std::string config_text;  // the resolved run config; empty when `error` is set
+  std::string error;        // an invalid combination (recorded, never run)
+  int width = 0, height = 0;
+  std::string checks;       // check_at: the id of the lt point it reruns in at
+  bool lt = false;          // render.model is lt (a check_at candidate)
+  std::vector<Assignment> assignments;  // the point's own keys, as the sweep file gives them
+};
+
+struct SweepPlan {
+  std::vector<std::string> axes;
+  std::vector<PlannedPoint> points;  // the sweep's points (duplicates dropped), then check_at
+  std::string reference_id;          // empty: no reference
+  PlannedPoint reference;
+  int duplicates = 0;                // points whose settings repeat an earlier point
+};
+
+// Resolves every point. Bad values of single keys and points whose frame size differs
+// from the reference's are errors of the sweep file (InputError FILE:LINE); a combination
+// the run config or the architecture rejects is recorded in the point's `error`.
+// check_at > 0 adds that many at reruns of lt points, spread evenly over the sweep.
+SweepPlan make_plan(const SweepFile& sweep, int check_at = 0);
+
+// 16 hex digits of FNV-1a 64 of `text`.
+std::string point_id(const std::string& text);
+
+}  // namespace rbsim::sweep
