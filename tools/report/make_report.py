@@ -224,11 +224,16 @@ def build(run_dir):
     parts.append("<h2>Chip counters</h2>")
     parts.append(table(sorted(rep["counters"].items())))
 
+    return html_page(title, parts)
+
+
+def html_page(title, parts, extra_style=""):
+    """The page around `parts` (HTML fragments), with the reports' one style sheet."""
     style = ("body{font-family:sans-serif;margin:1.5em;max-width:1100px}"
              "table{border-collapse:collapse;margin:.5em 0}"
              "th,td{border:1px solid #ccc;padding:2px 8px;text-align:left;font-size:90%}"
              ".row{display:flex;gap:2em;align-items:flex-start}"
-             ".note{color:#666;font-style:italic}.warn{color:#b00;font-weight:bold}")
+             ".note{color:#666;font-style:italic}.warn{color:#b00;font-weight:bold}" + extra_style)
     return ("<!DOCTYPE html><html><head><meta charset=\"utf-8\">"
             f"<title>{html.escape(title)}</title><style>{style}</style></head><body>"
             + "\n".join(parts) + "</body></html>\n")

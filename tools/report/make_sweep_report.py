@@ -19,7 +19,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from make_report import img, note, np, plt, png_of, write_page  # noqa: E402  (exits 3 without matplotlib)
+from make_report import html_page, img, note, np, plt, png_of, write_page  # noqa: E402  (exits 3 without matplotlib)
 
 METRICS_SHOWN = ["cycles", "cycles_per_ray", "area_mm2", "energy_uj", "image_rmse", "wall_s"]
 
@@ -187,14 +187,7 @@ def build(sweep_dir):
         parts.append(note(f"{len(not_run)} points not run yet (stopped): rerun the sweep to resume"))
 
     parts.append("<h2>Sweep file</h2><pre>" + html.escape(sweep_text) + "</pre>")
-    style = ("body{font-family:sans-serif;margin:1.5em;max-width:1200px}"
-             "table{border-collapse:collapse;margin:.5em 0}"
-             "th,td{border:1px solid #ccc;padding:2px 8px;text-align:left;font-size:90%}"
-             "pre{background:#f6f6f6;padding:.6em;font-size:85%}"
-             ".note{color:#666;font-style:italic}")
-    return ("<!DOCTYPE html><html><head><meta charset=\"utf-8\">"
-            f"<title>{html.escape(title)}</title><style>{style}</style></head><body>"
-            + "\n".join(parts) + "</body></html>\n")
+    return html_page(title, parts, "pre{background:#f6f6f6;padding:.6em;font-size:85%}")
 
 
 def main():
