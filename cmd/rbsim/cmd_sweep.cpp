@@ -171,7 +171,6 @@ int run_sweep(const SweepOptions& o) {
       std::cerr << "rbsim: error: " << e.what() << "\n";
       return kExitFailure;
     }
-    if (!message.empty()) std::cerr << "rbsim sweep: " << message << "\n";
     if (o.submit_only) {
       std::cout << fmt::format("rbsim sweep: submitted; when the job has ended: rbsim sweep --collect {}\n",
                                out.string());

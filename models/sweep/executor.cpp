@@ -354,12 +354,21 @@ std::string sbatch(const fs::path& submission, const Layout& layout, const std::
   return id;
 }
 
-// True while squeue still lists a task of `job` (pending, running, completing).
-bool job_active(const std::string& job, const fs::path& scratch) {
+// True while squeue still lists a task of `job` (pending, running, completing);
+// `running` counts the running ones.
+bool job_active(const std::string& job, const fs::path& scratch, int& running) {
   std::string out, err;
+  running = 0;
   const int code = run_command({"squeue", "-h", "-r", "-j", job, "-o", "%i %T"}, scratch, out, err);
   if (code != 0) return false;  // purged from the controller: long over
-  return !trim(out).empty();
+  std::istringstream lines(out);
+  bool any = false;
+  for (std::string line; std::getline(lines, line);) {
+    if (trim(line).empty()) continue;
+    any = true;
+    running += line.find(" RUNNING") != std::string::npos ? 1 : 0;
+  }
+  return any;
 }
 
 fs::path done_marker(const fs::path& submission, int index) {
@@ -406,6 +415,7 @@ bool run_slurm(const Layout& layout, const std::vector<Job>& jobs, const PointRu
   message = fmt::format("submitted Slurm job {} ({} task{} for {} point{}; {})", submitted[0], tasks,
                         tasks == 1 ? "" : "s", jobs.size(), jobs.size() == 1 ? "" : "s",
                         submission.string());
+  std::fprintf(stderr, "rbsim sweep: %s\n", message.c_str());
   if (request.submit_only) return true;
 
   const auto cancel = [&] {
@@ -432,7 +442,7 @@ bool run_slurm(const Layout& layout, const std::vector<Job>& jobs, const PointRu
       if (g_signals.load() > 0) return false;
       const bool all_done = std::all_of(indices.begin(), indices.end(),
                                         [&](int i) { return fs::exists(done_marker(submission, i)); });
-      if (all_done || !job_active(job, submission / "squeue")) return true;
+      if (all_done || !job_active(job, submission / "squeue", counts.running)) return true;
       count();
       if (progress != nullptr) progress->update(counts, -1);
       for (int t = 0; t < 10 && g_signals.load() == 0; ++t) {
@@ -494,6 +504,16 @@ int run_slurm_task(const fs::path& submission, int index, const PointRunner& run
   std::vector<Job> todo;
   for (const Job& j : jobs) {
     if (!finished(j.out)) todo.push_back(j);
+  }
+  // The Slurm test's stand-in for a node failure: the first task to see this variable
+  // creates the file it names and ends without running its points (so it is requeued).
+  if (const char* fault = std::getenv("RBSIM_SWEEP_TASK_FAULT"); fault != nullptr && *fault != '\0') {
+    const int fd = ::open(fault, O_WRONLY | O_CREAT | O_EXCL, 0644);
+    if (fd >= 0) {
+      ::close(fd);
+      std::fprintf(stderr, "rbsim sweep: RBSIM_SWEEP_TASK_FAULT: task %d ends without running\n", index);
+      return 1;
+    }
   }
   const char* cpus = std::getenv("SLURM_CPUS_PER_TASK");
   const int parallel = cpus != nullptr ? std::max(1, std::atoi(cpus)) : 1;

@@ -235,27 +235,17 @@ SweepFile parse_sweep_text(const std::string& text, const std::string& path_in) 
     r.fail(run, "run: expected a run config file or a run config map");
   }
 
-  std::set<std::string> set_keys;
+  // A point's own keys are applied after set: and override it.
   if (const YAML::Node set = root["set"]) {
     r.check_map(set, "set", {});
-    for (const auto& kv : set) {
-      sweep.set.push_back(r.assignment(kv.first, kv.second, "set"));
-      set_keys.insert(kv.first.Scalar());
-    }
+    for (const auto& kv : set) sweep.set.push_back(r.assignment(kv.first, kv.second, "set"));
   }
-  const auto check_axis = [&](const YAML::Node& key, const std::string& what) {
-    if (set_keys.count(key.Scalar()) != 0) {
-      r.fail(key, fmt::format("{}: '{}' is also in set: (an axis or a fixed value, not both)",
-                              what, key.Scalar()));
-    }
-  };
 
   if (const YAML::Node grid = root["grid"]) {
     r.check_map(grid, "grid", {});
     std::vector<std::vector<Assignment>> axes;
     std::size_t total = 1;
     for (const auto& kv : grid) {
-      check_axis(kv.first, "grid");
       const std::string what = "grid: " + kv.first.Scalar();
       if (!kv.second.IsSequence() || kv.second.size() == 0) r.fail(kv.second, what + ": expected a list of values");
       std::vector<Assignment> values;
@@ -285,7 +275,6 @@ SweepFile parse_sweep_text(const std::string& text, const std::string& path_in) 
       r.check_map(item, "points", {});
       std::vector<Assignment> point;
       for (const auto& kv : item) {
-        check_axis(kv.first, "points");
         point.push_back(r.assignment(kv.first, kv.second, "points"));
         add_axis(sweep, kv.first.Scalar());
       }
@@ -312,7 +301,6 @@ SweepFile parse_sweep_text(const std::string& text, const std::string& path_in) 
     r.check_map(ranges, "random: ranges", {});
     std::vector<Range> list;
     for (const auto& kv : ranges) {
-      check_axis(kv.first, "random");
       list.push_back(read_range(r, kv.first, kv.second));
       add_axis(sweep, kv.first.Scalar());
     }

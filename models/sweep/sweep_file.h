@@ -1,7 +1,7 @@
 // Sweep files of `rbsim sweep` (design-space exploration): strict YAML naming a base run
 // config and the points to run from it. Top-level keys:
 //   run: FILE | {run config map}       the base run config (paths relative to this file)
-//   set: {KEY: VALUE, ...}             applied to every point
+//   set: {KEY: VALUE, ...}             applied to every point (its own keys override these)
 //   grid: {KEY: [V, ...], ...}         full factorial, keys in file order
 //   points: [{KEY: VALUE, ...}, ...]   explicit points, added after the grid
 //   random: {count: N, seed: S, ranges: {KEY: [LO, HI], ...}}   uniform points

@@ -5,9 +5,12 @@
 #pragma once
 
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "temp_folder.h"
 
@@ -18,6 +21,25 @@ namespace rbsim::cli_test {
 inline std::string rbsim_exe() {
   const char* env = std::getenv("RBSIM_EXE");
   return env != nullptr && *env != '\0' ? env : RBSIM_EXE_DEFAULT;
+}
+
+// Starts `rbsim ARGS` in `dir` (stdout and stderr to dir/stdout.txt and dir/stderr.txt)
+// and returns its pid at once: for tests that signal the command while it runs.
+inline pid_t start_rbsim(const fs::path& dir, const std::vector<std::string>& args) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (chdir(dir.c_str()) != 0) _exit(99);
+    if (std::freopen("stdout.txt", "w", stdout) == nullptr) _exit(97);
+    if (std::freopen("stderr.txt", "w", stderr) == nullptr) _exit(97);
+    std::vector<std::string> all = {rbsim_exe()};
+    all.insert(all.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& a : all) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(98);
+  }
+  return pid;
 }
 
 struct CommandResult {

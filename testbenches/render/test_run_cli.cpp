@@ -336,19 +336,9 @@ TEST_F(RunCli, JobsGiveTheSameOutputsAsOneProcess) {
 int run_and_signal(const fs::path& dir, const std::vector<std::string>& args, int sig,
                    std::chrono::milliseconds after) {
   const fs::path out = dir / args.back();
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (chdir(dir.c_str()) != 0) _exit(99);
-    freopen("stdout.txt", "w", stdout);
-    freopen("stderr.txt", "w", stderr);
-    std::vector<std::string> all = {rbsim_exe(), "run"};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(98);
-  }
+  std::vector<std::string> all = {"run"};
+  all.insert(all.end(), args.begin(), args.end());
+  const pid_t pid = rbsim::cli_test::start_rbsim(dir, all);
   for (int i = 0; i < 3000 && !fs::exists(out); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }

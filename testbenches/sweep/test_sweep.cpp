@@ -1,0 +1,114 @@
+// The sweep library in process: grid expansion order, explicit and random points, inline
+// run configs keeping the sweep file's line numbers, point ids (same settings, same id),
+// invalid combinations recorded rather than fatal, the Pareto front and CSV quoting.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "input_error.h"
+#include "sweep/plan.h"
+#include "sweep/results.h"
+#include "sweep/sweep_file.h"
+
+namespace {
+
+using namespace rbsim::sweep;
+
+const std::string kQuick = std::string(RBSIM_SOURCE_DIR) + "/configs/run/quick.yaml";
+const std::string kHere = std::string(RBSIM_BINARY_DIR) + "/s.yaml";
+
+std::string error_of(const std::string& text) {
+  try {
+    make_plan(parse_sweep_text(text, kHere));
+  } catch (const rbsim::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SweepFile, GridIsFullFactorialInFileOrderThenPointsThenRandom) {
+  const SweepFile s = parse_sweep_text("run: " + kQuick +
+                                           "\ngrid:\n  intersect.max_depth: [4, 5]\n"
+                                           "  arch.intersection_units: [1, 2, 4]\n"
+                                           "points: [{intersect.leaf: box}]\n"
+                                           "random: {count: 4, seed: 3, ranges: {render.ambient: [0, 0.5], "
+                                           "arch.offchip_memory.latency_cycles: [5, 9]}}\n",
+                                       kHere);
+  ASSERT_EQ(s.points.size(), 6u + 1u + 4u);
+  EXPECT_EQ(s.axes, (std::vector<std::string>{"intersect.max_depth", "arch.intersection_units",
+                                               "intersect.leaf", "render.ambient",
+                                               "arch.offchip_memory.latency_cycles"}));
+  // The last axis varies fastest.
+  EXPECT_EQ(s.points[0][0].value, "4");
+  EXPECT_EQ(s.points[0][1].value, "1");
+  EXPECT_EQ(s.points[1][1].value, "2");
+  EXPECT_EQ(s.points[3][0].value, "5");
+  EXPECT_EQ(s.points[3][1].value, "1");
+  EXPECT_EQ(s.points[6][0].key, "intersect.leaf");
+  for (std::size_t i = 7; i < s.points.size(); ++i) {
+    const double ambient = std::stod(s.points[i][0].value);
+    const int latency = std::stoi(s.points[i][1].value);
+    EXPECT_GE(ambient, 0.0);
+    EXPECT_LE(ambient, 0.5);
+    EXPECT_GE(latency, 5);
+    EXPECT_LE(latency, 9);
+    EXPECT_EQ(s.points[i][1].value.find('.'), std::string::npos);  // integer bounds: integers
+  }
+  // The same seed draws the same points; another seed others.
+  const SweepFile again = parse_sweep_text(s.text, kHere);
+  EXPECT_EQ(again.points[8][0].value, s.points[8][0].value);
+}
+
+TEST(SweepPlan, SameSettingsSameIdAndInvalidCombinationsAreRecorded) {
+  const SweepFile s = parse_sweep_text(
+      "run: " + kQuick +
+          "\nset: {camera.width: 8, camera.height: 6}\n"
+          "points:\n"
+          "  - {intersect.max_depth: 5}\n"
+          "  - {intersect.max_depth: 6}\n"
+          "  - {intersect.max_depth: 5, arch: baseline}\n"  // baseline is the base's arch: a duplicate
+          "  - {arith.format: fixed, arith.int_bits: 40, arith.frac_bits: 40}\n",
+      kHere);
+  const SweepPlan plan = make_plan(s);
+  ASSERT_EQ(plan.points.size(), 3u);
+  EXPECT_EQ(plan.duplicates, 1);
+  EXPECT_NE(plan.points[0].id, plan.points[1].id);
+  EXPECT_EQ(plan.points[0].id, make_plan(s).points[0].id);  // stable
+  EXPECT_EQ(plan.points[0].id.size(), 16u);
+  EXPECT_TRUE(plan.points[0].error.empty());
+  EXPECT_NE(plan.points[0].config_text.find("max_depth: 5"), std::string::npos);
+  EXPECT_NE(plan.points[2].error.find("int_bits + arith.frac_bits"), std::string::npos) << plan.points[2].error;
+  EXPECT_TRUE(plan.points[2].config_text.empty());
+}
+
+TEST(SweepPlan, InlineRunConfigErrorsNameTheSweepFilesLines) {
+  const std::string e = error_of(
+      "# a comment\n"
+      "run:\n"
+      "  shapes: [{sphere: {center: [0, 0, 0], radius: 1}}]\n"
+      "  camera: {width: 8, height: 6}\n"
+      "  lights: [{point: {position: [0, -5, 0], colour: [1, 1, 1]}}]\n"
+      "grid: {intersect.max_depth: [4]}\n");
+  EXPECT_NE(e.find("s.yaml:5: point: unknown key 'colour'"), std::string::npos) << e;
+  EXPECT_EQ(error_of("run:\n  shapes: [{sphere: {center: [0, 0, 0], radius: 1}}]\n"
+                     "  camera: {width: 8, height: 6}\ngrid: {intersect.max_depth: [4]}\n"),
+            "");
+}
+
+TEST(SweepResults, ParetoFrontKeepsTheNonDominatedAndTies) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::vector<std::vector<double>> v = {
+      {1, 5}, {2, 2}, {5, 1}, {3, 3}, {2, 2}, {6, 6}, {1, inf}};
+  EXPECT_EQ(pareto_front(v), (std::vector<std::size_t>{0, 1, 2, 4}));
+  EXPECT_EQ(pareto_front({{1, 1}}), (std::vector<std::size_t>{0}));
+}
+
+TEST(SweepResults, CsvQuotesOnlyCellsThatNeedIt) {
+  Table t;
+  t.header = {"point", "error"};
+  t.rows = {{"a", "x: 1, y"}, {"b", "say \"no\""}, {"c", ""}};
+  EXPECT_EQ(csv_text(t), "point,error\na,\"x: 1, y\"\nb,\"say \"\"no\"\"\"\nc,\n");
+}
+
+}  // namespace

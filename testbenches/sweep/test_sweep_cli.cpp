@@ -1,0 +1,356 @@
+// `rbsim sweep` end to end with the real executable, on 16x12 frames of the quick scene
+// (intersect.max_depth 6) so each point is a fraction of a second: a point's cycles equal
+// a plain `rbsim run` with the same settings; a rerun runs nothing and a changed file only
+// the new points; failing points (invalid, timeout) are recorded and the rest finish;
+// pareto.csv is the non-dominated set of results.csv; bad sweep files are FILE:LINE errors
+// that write nothing; Ctrl-C stops cleanly and a rerun resumes; --collect rebuilds the
+// same tables; --check-at adds lt's error against at.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_harness.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using rbsim::cli_test::CommandResult;
+using rbsim::cli_test::slurp;
+
+// A CSV file as header -> column maps, one per row (RFC 4180 quotes).
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::map<std::string, std::string>> rows;
+};
+
+Csv read_csv(const fs::path& path) {
+  Csv csv;
+  const std::string text = slurp(path);
+  std::vector<std::vector<std::string>> lines(1);
+  std::string cell;
+  bool quoted = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
+        cell += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        cell += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      lines.back().push_back(cell);
+      cell.clear();
+    } else if (c == '\n') {
+      lines.back().push_back(cell);
+      cell.clear();
+      lines.emplace_back();
+    } else {
+      cell += c;
+    }
+  }
+  if (lines.back().empty()) lines.pop_back();
+  if (lines.empty()) return csv;
+  csv.header = lines[0];
+  for (std::size_t r = 1; r < lines.size(); ++r) {
+    std::map<std::string, std::string> row;
+    for (std::size_t c = 0; c < csv.header.size() && c < lines[r].size(); ++c) row[csv.header[c]] = lines[r][c];
+    csv.rows.push_back(row);
+  }
+  return csv;
+}
+
+const std::string kQuick = std::string(RBSIM_SOURCE_DIR) + "/configs/run/quick.yaml";
+
+// The sweep file's head: the quick scene at 16x12, shallow subdivision (the points' own
+// keys would override set:, but the tables would then show the depth in no column).
+std::string head(bool fixed_depth = true) {
+  return "run: " + kQuick + "\nset: {camera.width: 16, camera.height: 12" +
+         (fixed_depth ? ", intersect.max_depth: 6" : "") + "}\n";
+}
+
+class SweepCli : public rbsim::cli_test::CliTest {
+ protected:
+  CommandResult sweep(const std::string& args) const { return rbsim("sweep " + args); }
+  // Modification times of every point's report.json (a rerun that runs a point rewrites it).
+  std::map<std::string, fs::file_time_type> report_times(const std::string& out) const {
+    std::map<std::string, fs::file_time_type> times;
+    for (const auto& e : fs::directory_iterator(dir_ / out / "points")) {
+      if (fs::exists(e.path() / "report.json")) times[e.path().filename().string()] = fs::last_write_time(e.path() / "report.json");
+    }
+    return times;
+  }
+};
+
+TEST_F(SweepCli, CyclesOfEveryPointEqualAPlainRunWithTheSameSettings) {
+  write("s.yaml", head() +
+                      "grid:\n"
+                      "  arch.intersection_units: [1, 2]\n"
+                      "  skip.bezier: [true, false]\n"
+                      "points:\n"
+                      "  - {arch: small_stack, arch.subdivision.bisecting_unit.mul_latency: 5}\n");
+  const CommandResult r = sweep("s.yaml --out sw --jobs 2 --no-html --no-progress");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Csv csv = read_csv(dir_ / "sw" / "results.csv");
+  ASSERT_EQ(csv.rows.size(), 5u);
+  std::set<std::string> distinct;
+  for (const auto& row : csv.rows) {
+    EXPECT_EQ(row.at("status"), "ok");
+    std::string args = "run " + kQuick +
+                       " --set camera.width=16 --set camera.height=12 --set intersect.max_depth=6"
+                       " --no-html --no-progress --out plain --force";
+    args += " --set arch.intersection_units=" + row.at("arch.intersection_units");
+    args += " --set skip.bezier=" + row.at("skip.bezier");
+    args += " --arch " + row.at("arch");
+    if (row.at("arch") == "small_stack") args += " --set arch.subdivision.bisecting_unit.mul_latency=5";
+    const CommandResult plain = rbsim(args);
+    ASSERT_EQ(plain.code, 0) << plain.err;
+    const nlohmann::json j = nlohmann::json::parse(slurp(dir_ / "plain" / "report.json"));
+    EXPECT_EQ(row.at("cycles"), j["frame"]["cycles"].dump()) << args;
+    EXPECT_EQ(row.at("host_interface.bytes"), j["host_interface"]["bytes"].dump()) << args;
+    distinct.insert(row.at("cycles"));
+  }
+  EXPECT_GE(distinct.size(), 2u);  // the axes change the cycles: the comparison means something
+  // Each point folder is an ordinary run folder whose config runs the same frame again.
+  const std::string id = csv.rows[0].at("point");
+  EXPECT_TRUE(fs::is_regular_file(dir_ / "sw" / "configs" / (id + ".yaml")));
+  EXPECT_TRUE(fs::is_regular_file(dir_ / "sw" / "points" / id / "config.resolved.yaml"));
+  EXPECT_FALSE(fs::exists(dir_ / "sw" / "points" / id / "report.html"));
+}
+
+TEST_F(SweepCli, ARerunRunsNothingAndAChangedFileRunsOnlyTheNewPoints) {
+  write("s.yaml", head(false) + "grid: {arch.intersection_units: [1, 2], intersect.max_depth: [5, 6]}\n");
+  ASSERT_EQ(sweep("s.yaml --out sw --jobs 2 --no-html").code, 0);
+  const auto before = report_times("sw");
+  ASSERT_EQ(before.size(), 4u);
+  const std::string results = slurp(dir_ / "sw" / "results.csv");
+
+  const CommandResult again = sweep("s.yaml --out sw --jobs 2 --no-html");
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_NE(again.err.find("4 already done, 0 to run"), std::string::npos) << again.err;
+  EXPECT_EQ(report_times("sw"), before);
+  // Same tables but the wall times, which the same folders give back exactly.
+  EXPECT_EQ(slurp(dir_ / "sw" / "results.csv"), results);
+
+  write("s.yaml", head(false) + "grid: {arch.intersection_units: [1, 2, 4], intersect.max_depth: [5, 6]}\n");
+  const CommandResult grown = sweep("s.yaml --out sw --jobs 2 --no-html");
+  ASSERT_EQ(grown.code, 0) << grown.err;
+  EXPECT_NE(grown.err.find("4 already done, 2 to run"), std::string::npos) << grown.err;
+  const auto after = report_times("sw");
+  EXPECT_EQ(after.size(), 6u);
+  for (const auto& [id, t] : before) EXPECT_EQ(after.at(id), t) << id;
+  EXPECT_EQ(read_csv(dir_ / "sw" / "results.csv").rows.size(), 6u);
+}
+
+TEST_F(SweepCli, FailingPointsAreRecordedAndTheRestFinish) {
+  // An invalid combination (each value valid alone) and a point that runs past the
+  // timeout (320x240 through at: many seconds; the others are 16x12 golden, milliseconds).
+  write("s.yaml", "run: " + kQuick + "\nset: {intersect.max_depth: 6, render.model: golden}\n" +
+                      "points:\n"
+                      "  - {camera.width: 16, camera.height: 12}\n"
+                      "  - {camera.width: 16, camera.height: 12, arith.format: fixed, arith.int_bits: 30, arith.frac_bits: 30}\n"
+                      "  - {camera.width: 320, camera.height: 240, render.model: at, intersect.max_depth: 12}\n"
+                      "  - {camera.width: 12, camera.height: 8}\n");
+  // (A point's keys override set:, so the third point runs at.)
+  const CommandResult r = sweep("s.yaml --out sw --jobs 2 --point-timeout 2 --no-html --no-progress");
+  EXPECT_EQ(r.code, 1) << r.err;
+  const Csv csv = read_csv(dir_ / "sw" / "results.csv");
+  ASSERT_EQ(csv.rows.size(), 4u);
+  EXPECT_EQ(csv.rows[0].at("status"), "ok");
+  EXPECT_EQ(csv.rows[1].at("status"), "failed");
+  EXPECT_NE(csv.rows[1].at("error").find("int_bits + arith.frac_bits"), std::string::npos) << csv.rows[1].at("error");
+  EXPECT_EQ(csv.rows[2].at("status"), "failed");
+  EXPECT_NE(csv.rows[2].at("error").find("timeout"), std::string::npos) << csv.rows[2].at("error");
+  EXPECT_EQ(csv.rows[2].at("cycles"), "");
+  EXPECT_EQ(csv.rows[3].at("status"), "ok");
+  EXPECT_NE(r.out.find("4 points: 2 ok, 2 failed, 0 not run"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(dir_ / "sw" / "failed" / (csv.rows[2].at("point") + ".txt")));
+}
+
+TEST_F(SweepCli, ParetoCsvIsTheNonDominatedSetOfResultsCsv) {
+  write("s.yaml", "run: " + kQuick + "\nset: {camera.width: 16, camera.height: 12}\n" +
+                      "grid:\n"
+                      "  intersect.max_depth: [2, 3, 4, 6, 8]\n"
+                      "  skip.adaptive_depth: [true, false]\n"
+                      "  intersect.leaf: [box, newton]\n"
+                      "reference: {render.model: golden, intersect.max_depth: 10}\n");
+  ASSERT_EQ(sweep("s.yaml --out sw --jobs 2 --no-html").code, 0);
+  const Csv results = read_csv(dir_ / "sw" / "results.csv");
+  const Csv front = read_csv(dir_ / "sw" / "pareto.csv");
+  ASSERT_EQ(results.rows.size(), 20u);
+  EXPECT_EQ(front.header, results.header);
+  // Brute force over (cycles, image_rmse); area_mm2 is empty until there is an area model,
+  // and then it is an objective too.
+  const bool area = !results.rows[0].at("area_mm2").empty();
+  const auto objectives = [&](const std::map<std::string, std::string>& row) {
+    std::vector<double> v = {std::stod(row.at("cycles")), std::stod(row.at("image_rmse"))};
+    if (area) v.push_back(std::stod(row.at("area_mm2")));
+    return v;
+  };
+  std::set<std::string> expected;
+  for (const auto& p : results.rows) {
+    bool dominated = false;
+    for (const auto& q : results.rows) {
+      const auto a = objectives(p), b = objectives(q);
+      bool no_worse = true, better = false;
+      for (std::size_t k = 0; k < a.size(); ++k) {
+        no_worse = no_worse && b[k] <= a[k];
+        better = better || b[k] < a[k];
+      }
+      dominated = dominated || (no_worse && better);
+    }
+    if (!dominated) expected.insert(p.at("point"));
+  }
+  std::set<std::string> got;
+  for (const auto& row : front.rows) got.insert(row.at("point"));
+  EXPECT_EQ(got, expected);
+  EXPECT_GE(got.size(), 2u);                  // a real trade-off ...
+  EXPECT_LT(got.size(), results.rows.size());  // ... and dominated points exist
+  // The image error is against the reference: a finer frame is closer to it.
+  for (const auto& row : results.rows) EXPECT_FALSE(row.at("image_rmse").empty());
+}
+
+TEST_F(SweepCli, BadSweepFilesAreFileLineErrorsAndWriteNothing) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {head(false) + "grid: {intersect.max_dept: [1]}\n", "s.yaml:3: grid: unknown key 'intersect.max_dept'"},
+      {head(false) + "grid:\n  intersect.max_depth: [4, 99]\n", "s.yaml:4: grid: intersect.max_depth: expected an integer in 0..40"},
+      {head() + "grid:\n  arch.intersection_units: [1,\n    0]\n", "s.yaml:5: arch.intersection_units:"},
+      {head() + "points:\n  - {arch.no_such_key: 3}\n", "s.yaml:4: arch.no_such_key:"},
+      {head(false) + "grid: {intersect.max_depth: 4}\n", "s.yaml:3: grid: intersect.max_depth: expected a list of values"},
+      {head(false) + "gird: {intersect.max_depth: [4]}\n", "s.yaml:3: sweep: unknown key 'gird'"},
+      {head(false) + "grid: {intersect.max_depth: [4]}\nreference: {camera.width: 8}\n",
+       "s.yaml:3: a point renders 16x12, the reference 8x12"},
+      {"run: {camera: {width: 16}, shapes: [{sphere: {center: [0, 0, 0], radius: 1}}],\n"
+       "      render: {max_dept: 1}}\ngrid: {intersect.max_depth: [4]}\n",
+       "s.yaml:2: render: unknown key 'max_dept'"},
+      {"run: missing.yaml\ngrid: {intersect.max_depth: [4]}\n", "s.yaml:1: run: cannot read"},
+      {head() + "grid: {scene: [nowhere.yaml]}\n", "s.yaml:3: scene: cannot read"},
+      {head() + "random: {count: 2, ranges: {intersect.hit: [1, 2]}}\n", "s.yaml:3: random: ranges: intersect.hit: a choice key takes no range"},
+      {head() + "points: [{arch: no_such_arch}]\n", "s.yaml:3: arch: no_such_arch: unknown architecture"},
+      {head(), "s.yaml: sweep: no points"},
+  };
+  for (const auto& [text, message] : cases) {
+    write("s.yaml", text);
+    const CommandResult r = sweep("s.yaml --out sw --no-html");
+    EXPECT_EQ(r.code, 2) << text;
+    EXPECT_EQ(r.err.rfind("rbsim: error: ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << "expected '" << message << "' in: " << r.err;
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "sw")) << text;
+  }
+  // A folder that is not a sweep folder is never written into.
+  write("s.yaml", head(false) + "grid: {intersect.max_depth: [4]}\n");
+  fs::create_directories(dir_ / "mine");
+  write("mine/notes.txt", "mine");
+  const CommandResult r = sweep("s.yaml --out mine --no-html");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("not a sweep folder"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "mine" / "points"));
+}
+
+TEST_F(SweepCli, DryRunListsThePointsAndWritesNothing) {
+  write("s.yaml", head(false) + "grid: {intersect.max_depth: [4, 5]}\nrandom: {count: 3, seed: 7, ranges: {render.ambient: [0, 1]}}\n");
+  const CommandResult r = sweep("s.yaml --out sw --dry-run");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("5 points: 0 already done, 5 to run, 0 invalid"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir_ / "sw"));
+  // The same seed draws the same points.
+  EXPECT_EQ(sweep("s.yaml --out sw --dry-run").out, r.out);
+}
+
+// Starts `rbsim sweep ARGS` from dir, sends SIGINT once a point has finished, returns the
+// exit code.
+int sweep_and_interrupt(const fs::path& dir, const std::vector<std::string>& args, const fs::path& points) {
+  std::vector<std::string> all = {"sweep"};
+  all.insert(all.end(), args.begin(), args.end());
+  const pid_t pid = rbsim::cli_test::start_rbsim(dir, all);
+  // Once the first point has finished (a report.json under points/).
+  bool seen = false;
+  for (int i = 0; i < 3000 && !seen; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::error_code ec;
+    if (fs::is_directory(points, ec)) {
+      for (const auto& e : fs::directory_iterator(points, ec)) seen = seen || fs::exists(e.path() / "report.json");
+    }
+  }
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 1000;
+}
+
+TEST_F(SweepCli, CtrlCStopsCleanlyAndARerunResumes) {
+  write("s.yaml", head(false) + "grid: {intersect.max_depth: [3, 4, 5, 6, 7, 8]}\n");
+  const int code = sweep_and_interrupt(dir_, {"s.yaml", "--out", "sw", "--jobs", "1", "--no-html"}, dir_ / "sw" / "points");
+  EXPECT_EQ(code, 130) << slurp(dir_ / "stderr.txt");
+  const Csv stopped = read_csv(dir_ / "sw" / "results.csv");
+  ASSERT_EQ(stopped.rows.size(), 6u);
+  int ok = 0, not_run = 0;
+  for (const auto& row : stopped.rows) {
+    ok += row.at("status") == "ok";
+    not_run += row.at("status") == "not_run";
+    EXPECT_NE(row.at("status"), "failed") << row.at("error");  // a stop is not a failure
+  }
+  EXPECT_GE(ok, 1);
+  EXPECT_GE(not_run, 1);
+  EXPECT_EQ(ok + not_run, 6);
+  const auto before = report_times("sw");  // includes the stopped point's partial report
+
+  const CommandResult r = sweep("s.yaml --out sw --jobs 1 --no-html");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find(std::to_string(ok) + " already done, " + std::to_string(6 - ok) + " to run"),
+            std::string::npos)
+      << r.err;
+  const Csv done = read_csv(dir_ / "sw" / "results.csv");
+  for (const auto& row : done.rows) EXPECT_EQ(row.at("status"), "ok");
+  for (std::size_t i = 0; i < done.rows.size(); ++i) {
+    if (stopped.rows[i].at("status") == "ok") {
+      const std::string id = stopped.rows[i].at("point");
+      EXPECT_EQ(report_times("sw").at(id), before.at(id)) << "finished point " << id << " ran again";
+    }
+  }
+}
+
+TEST_F(SweepCli, CollectRebuildsTheSameTablesAndCheckAtAddsLtError) {
+  write("s.yaml", head(false) + "grid: {arch.intersection_units: [1, 2], intersect.max_depth: [4, 6]}\n");
+  ASSERT_EQ(sweep("s.yaml --out sw --jobs 2 --no-html --check-at 2").code, 0);
+  const std::string results = slurp(dir_ / "sw" / "results.csv"), front = slurp(dir_ / "sw" / "pareto.csv");
+  fs::remove(dir_ / "sw" / "results.csv");
+  fs::remove(dir_ / "sw" / "pareto.csv");
+  const CommandResult r = sweep("--collect sw --no-html");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(slurp(dir_ / "sw" / "results.csv"), results);
+  EXPECT_EQ(slurp(dir_ / "sw" / "pareto.csv"), front);
+
+  const Csv csv = read_csv(dir_ / "sw" / "results.csv");
+  ASSERT_EQ(csv.rows.size(), 4u);  // the at reruns are not rows of their own
+  int checked = 0;
+  for (const auto& row : csv.rows) {
+    if (row.at("at_cycles").empty()) continue;
+    ++checked;
+    const double lt = std::stod(row.at("cycles")), at = std::stod(row.at("at_cycles"));
+    EXPECT_NEAR(std::stod(row.at("lt_cycle_error")), lt / at - 1.0, 1e-12);
+  }
+  EXPECT_EQ(checked, 2);
+  EXPECT_EQ(sweep("--collect nowhere").code, 2);
+}
+
+}  // namespace
