@@ -63,6 +63,13 @@ class Resolver {
       }
     } catch (const tlm::ArchError& e) {
       const std::string message = e.what();
+      // A cross-field rule (a watermark above a stack's entries) names other keys: the
+      // combination decides, so the points that break it are recorded as failed.
+      const std::string problem = override_problem(message);
+      if (is_arch_key(a.key) && problem.rfind(a.key.substr(5) + ":", 0) != 0 &&
+          problem.rfind("unknown key", 0) != 0) {
+        return;
+      }
       // An arch file's own error names its own line; everything else is this line's.
       if (a.key == "arch" && message.rfind(a.value + ":", 0) == 0 && message.size() > a.value.size() + 1 &&
           std::isdigit(static_cast<unsigned char>(message[a.value.size() + 1]))) {

@@ -209,6 +209,21 @@ ArchParams resolve_arch(const std::string& spec, const std::vector<std::string>&
   const std::string text = read_arch_text(spec, source);
   ArchParams params = parse_arch_params(text, source);  // the file's own errors, with lines
   if (overrides.empty()) return params;
+  // All overrides together first: a rule across keys (a stack's high_watermark within its
+  // onchip_entries) holds for the result, not after each one (a sweep sets both keys).
+  YAML::Node all = YAML::Load(text);
+  try {
+    for (const std::string& o : overrides) {
+      const std::size_t eq = o.find('=');
+      if (eq == std::string::npos) throw ArchError("--set arch." + o + ": expected arch.KEY=VALUE");
+      overlay(all, o.substr(0, eq), o.substr(eq + 1), "--set arch." + o);
+    }
+    YAML::Emitter out;
+    out << all;
+    return parse_arch_params(out.c_str(), "--set arch");
+  } catch (const ArchError&) {
+    // One at a time, so that the error names the override that breaks it.
+  }
   YAML::Node root = YAML::Load(text);  // parsed above, so it loads
   for (const std::string& o : overrides) {
     const std::string where = "--set arch." + o;

@@ -33,7 +33,6 @@ namespace {
 namespace fs = std::filesystem;
 using Result = rbsim::cli_test::CommandResult;
 using rbsim::cli_test::exr_channels;
-using rbsim::cli_test::rbsim_exe;
 using rbsim::cli_test::slurp;
 using rbsim::cli_test::without_lines;
 

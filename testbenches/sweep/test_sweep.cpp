@@ -82,6 +82,28 @@ TEST(SweepPlan, SameSettingsSameIdAndInvalidCombinationsAreRecorded) {
   EXPECT_TRUE(plan.points[2].config_text.empty());
 }
 
+TEST(SweepPlan, AnArchValueThatBreaksOnlyACrossKeyRuleIsTheCombinationsProblem) {
+  // onchip_entries 4 alone breaks high_watermark <= onchip_entries (16 in baseline); with
+  // high_watermark 4 it is valid. Out-of-range values are the file's error whatever else.
+  const SweepFile s = parse_sweep_text(
+      "run: " + kQuick +
+          "\nset: {camera.width: 8, camera.height: 6}\n"
+          "grid:\n  arch.control_point_stack.onchip_entries: [4, 16]\n"
+          "  arch.control_point_stack.high_watermark: [4, 16]\n",
+      kHere);
+  const SweepPlan plan = make_plan(s);
+  ASSERT_EQ(plan.points.size(), 4u);
+  EXPECT_TRUE(plan.points[0].error.empty()) << plan.points[0].error;  // 4, 4
+  EXPECT_NE(plan.points[1].error.find("high_watermark 16 exceeds onchip_entries 4"), std::string::npos)
+      << plan.points[1].error;
+  EXPECT_TRUE(plan.points[2].error.empty());  // 16, 4
+  EXPECT_TRUE(plan.points[3].error.empty());  // 16, 16
+  const std::string e = error_of("run: " + kQuick + "\ngrid:\n  arch.control_point_stack.onchip_entries: [4, 0]\n");
+  EXPECT_NE(e.find("s.yaml:3: arch.control_point_stack.onchip_entries: control_point_stack.onchip_entries: 0 out of range"),
+            std::string::npos)
+      << e;
+}
+
 TEST(SweepPlan, InlineRunConfigErrorsNameTheSweepFilesLines) {
   const std::string e = error_of(
       "# a comment\n"
