@@ -14,8 +14,8 @@
 #include <fmt/format.h>
 
 #include "commands.h"
-#include "frame_run.h"
-#include "input_error.h"
+#include "render/frame_run.h"
+#include "scene/input_error.h"
 #include "sweep/executor.h"
 #include "sweep/layout.h"
 #include "sweep/plan.h"
@@ -67,13 +67,17 @@ void write_report(const Layout& layout, bool no_html) {
 
 int finish(const Layout& layout, const SweepPlan& plan, bool no_html, bool interrupted) {
   const Summary s = write_tables(layout, plan);
-  write_report(layout, no_html);
-  std::cout << fmt::format("rbsim sweep: {} points: {} ok, {} failed, {} not run{} -> {}/\n",
+  // Stopped: the tables of what finished at once, no page (matplotlib takes seconds).
+  write_report(layout, no_html || interrupted);
+  std::string missing;
+  for (const std::string& m : s.extra_missing) missing += (missing.empty() ? "" : ", ") + m;
+  std::cout << fmt::format("rbsim sweep: {} points: {} ok, {} failed, {} not run{}{} -> {}/\n",
                            s.points, s.ok, s.failed, s.not_run,
+                           missing.empty() ? "" : "; not finished: " + missing,
                            interrupted ? " (stopped; rerun the same command to resume)" : "",
                            layout.dir().string());
   if (interrupted) return kExitInterrupted;
-  return s.ok == s.points ? kExitOk : kExitFailure;
+  return s.ok == s.points && s.extra_missing.empty() ? kExitOk : kExitFailure;
 }
 
 int run_sweep(const SweepOptions& o) {

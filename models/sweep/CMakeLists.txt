@@ -9,5 +9,5 @@ add_library(rbsim_sweep STATIC
   executor.cpp)
 add_library(rbsim::sweep ALIAS rbsim_sweep)
 target_include_directories(rbsim_sweep PUBLIC ${PROJECT_SOURCE_DIR}/models)
-target_link_libraries(rbsim_sweep PUBLIC rbsim::chip rbsim::host rbsim::scene nlohmann_json::nlohmann_json
+target_link_libraries(rbsim_sweep PUBLIC rbsim::tlm rbsim::render rbsim::scene nlohmann_json::nlohmann_json
   PRIVATE OpenEXR::OpenEXR yaml-cpp fmt::fmt rbsim::warnings)

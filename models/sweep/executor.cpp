@@ -17,7 +17,7 @@
 
 #include <fmt/format.h>
 
-#include "output_file.h"
+#include "scene/output_file.h"
 
 extern char** environ;
 

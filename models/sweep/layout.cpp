@@ -5,8 +5,8 @@
 
 #include <fmt/format.h>
 
-#include "input_error.h"
-#include "output_file.h"
+#include "scene/input_error.h"
+#include "scene/output_file.h"
 
 namespace rbsim::sweep {
 

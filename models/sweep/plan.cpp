@@ -10,10 +10,10 @@
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
-#include "chip_engine.h"
-#include "input_error.h"
-#include "run_config.h"
-#include "scene.h"
+#include "tlm/chip_engine.h"
+#include "scene/input_error.h"
+#include "render/run_config.h"
+#include "scene/scene.h"
 
 namespace rbsim::sweep {
 namespace {

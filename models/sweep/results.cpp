@@ -15,7 +15,7 @@
 #include <ImfInputFile.h>
 #include <fmt/format.h>
 
-#include "output_file.h"
+#include "scene/output_file.h"
 
 namespace rbsim::sweep {
 namespace {
@@ -172,7 +172,11 @@ Table results_table(const Layout& layout, const SweepPlan& plan, Summary* summar
     t.header.emplace_back("lt_cycle_error");
   }
 
+  if (has_reference && !reference_ok) counts.extra_missing.push_back("reference " + plan.reference_id);
   for (const PlannedPoint& p : plan.points) {
+    if (p.kind == PointKind::check_at && reports.find(p.id) == reports.end()) {
+      counts.extra_missing.push_back("check_at " + p.id);
+    }
     if (p.kind != PointKind::point) continue;
     ++counts.points;
     std::vector<std::string> row = {p.id};

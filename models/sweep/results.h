@@ -20,6 +20,8 @@ struct Table {
 
 struct Summary {
   int points = 0, ok = 0, failed = 0, not_run = 0;
+  // The reference and the --check-at reruns that did not finish (their columns stay empty).
+  std::vector<std::string> extra_missing;
 };
 
 // results.csv's table: point, status (ok | failed | not_run), error, one column per axis,

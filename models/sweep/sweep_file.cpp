@@ -10,8 +10,8 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
-#include "input_error.h"
-#include "settings.h"
+#include "scene/input_error.h"
+#include "scene/settings.h"
 
 namespace rbsim::sweep {
 namespace {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "input_error.h"
+#include "scene/input_error.h"
 #include "sweep/plan.h"
 #include "sweep/results.h"
 #include "sweep/sweep_file.h"
