@@ -107,6 +107,10 @@ def axis_panels(ok, axes):
             levels = sorted(set(values))
             pos = {v: k for k, v in enumerate(levels)}
             ax.scatter([pos[v] for v in values], ys, s=14, alpha=0.6)
+            means = [np.mean([y for v, y in zip(values, ys) if v == lv]) for lv in levels]
+            ax.plot(range(len(levels)), means, "o", color="#d62728", ms=5, label="mean")
+            ax.legend(fontsize=7)
+            ax.set_xlim(-0.5, len(levels) - 0.5)
             ax.set_xticks(range(len(levels)))
             ax.set_xticklabels([os.path.basename(v) for v in levels], rotation=20, fontsize=7)
         ax.set_title(key, fontsize=9)
