@@ -70,10 +70,11 @@ std::unique_ptr<StackBench> elaborate(const StackParams& cp_params, const StackP
 PathEntry path_entry(int i) {
   PathEntry e;
   e.digits = static_cast<std::uint32_t>(i * 37) & 0xffu;
-  e.digit_count = i % 5;
+  e.ndigits = i % 5;
   e.depth = 12 - i % 12;
-  e.stage = i % 4;
+  e.pl = i % 4;
   e.t_near = 0.1 * i + 1e-300;  // keeps every bit significant
+  e.declined = i % 3 == 0;
   return e;
 }
 
@@ -99,11 +100,17 @@ TEST(PathEntryCodec, SizeFollowsPathLengthAndNumberFormat) {
   EXPECT_THROW(path_entry_bytes(33, 12, kFp64), std::invalid_argument);
   EXPECT_THROW(path_entry_bytes(4, 256, kFp64), std::invalid_argument);
   std::vector<std::uint8_t> bytes(path_entry_bytes(32, 255, kFp64));
-  PathEntry e{0xfedcba9876543210u, 32, 255, 15, -std::numeric_limits<double>::denorm_min()};
+  PathEntry e{0xfedcba9876543210u, 32, 255, 15, -std::numeric_limits<double>::denorm_min(), true};
   encode_path_entry(e, 32, kFp64, bytes.data());
-  const PathEntry back = decode_path_entry(bytes.data(), 32, kFp64);
+  PathEntry back = decode_path_entry(bytes.data(), 32, kFp64);
   EXPECT_TRUE(back == e);
   EXPECT_TRUE(std::signbit(back.t_near));
+  // The adaptive-depth flag shares the digit-count byte and comes back apart from it.
+  e.declined = false;
+  encode_path_entry(e, 32, kFp64, bytes.data());
+  back = decode_path_entry(bytes.data(), 32, kFp64);
+  EXPECT_TRUE(back == e);
+  EXPECT_EQ(back.ndigits, 32);
 }
 
 RationalPatch numbered_patch(int seed, int order, int count, bool with_factors);
@@ -271,6 +278,26 @@ TEST(PathStack, LowWatermarkPrefetchAvoidsMisses) {
   EXPECT_EQ(g.scalar("misses"), 0);
   EXPECT_EQ(g.scalar("onchip_hits"), 12);
   EXPECT_EQ(g.scalar("stall_cycles"), 2 * (10 + 6));
+}
+
+// AT: popping 4 prefetches the block (1, 2) in the background; once it has landed, reading
+// its entries costs no stall (it once cost a wrapped sc_time difference, ~1e17 cycles).
+TEST(PathStack, AtPrefetchThatHasLandedCostsNoStall) {
+  auto bench = elaborate(stack_params(2, 1, 2, 0, 0), stack_params(4, 2, 4, 2, 4096));
+  PathStack& s = bench->path;
+  s.set_timing(TimingMode::at);
+  s.configure(4, 12, kFp64);
+  sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
+  for (int i = 1; i <= 6; ++i) push_path(s, path_entry(i), delay);
+  for (int i = 6; i >= 4; --i) EXPECT_TRUE(pop_path(s, delay) == path_entry(i));
+  const sim::stats::Group& g = s.stats();
+  ASSERT_EQ(g.scalar("fills"), 1);
+  const std::int64_t stalls = g.scalar("stall_cycles");
+  sc_core::sc_start(kPeriod * 1000.0);  // the block lands
+  delay = sc_core::SC_ZERO_TIME;
+  for (int i = 3; i >= 1; --i) EXPECT_TRUE(pop_path(s, delay) == path_entry(i));
+  EXPECT_EQ(g.scalar("stall_cycles"), stalls);
+  EXPECT_EQ(delay, sc_core::SC_ZERO_TIME);
 }
 
 // onchip 2, block 1, high 2: pushes 3, 4 and 5 spill one 778-byte bicubic entry with
