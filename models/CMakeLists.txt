@@ -8,6 +8,8 @@
 #   sim                simulation infrastructure: units, stats, busy traces (SystemC)
 #   tlm                the processor of Figs. 7 and 8 (SystemC TLM-2.0) and its engine
 #   render             the renderer, frame runs and their reports
+#   sweep              design-space sweeps: points as run configs checked by the chip's
+#                      engine (render + tlm), executors, result tables
 #   (cmd/rbsim on top: the executable)
 add_subdirectory(golden)
 add_subdirectory(datapath)
@@ -18,3 +20,4 @@ if(NOT RBSIM_FUZZ)  # SystemC: not in the fuzz targets
   add_subdirectory(tlm)
 endif()
 add_subdirectory(render)
+add_subdirectory(sweep)

@@ -44,6 +44,7 @@ add_subdirectory(render)
 add_subdirectory(cmd)
 add_subdirectory(stress)
 add_subdirectory(bad_input)
+add_subdirectory(sweep)
 
 # The layering of models/ (tools/check-layers): every include points down.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)

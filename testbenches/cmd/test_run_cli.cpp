@@ -33,7 +33,6 @@ namespace {
 namespace fs = std::filesystem;
 using Result = rbsim::cli_test::CommandResult;
 using rbsim::cli_test::exr_channels;
-using rbsim::cli_test::rbsim_exe;
 using rbsim::cli_test::slurp;
 using rbsim::cli_test::without_lines;
 
@@ -347,19 +346,9 @@ TEST_F(RunCli, JobsGiveTheSameOutputsAsOneProcess) {
 int run_and_signal(const fs::path& dir, const std::vector<std::string>& args, int sig,
                    std::chrono::milliseconds after) {
   const fs::path out = dir / args.back();
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (chdir(dir.c_str()) != 0) _exit(99);
-    freopen("stdout.txt", "w", stdout);
-    freopen("stderr.txt", "w", stderr);
-    std::vector<std::string> all = {rbsim_exe(), "run"};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(98);
-  }
+  std::vector<std::string> all = {"run"};
+  all.insert(all.end(), args.begin(), args.end());
+  const pid_t pid = rbsim::cli_test::start_rbsim(dir, all);
   // The run has begun once its folder's temporary sibling (OUT.tmp-PID-XXXXXX) exists.
   const auto started = [&] {
     const std::string prefix = out.filename().string() + ".tmp-";

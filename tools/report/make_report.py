@@ -224,11 +224,16 @@ def build(run_dir):
     parts.append("<h2>Chip counters</h2>")
     parts.append(table(sorted(rep["counters"].items())))
 
+    return html_page(title, parts)
+
+
+def html_page(title, parts, extra_style=""):
+    """The page around `parts` (HTML fragments), with the reports' one style sheet."""
     style = ("body{font-family:sans-serif;margin:1.5em;max-width:1100px}"
              "table{border-collapse:collapse;margin:.5em 0}"
              "th,td{border:1px solid #ccc;padding:2px 8px;text-align:left;font-size:90%}"
              ".row{display:flex;gap:2em;align-items:flex-start}"
-             ".note{color:#666;font-style:italic}.warn{color:#b00;font-weight:bold}")
+             ".note{color:#666;font-style:italic}.warn{color:#b00;font-weight:bold}" + extra_style)
     return ("<!DOCTYPE html><html><head><meta charset=\"utf-8\">"
             f"<title>{html.escape(title)}</title><style>{style}</style></head><body>"
             + "\n".join(parts) + "</body></html>\n")
@@ -239,17 +244,21 @@ def main():
         print("usage: make_report.py RUN_DIR", file=sys.stderr)
         return 2
     run_dir = sys.argv[1]
-    page = build(run_dir)
-    fd, temp = tempfile.mkstemp(prefix="report.html.tmp-", dir=run_dir)
+    write_page(run_dir, build(run_dir))
+    return 0
+
+
+def write_page(folder, page):
+    """folder/report.html via a temporary file renamed over it (never a truncated page)."""
+    fd, temp = tempfile.mkstemp(prefix="report.html.tmp-", dir=folder)
     os.fchmod(fd, 0o644)  # mkstemp's 0600 would survive the rename
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(page)
-        os.replace(temp, os.path.join(run_dir, "report.html"))
+        os.replace(temp, os.path.join(folder, "report.html"))
     except BaseException:
         os.unlink(temp)
         raise
-    return 0
 
 
 if __name__ == "__main__":
