@@ -111,6 +111,8 @@ class Resolver {
       RunConfig config = parse_run_config(text, sweep_.base_source, sets);
       config.arch_sets.insert(config.arch_sets.end(), arch_sets.begin(), arch_sets.end());
       if (!arch.empty()) config.arch = arch;
+      // As `rbsim run` does: the point's scene is split to its chip's registers first.
+      fit_run_to_chip(config, tlm::chip_limits(config.arch, config.arch_sets));
       const tlm::ArchParams params =
           tlm::check_chip_engine(config.scene, config.settings, config.arch, config.arch_sets);
       // As `rbsim run` writes it, so the point folder's config.resolved.yaml is this text.
