@@ -126,8 +126,9 @@ int run_demo(const DemoOptions& o) {
                            s.total.patches_tested / n);
   std::cout << fmt::format("stack maxima    control-point {}  path {}\n", s.max.cp_max_depth,
                            s.max.path_max_depth);
-  std::cout << fmt::format("resubdivisions  {}   newton fallbacks {}\n", s.total.resubdivisions,
-                           s.total.newton_fallbacks);
+  std::cout << fmt::format("resubdivisions  {}   newton fallbacks {} (rejected as misses {})\n",
+                           s.total.resubdivisions, s.total.newton_fallbacks,
+                           s.total.newton_rejections);
   std::cout << fmt::format("wall            {:.3f} s  ({:.0f} rays/s)\n", s.seconds,
                            n / std::max(s.seconds, 1e-9));
 

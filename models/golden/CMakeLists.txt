@@ -14,6 +14,7 @@ add_library(rbsim_golden STATIC
   subdivide.cpp
   box.cpp
   intersect.cpp
+  leaf.cpp
   shapes.cpp
   teaset.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/teaset_data.cpp)

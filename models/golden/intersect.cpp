@@ -17,7 +17,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "evaluate.h"
+#include "leaf.h"
 
 namespace rbsim {
 
@@ -47,7 +47,8 @@ RayCounters& RayCounters::operator+=(const RayCounters& other) {
   adaptive_declined += other.adaptive_declined;
   early_exits += other.early_exits;
   early_exit_entries += other.early_exit_entries;
-  any_refinements_skipped += other.any_refinements_skipped;
+  newton_rejections += other.newton_rejections;
+  rejection_limit_exits += other.rejection_limit_exits;
   return *this;
 }
 
@@ -96,23 +97,24 @@ void Units::test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&
 
 namespace {
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
-
-// A converged Newton solution is an exact ray-surface intersection, so it is accepted
-// wherever it lies in the root domain, not only in the leaf's cell. Boxes are supersets of
-// their subpatches (P4): a ray often enters a leaf box and crosses the surface in another
-// cell (grazing rays: many cells away), and the box fallback's t_near, an underestimate,
-// then wins `nearest` against the true hit. Measured on the accuracy testbench (depth 10,
-// 1500 rays each): a cell-only rule (1e-9 slack) left 252 of 569 sphere hits, 380 of 453
-// cylinder hits and 261 of 282 torus hits off by ~1e-3 of the scene size; the root-domain
-// rule leaves none. The root domain matters because evaluate() clamps (u, v) to it.
-constexpr double kSlack = 1e-9;
-
 // Rounding units per affine step in the box margin (format_box_margin). A step is
 // (a p + b q) / d: 2 products, a sum and a quotient, each <= 1 unit of the lanes'
 // magnitude; the knot differences are exact or absorbed in the (k + l) rather than
 // (k + l - 2) steps per level (derivation and measured errors: docs/numerics.md).
 constexpr double kBoxErrorPerStep = 4.0;
+
+// Leaves with a non-finite box (NaN control points: fp32 or fixed point without the remedy
+// its depth needs) decided as misses before a root patch's search gives up. Such boxes
+// bound nothing and pass every ray (RayBoxTester), so the search would decide every leaf
+// of their subtree, 4^depth, where the box estimate stopped at the first. Finite boxes
+// have no limit: near a sphere's pole a ray passes some 2^depth leaf boxes of the
+// collapsed row, and each must be decided (a limit of 64 rejections opened holes there).
+constexpr std::int64_t kMaxUnboundedRejections = 64;
+
+bool finite_box(const Box& b) {
+  return std::isfinite(b.lo.x) && std::isfinite(b.lo.y) && std::isfinite(b.lo.z) &&
+         std::isfinite(b.hi.x) && std::isfinite(b.hi.y) && std::isfinite(b.hi.z);
+}
 
 struct Child {
   int digit;
@@ -147,6 +149,7 @@ struct Search {
   bool done = false;
   std::vector<RationalPatch>* divided_levels = nullptr;  // recursive stage_division buffers
   std::int64_t abandoned = 0;  // path entries left pending by an early exit (first/any)
+  std::int64_t unbounded = 0;  // non-finite leaf boxes decided as misses
   // skip.adaptive_depth: whether this ray has a cone, and |d| (t is in units of |d|).
   bool cone = false;
   double direction_length = 0.0;
@@ -191,15 +194,22 @@ struct Search {
     return box_of(patch, ArithFormat{}, dp.options.polynomial_fast_path);
   }
 
+  // A full-depth leaf. With `newton`, one where Newton fails is decided by the surface
+  // (leaf.h closest_approach), not by its box: a box the ray enters without crossing the
+  // leaf's surface (open rims, trimmed edges) would otherwise answer a false hit, and under
+  // `nearest` hide the true one behind it.
   void leaf(const RationalPatch& patch, double t_near) {
     PatchHit h;
-    if (params.hit == HitPolicy::occlusion && params.leaf == LeafEstimate::newton) {
-      // The leaf is the answer whatever Newton does, and the caller asks no more than hit
-      // or miss (intersect.h): keep the box estimate.
-      box_estimate(patch, t_near, params.max_depth, exact_box(patch), h);
-      ++counters.any_refinements_skipped;
-    } else if (!estimate(patch, t_near, params.max_depth, exact_box(patch), h)) {
+    const Box box = exact_box(patch);
+    if (!estimate(patch, t_near, params.max_depth, box, h)) {
       ++counters.newton_fallbacks;
+      if (!closest_approach(root, ray, params, patch.u_min(), patch.u_max(), patch.v_min(),
+                            patch.v_max(), h)) {
+        ++counters.leaves;
+        ++counters.newton_rejections;
+        if (!finite_box(box) && ++unbounded == kMaxUnboundedRejections) done = true;
+        return;
+      }
     }
     accept(h);
   }
@@ -436,68 +446,7 @@ void run_staged(Search& s, double root_t_near) {
   }
 }
 
-// 3x3 determinant of the columns a, b, c.
-double det3(const Vec3& a, const Vec3& b, const Vec3& c) { return glm::dot(a, glm::cross(b, c)); }
-
 }  // namespace
-
-bool refine_newton(const RationalPatch& root, const Ray& ray, const IntersectParams& params,
-                   double leaf_u0, double leaf_u1, double leaf_v0, double leaf_v1,
-                   PatchHit& hit) {
-  const double du_size = leaf_u1 - leaf_u0;
-  const double dv_size = leaf_v1 - leaf_v0;
-  // The domain Newton may move in: the root's, or (the literal rule) the leaf's.
-  const bool in_leaf = params.newton_domain == NewtonDomain::leaf;
-  const double lo_u = in_leaf ? leaf_u0 : root.u_min(), hi_u = in_leaf ? leaf_u1 : root.u_max();
-  const double lo_v = in_leaf ? leaf_v0 : root.v_min(), hi_v = in_leaf ? leaf_v1 : root.v_max();
-  const double slack_u = kSlack * (hi_u - lo_u);
-  const double slack_v = kSlack * (hi_v - lo_v);
-  const double tol = params.newton_tolerance;
-  const double diag = hit.leaf_box.diagonal();
-
-  double t = hit.t, u = hit.u, v = hit.v;
-  double step_u = std::numeric_limits<double>::infinity();
-  double step_v = step_u;
-  for (int it = 0; it <= params.newton_iterations; ++it) {
-    const SurfacePoint sp = evaluate(root, u, v);
-    const Vec3 on_ray = ray.at(t);
-    const Vec3 f = on_ray - sp.position;
-    const double residual = std::sqrt(glm::dot(f, f));
-    // Floors of a few ulps keep deep leaves (tol · size below one ulp) convergent.
-    const double scale = std::sqrt(glm::dot(on_ray, on_ray)) +
-                         std::sqrt(glm::dot(sp.position, sp.position));
-    const bool small_step =
-        std::abs(step_u) <= std::max(tol * du_size, 4.0 * kEps * std::abs(u)) &&
-        std::abs(step_v) <= std::max(tol * dv_size, 4.0 * kEps * std::abs(v));
-    if (small_step && residual <= std::max(tol * diag, 64.0 * kEps * scale)) {
-      if (!(t >= ray.t_min && t <= ray.t_max)) return false;
-      hit.t = t;
-      hit.u = u;
-      hit.v = v;
-      hit.newton_converged = true;
-      return true;
-    }
-    if (it == params.newton_iterations) break;
-    // F(t, u, v) = o + t·d - Q(u, v); J = [d, -Q_u, -Q_v]; solve J·Δ = -F (Cramer).
-    const Vec3 a = ray.direction, b = -sp.du, c = -sp.dv, r = -f;
-    const double det = det3(a, b, c);
-    const double norms = std::sqrt(glm::dot(a, a) * glm::dot(b, b) * glm::dot(c, c));
-    if (!(std::abs(det) > 1e-12 * norms)) return false;  // singular or NaN
-    t += det3(r, b, c) / det;
-    step_u = det3(a, r, c) / det;
-    step_v = det3(a, b, r) / det;
-    u += step_u;
-    v += step_v;
-    // evaluate() clamps to the root domain, so an iterate outside it would converge to a
-    // wrong point (or not at all).
-    if (!(u >= lo_u - slack_u && u <= hi_u + slack_u && v >= lo_v - slack_v &&
-          v <= hi_v + slack_v) ||
-        !std::isfinite(t)) {
-      return false;
-    }
-  }
-  return false;
-}
 
 namespace {
 
@@ -514,7 +463,9 @@ PatchHit search_patch(const RationalPatch& patch, const Ray& ray, const Intersec
   } else {
     run_staged(s, root.t_near);
   }
-  if (s.done && s.abandoned > 0) {
+  if (s.unbounded == kMaxUnboundedRejections) {
+    ++counters.rejection_limit_exits;
+  } else if (s.done && s.abandoned > 0) {
     ++counters.early_exits;
     counters.early_exit_entries += s.abandoned;
   }

@@ -29,18 +29,16 @@ enum class HitPolicy {
   nearest,  // keep popping while a stacked box's t_near is below the best hit
   any,      // stop at the first leaf
   // `any` for a caller that asks only whether something is hit (the renderer's shadow rays
-  // under skip.any_hit): the same traversal, so the same hit or miss and the same chip
-  // work, but the full-depth leaf that ends it is not refined by Newton (a leaf is a hit
-  // whatever Newton does: it refines t, u, v or falls back to the leaf estimate) and the
-  // scene query evaluates no normal. Such a hit's t is the leaf box's entry t_near and
-  // (u, v) the leaf cell's centre (LeafEstimate::box), not the crossing, unless the
-  // traversal ended at an adaptive-depth stop (Newton decides those, so they stay refined);
-  // SceneHit::normal is left zero. Not a setting: intersect.hit any keeps refined hits.
+  // under skip.any_hit): the same traversal and leaf decisions, so the same hit or miss,
+  // the same (t, u, v) and the same chip work; the scene query evaluates no normal
+  // (SceneHit::normal is left zero). Not a setting: intersect.hit any evaluates it.
   occlusion
 };
 enum class LeafEstimate {
-  box,    // t_near of the leaf box, (u, v) at the centre of the leaf's domain
-  newton  // Newton on the exact surface from the leaf; falls back to `box`
+  box,    // the paper: t_near of the leaf box, (u, v) at the centre of the leaf's domain
+  // Newton on the exact surface from the leaf; where it fails, the leaf is a hit only if
+  // the ray comes within leaf_hit_tolerance of the leaf's surface, else a miss (leaf.h)
+  newton
 };
 enum class Traversal { recursive, staged };
 // Where a converged Newton solution is accepted (leaf estimate `newton`).
@@ -57,9 +55,10 @@ struct IntersectParams {
   Traversal algorithm = Traversal::staged;
   SubdivisionOptions subdivision;
   int newton_iterations = 8;
-  // Newton has converged when the step in (u, v) is below this times the leaf's domain
-  // size and the residual below this times the leaf box diagonal (each floored at a few
-  // ulps of the coordinates, so deep leaves still converge).
+  // Newton has converged when |o + t·d - Q(u, v)| and the last step are below this times
+  // the leaf box diagonal, or the residual is below 64 ulps of the coordinates (leaf.h:
+  // the bound a double can meet at any depth). The same bound is the leaf decision's: a
+  // `newton` hit is never farther than it from the surface.
   double newton_tolerance = 1e-10;
   NewtonDomain newton_domain = NewtonDomain::root;
   // skip.adaptive_depth: a node whose box diagonal is below footprint_scale times the
@@ -82,7 +81,12 @@ struct RayCounters {
   std::int64_t cp_pushes = 0, cp_pops = 0;
   std::int64_t path_pushes = 0, path_pops = 0;
   std::int64_t cp_max_depth = 0, path_max_depth = 0;
-  std::int64_t newton_fallbacks = 0;  // leaves where Newton failed and `box` was used
+  // Full-depth leaves where Newton failed, so the closest approach decided (leaf.h), and
+  // those of them decided as misses (the ray passes the leaf's surface).
+  std::int64_t newton_fallbacks = 0, newton_rejections = 0;
+  // Root patches whose search stopped after 64 leaves with non-finite boxes (NaN control
+  // points: a format without the remedy its depth needs) were decided as misses.
+  std::int64_t rejection_limit_exits = 0;
   std::int64_t patches_tested = 0;    // root patches the ray was tested against
   // Range events of the datapath's number format (number.h; zero in fp64) and the
   // postponed divisions done at stage boundaries (FactorRemedy::stage_division).
@@ -100,8 +104,6 @@ struct RayCounters {
   // first/any: traversals that ended at their first leaf with path-stack entries left
   // pending (abandoned work; a skip.any_hit saving), and those entries.
   std::int64_t early_exits = 0, early_exit_entries = 0;
-  // occlusion (skip.any_hit): full-depth leaves whose Newton refinement was skipped.
-  std::int64_t any_refinements_skipped = 0;
 
   RayCounters& operator+=(const RayCounters& other);
 };
@@ -185,7 +187,8 @@ double format_box_margin(const RationalPatch& root, const SubdivisionOptions& op
 // params.subdivision); given units use its own `options`. Throws
 // std::invalid_argument for max_depth < 0 or path_length outside 1..32 (2-bit digits in a
 // 64-bit path word). A full traversal (nearest, or no leaf reached) ends with both stacks
-// popped empty; an early exit (first/any) abandons them uncounted, like a stack reset.
+// popped empty; an early exit (first/any, or the rejection limit of RayCounters) abandons
+// them uncounted, like a stack reset.
 // In fixed point the patch and ray are pre-scaled first (number.h ScenePrescale: the ray
 // starts at its entry into the root box, the box is centred and scaled by a power of two
 // into the format's range); the hit's t and leaf box are mapped back, (u, v) is invariant.
@@ -197,16 +200,5 @@ PatchHit intersect_patch(const RationalPatch& patch, const Ray& ray,
 // ordering: the brute-force reference of the scene query). Ties keep the earlier patch.
 PatchHit nearest_patch_hit(const std::vector<RationalPatch>& patches, const Ray& ray,
                            const IntersectParams& params, RayCounters& counters);
-
-// Newton refinement of a leaf hit on the root patch: solves o + t·d = Q(u, v) starting at
-// (t, u, v) of `hit` (whose leaf_box must be set: its diagonal scales the residual test);
-// keeps the leaf estimate when an iterate leaves the root domain (1e-9 relative slack),
-// the Jacobian is singular, Newton does not converge within params.newton_iterations, or
-// the solution is outside [t_min, t_max]. A converged solution outside the leaf's own cell
-// is kept: it is an exact intersection (see intersect.cpp for the measured reason).
-// Returns true when Newton converged (and then sets hit.newton_converged).
-bool refine_newton(const RationalPatch& root, const Ray& ray, const IntersectParams& params,
-                   double leaf_u0, double leaf_u1, double leaf_v0, double leaf_v1,
-                   PatchHit& hit);
 
 }  // namespace rbsim

@@ -135,8 +135,8 @@ TileResult Renderer::render_tile(const Tile& tile) {
 
   // Shadow rays stop at their first hit unless skip.any_hit is off (same image: a shadow
   // ray only asks whether something blocks the light).
-  // `occlusion` is `any` without the refinement of the answering leaf and without its
-  // normal (intersect.h): the renderer reads nothing but results[i].hit of a shadow ray.
+  // `occlusion` is `any` without the hit's normal (intersect.h): the renderer reads
+  // nothing but results[i].hit of a shadow ray.
   const HitPolicy shadow_policy =
       config_.settings.skip.any_hit ? HitPolicy::occlusion : HitPolicy::nearest;
   std::vector<TraceResult> results;

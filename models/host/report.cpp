@@ -24,13 +24,14 @@ nlohmann::json counters_json(const RayCounters& c) {
           {"cp_max_depth", c.cp_max_depth},
           {"path_max_depth", c.path_max_depth},
           {"newton_fallbacks", c.newton_fallbacks},
+          {"newton_rejections", c.newton_rejections},
+          {"rejection_limit_exits", c.rejection_limit_exits},
           {"patches_tested", c.patches_tested},
           {"adaptive_stops", c.adaptive_stops},
           {"adaptive_levels_skipped", c.adaptive_levels_skipped},
           {"adaptive_declined", c.adaptive_declined},
           {"early_exits", c.early_exits},
-          {"early_exit_entries", c.early_exit_entries},
-          {"any_refinements_skipped", c.any_refinements_skipped}};
+          {"early_exit_entries", c.early_exit_entries}};
 }
 
 // Every skip.* key of the registry with its value and its rows of skip_savings().
@@ -104,11 +105,6 @@ const std::vector<SkipSaving>& skip_savings() {
        "blocked shadow rays that stopped at their first hit (policy occlusion)",
        [](const RunConfig&, const FrameStats& s, const EngineReport&) {
          return s.shadow_first_hit_exits;
-       }},
-      {"skip.any_hit", "any_refinements_skipped",
-       "answering leaves of shadow rays not refined by Newton (hit or miss only)",
-       [](const RunConfig&, const FrameStats& s, const EngineReport&) {
-         return s.chip.any_refinements_skipped;
        }},
       {"skip.any_hit", "pending_entries_abandoned",
        "path-stack entries left untraversed by first/any exits (all ray kinds)",
@@ -270,7 +266,8 @@ std::string make_stats_text(const RunConfig& config, const Frame& frame,
       {"cp pushes", c.cp_pushes},           {"cp pops", c.cp_pops},
       {"path pushes", c.path_pushes},       {"path pops", c.path_pops},
       {"cp max depth", c.cp_max_depth},     {"path max depth", c.path_max_depth},
-      {"newton fallbacks", c.newton_fallbacks},
+      {"newton fallbacks", c.newton_fallbacks}, {"newton rejections", c.newton_rejections},
+      {"rejection exits", c.rejection_limit_exits},
       {"adaptive stops", c.adaptive_stops}, {"adaptive declined", c.adaptive_declined},
       {"early exits", c.early_exits},       {"early exit entries", c.early_exit_entries}};
   for (const auto& [name, value] : rows) o += fmt::format("{:<21}{}\n", name, value);

@@ -60,7 +60,7 @@ struct QueryOptions {
   // order (the chip's root box test rejects the misses). Both give the same nearest hit.
   bool host_bvh = true;
   // Renderer (not the query): shadow rays use HitPolicy::occlusion (`any`, stopping at
-  // their first hit, which is not refined); false: nearest. Same image (a shadow ray only
+  // their first hit, without its normal); false: nearest. Same image (a shadow ray only
   // asks whether anything blocks it).
   bool any_hit = true;
   // The chip's AT pipeline is timed from its schedule, so waiting or idle units cost no

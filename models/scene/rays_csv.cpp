@@ -13,7 +13,7 @@ const char* const kRaysOutputHeader =
     "hit,t,u,v,patch,px,py,pz,nx,ny,nz,nodes,leaves,box_tests,bisections,resubdivisions,"
     "cp_pushes,cp_pops,path_pushes,path_pops,cp_max_depth,path_max_depth,newton_fallbacks,"
     "patches_tested,arith_overflows,arith_underflows,arith_invalid,stage_divisions,"
-    "polynomial_bisections,bezier_bisections";
+    "polynomial_bisections,bezier_bisections,newton_rejections,rejection_limit_exits";
 
 namespace {
 
@@ -102,9 +102,10 @@ void append_ray_row(std::string& out, const SceneHit& h, const RayCounters& c) {
                  c.leaves, c.box_tests, c.bisections, c.resubdivisions, c.cp_pushes, c.cp_pops,
                  c.path_pushes, c.path_pops, c.cp_max_depth, c.path_max_depth,
                  c.newton_fallbacks, c.patches_tested);
-  fmt::format_to(std::back_inserter(out), ",{},{},{},{},{},{}\n", c.arith_overflows,
+  fmt::format_to(std::back_inserter(out), ",{},{},{},{},{},{},{},{}\n", c.arith_overflows,
                  c.arith_underflows, c.arith_invalid, c.stage_divisions,
-                 c.polynomial_bisections, c.bezier_bisections);
+                 c.polynomial_bisections, c.bezier_bisections, c.newton_rejections,
+                 c.rejection_limit_exits);
 }
 
 }  // namespace rbsim

@@ -229,17 +229,23 @@ SettingRegistry make_registry() {
       {{"first", HitPolicy::first}, {"nearest", HitPolicy::nearest}, {"any", HitPolicy::any}},
       [](Settings& s) -> HitPolicy& { return s.intersect.hit; }));
   r.add(choice_setting<LeafEstimate>(
-      "intersect.leaf", "leaf estimate: box entry, or Newton on the exact surface",
+      "intersect.leaf",
+      "leaf estimate: box entry (the paper), or Newton on the exact surface (where it fails, "
+      "a hit only if the ray comes within newton_tolerance of the leaf's surface)",
       {{"box", LeafEstimate::box}, {"newton", LeafEstimate::newton}},
       [](Settings& s) -> LeafEstimate& { return s.intersect.leaf; }));
   r.add(int_setting("intersect.newton_iterations", "Newton iterations per leaf", 1, 100,
                     [](Settings& s) -> int& { return s.intersect.newton_iterations; }));
   r.add(real_setting("intersect.newton_tolerance",
-                     "Newton convergence, relative to the leaf's domain and box", 1e-16, 1e-2,
+                     "a newton leaf's hit is within max(this x leaf box diagonal, 64 ulps of "
+                     "the coordinates) of the surface (Newton's convergence and the leaf "
+                     "decision where Newton fails)",
+                     1e-16, 1e-2,
                      [](Settings& s) -> double& { return s.intersect.newton_tolerance; }));
   r.add(choice_setting<NewtonDomain>(
       "intersect.newton_domain",
-      "where a converged Newton hit is accepted: the root patch's domain, or only the leaf's",
+      "where a converged Newton hit is accepted: the root patch's domain, or only the "
+      "leaf's (else the leaf is decided by the surface)",
       {{"root", NewtonDomain::root}, {"leaf", NewtonDomain::leaf}},
       [](Settings& s) -> NewtonDomain& { return s.intersect.newton_domain; }));
   r.add(real_setting("intersect.footprint_scale",

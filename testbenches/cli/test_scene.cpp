@@ -209,8 +209,10 @@ TEST(RaysCsv, MissRowIsNanFreeAndHeaderMatchesContract) {
   RayCounters c;
   c.nodes = 3;
   c.patches_tested = 2;
+  c.newton_rejections = 4;  // the last two columns
+  c.rejection_limit_exits = 5;
   append_ray_row(row, SceneHit{}, c);
-  EXPECT_EQ(row, "0,-1,0,0,-1,0,0,0,0,0,0,3,0,0,0,0,0,0,0,0,0,0,0,2,0,0,0,0,0,0\n");
+  EXPECT_EQ(row, "0,-1,0,0,-1,0,0,0,0,0,0,3,0,0,0,0,0,0,0,0,0,0,0,2,0,0,0,0,0,0,4,5\n");
 }
 
 // Ray along -z from (0.3, 0.2, 5) at a unit sphere at the origin: t = 5 - sqrt(1 - r^2).

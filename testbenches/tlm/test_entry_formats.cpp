@@ -313,6 +313,10 @@ void expect_stage_divisions(FactorRemedy remedy, bool expect_some) {
   params.subdivision.postpone_division = true;
   params.subdivision.arith = format_of(NumberFormat::fp32);
   params.subdivision.arith.remedy = remedy;
+  // Postponed in fp32 the sphere's boxes turn 0/0 from depth 4 (arith_invalid), so the
+  // newton leaf decides every leaf a miss; the paper's box estimate still answers hits
+  // for the chip to match (the divisions counted here do not depend on the leaf).
+  params.leaf = LeafEstimate::box;
   const ArchParams arch = load_arch_params(source_dir() + "/configs/arch/baseline.yaml");
   const ChipRun run = run_in_child(patches, rays, params, arch, "stage");
   EXPECT_GT(expect_hits_golden(patches, rays, params, run), 0);

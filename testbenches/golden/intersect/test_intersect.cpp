@@ -121,8 +121,11 @@ Sweep sweep(const std::vector<RationalPatch>& patches, unsigned seed, int rays_p
               EXPECT_EQ(sc.path_pushes, sc.path_pops);
               EXPECT_EQ(sc.cp_pushes, sc.cp_pops);
             }
+            EXPECT_EQ(rc.newton_rejections, sc.newton_rejections);
+            // first/any end at the first leaf that is a hit (leaves decided as misses by
+            // the surface do not end them).
             if (hit != HitPolicy::nearest && a.hit) {
-              EXPECT_EQ(rc.leaves, 1);
+              EXPECT_EQ(rc.leaves, 1 + rc.newton_rejections);
             }
             // A straight descent never backtracks: every popped child is still in the
             // subdivision unit's output registers, so nothing is resubdivided.
@@ -225,10 +228,9 @@ TEST(IntersectPolicies, NearestNeverFartherThanFirstAndAnyMatchesFirst) {
   std::printf("teapot patch hits %d, first farther than nearest %d\n", hits, first_not_nearest);
 }
 
-TEST(IntersectPolicies, OcclusionIsAnyWithTheLeafUnrefined) {
-  // skip.any_hit's shadow rays: the same traversal as `any` (hit or miss, counters, leaf),
-  // with the answering full-depth leaf's box estimate instead of Newton. Rays without a
-  // cone, so every hit is a full-depth leaf.
+TEST(IntersectPolicies, OcclusionIsAny) {
+  // skip.any_hit's shadow rays: the same traversal and leaf decisions as `any` (hit or
+  // miss, t, u, v, counters); only the scene query leaves the normal out.
   const auto patches = teapot();
   RaySampler sampler(box_of_all(patches), 11);
   int hits = 0;
@@ -238,20 +240,15 @@ TEST(IntersectPolicies, OcclusionIsAnyWithTheLeafUnrefined) {
       IntersectParams params;
       params.max_depth = 8;
       params.hit = HitPolicy::any;
-      RayCounters any_c, occ_c, box_c;
+      RayCounters any_c, occ_c;
       const PatchHit any = intersect_patch(patch, ray, params, any_c);
       params.hit = HitPolicy::occlusion;
       const PatchHit occ = intersect_patch(patch, ray, params, occ_c);
-      params.hit = HitPolicy::any;
-      params.leaf = LeafEstimate::box;
-      const PatchHit box = intersect_patch(patch, ray, params, box_c);
-      ASSERT_EQ(any.hit, occ.hit);
-      EXPECT_TRUE(identical(box, occ));
+      EXPECT_TRUE(identical(any, occ));
       EXPECT_EQ(occ_c.nodes, any_c.nodes);
       EXPECT_EQ(occ_c.box_tests, any_c.box_tests);
       EXPECT_EQ(occ_c.path_pops, any_c.path_pops);
-      EXPECT_EQ(occ_c.any_refinements_skipped, occ.hit ? 1 : 0);
-      EXPECT_EQ(any_c.any_refinements_skipped, 0);
+      EXPECT_EQ(occ_c.newton_fallbacks, any_c.newton_fallbacks);
       hits += occ.hit;
     }
   }
@@ -322,7 +319,8 @@ TEST(IntersectLeaf, NewtonFallsBackOutsideTheRay) {
   ray.t_max = 1.0;
   RayCounters c;
   EXPECT_FALSE(intersect_patch(sphere[0], ray, params, c).hit);
-  // Zero Newton iterations: never converges, so every leaf falls back to `box`.
+  // Zero Newton iterations: Newton never converges, so every leaf is decided by the
+  // closest approach (leaf.h), which finds the crossing itself.
   ray.t_max = std::numeric_limits<double>::infinity();
   params.newton_iterations = 0;
   params.hit = HitPolicy::first;
@@ -330,7 +328,9 @@ TEST(IntersectLeaf, NewtonFallsBackOutsideTheRay) {
   const PatchHit h = intersect_patch(sphere[0], ray, params, c);
   ASSERT_TRUE(h.hit);
   EXPECT_FALSE(h.newton_converged);
-  EXPECT_EQ(c.newton_fallbacks, 1);
+  EXPECT_EQ(c.newton_fallbacks, c.leaves);
+  EXPECT_EQ(c.newton_rejections, c.leaves - 1);
+  EXPECT_NEAR(h.t, 3.0 - std::sqrt(1.0 - 0.3 * 0.3 - 0.1 * 0.1), 1e-12);
 }
 
 TEST(IntersectRoot, DepthZeroIsTheRootBox) {
