@@ -216,6 +216,32 @@ TEST_P(Holes, TeapotEdgesAndCornersHaveNoHoles) {
                 nullptr, body);
 }
 
+// The newton leaf (leaf.h) decides a leaf whose Newton fails by the surface, and may call it
+// a miss: at seams and poles of closed surfaces that must never open a hole. fp64, nearest,
+// the renderer's depth; hit points must also lie on the surface within the bound.
+Settings newton_hole_settings() {
+  Settings s = hole_settings();
+  s.intersect.leaf = LeafEstimate::newton;
+  s.intersect.max_depth = 12;
+  return s;
+}
+
+TEST(HolesNewton, SphereEdgesAndCornersHaveNoHoles) {
+  const Vec3 c(0.3, -0.2, 0.1);
+  const double radius = 1.5;
+  run_hole_test(make_sphere(c, radius), ShapeKind::sphere, 200000, 31, newton_hole_settings(),
+                true, [&](const Vec3& p) { return std::fabs(glm::length(p - c) - radius); });
+}
+
+TEST(HolesNewton, TorusEdgesAndCornersHaveNoHoles) {
+  const double major = 1.3, minor = 0.5;
+  run_hole_test(make_torus(Vec3(0.0), Vec3(0.0, 0.0, 1.0), major, minor), ShapeKind::torus,
+                200000, 32, newton_hole_settings(), false, [&](const Vec3& p) {
+                  const double rho = std::sqrt(p.x * p.x + p.y * p.y) - major;
+                  return std::fabs(std::sqrt(rho * rho + p.z * p.z) - minor);
+                });
+}
+
 // Minimal reproduction of the first fixed-point hole the suite found (docs/bench.md "Known
 // problems"): a ray through the sphere's u seam. fp64 reaches the leaf at u ~ 0.0005 with
 // t = 0.9999985; fixed 12.40 at depth 10 loses that leaf and answers t = 1.0000023 at

@@ -11,6 +11,7 @@
 #include <functional>
 #include <limits>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@
 
 #include "evaluate.h"
 #include "intersect.h"
+#include "leaf.h"
 #include "ray_sampling.h"
 #include "shapes.h"
 #include "subdivide.h"
@@ -353,11 +355,12 @@ INSTANTIATE_TEST_SUITE_P(Shapes, Accuracy, ::testing::Values(0, 1, 2),
                            return shapes()[static_cast<std::size_t>(param.param)].name;
                          });
 
-// intersect.newton_domain: the literal rule (Newton must stay in the leaf's cell,
-// else the box estimate) against the default (anywhere in the root domain). A leaf box the
-// ray enters without crossing that leaf's surface gives a box t_near that undercuts the
-// true hit, so `leaf` leaves many hits off; `root` leaves none away from patch boundaries.
-TEST(AccuracyNewtonDomain, LeafRuleUndercutsTheTrueHitRootRuleDoesNot) {
+// intersect.newton_domain: Newton confined to the leaf's cell against the default (anywhere
+// in the root domain). A leaf box the ray enters without crossing that leaf's surface used
+// to answer its box t_near, which undercut the true hit (252 of 569 sphere hits off at
+// depth 10 with `leaf`); decided by the surface (leaf.h) such a leaf is a miss, so both
+// rules find the true hit, and `leaf` only costs more closest-approach decisions.
+TEST(AccuracyNewtonDomain, BothRulesFindTheTrueHit) {
   const Shape shape = shapes()[0];  // sphere
   constexpr int kRays = 1500;
   constexpr int kDepth = 10;
@@ -372,26 +375,28 @@ TEST(AccuracyNewtonDomain, LeafRuleUndercutsTheTrueHitRootRuleDoesNot) {
   root_params.leaf = leaf_params.leaf = LeafEstimate::newton;
   leaf_params.newton_domain = NewtonDomain::leaf;
   int hits = 0, leaf_off = 0, root_off = 0;
+  RayCounters root_c, leaf_c;
   for (int r = 0; r < kRays; ++r) {
     const Ray ray = sampler.next();
     const Reference ref = shape.reference(ray, diag);
     if (ref.near_silhouette || !ref.t) continue;
     if (distance_to(boundary, ray.at(*ref.t)) <= kBoundaryLeaves * diag) continue;
-    RayCounters c;
-    const PatchHit hr = testing::nearest_over(shape.patches, ray, root_params, c);
-    const PatchHit hl = testing::nearest_over(shape.patches, ray, leaf_params, c);
+    const PatchHit hr = testing::nearest_over(shape.patches, ray, root_params, root_c);
+    const PatchHit hl = testing::nearest_over(shape.patches, ray, leaf_params, leaf_c);
     ASSERT_TRUE(hr.hit && hl.hit) << "ray " << r;
     const double len = std::sqrt(glm::dot(ray.direction, ray.direction));
     ++hits;
     root_off += std::abs(hr.t - *ref.t) * len / size > 1e-9;
     leaf_off += std::abs(hl.t - *ref.t) * len / size > 1e-9;
   }
-  std::printf("sphere depth %d: %d hits; |dt||d|/size > 1e-9: leaf rule %d, root rule %d\n",
-              kDepth, hits, leaf_off, root_off);
-  RecordProperty("leaf_rule_off", leaf_off);
+  std::printf("sphere depth %d: %d hits; |dt||d|/size > 1e-9: leaf rule %d, root rule %d; "
+              "newton_fallbacks: leaf rule %lld, root rule %lld\n",
+              kDepth, hits, leaf_off, root_off, static_cast<long long>(leaf_c.newton_fallbacks),
+              static_cast<long long>(root_c.newton_fallbacks));
   EXPECT_GT(hits, kRays / 6);
   EXPECT_EQ(root_off, 0);
-  EXPECT_GT(leaf_off, hits / 10);  // measured: 252 of 569 at depth 10
+  EXPECT_EQ(leaf_off, 0);
+  EXPECT_GT(leaf_c.newton_fallbacks, root_c.newton_fallbacks);
 }
 
 class AccuracyTeapot : public ::testing::TestWithParam<LeafEstimate> {};
@@ -432,6 +437,305 @@ INSTANTIATE_TEST_SUITE_P(Leaf, AccuracyTeapot,
                          [](const ::testing::TestParamInfo<LeafEstimate>& param) {
                            return std::string(param.param == LeafEstimate::box ? "box" : "newton");
                          });
+
+// Open boundaries (leaf.h): a leaf box the ray enters near a rim without crossing the
+// surface there. The box estimate answers a false hit at its t_near, which under `nearest`
+// hides the true hit behind it; with `newton` such a leaf is decided by the surface.
+struct OpenShape {
+  std::string name;
+  std::vector<RationalPatch> patches;
+  std::function<std::optional<double>(const Ray&)> truth;  // nearest crossing, t >= 0
+  std::function<double(const Vec3&)> distance;              // from the exact surface
+  // A random rim point, the unit direction leaving the surface across the rim there (in
+  // the tangent plane) and the unit normal.
+  std::function<void(std::mt19937_64&, Vec3&, Vec3&, Vec3&)> rim;
+};
+
+double cylinder_distance(const Vec3& x, Vec3 base, Vec3 a, double radius, double height) {
+  const double h = glm::dot(x - base, a);
+  const Vec3 perp = x - base - h * a;
+  const double rho = std::sqrt(glm::dot(perp, perp));
+  if (h >= 0.0 && h <= height) return std::abs(rho - radius);
+  return std::hypot(rho - radius, h < 0.0 ? h : h - height);
+}
+
+// Cone side: base circle of `radius` at `base`, apex at base + height·a.
+std::optional<double> cone_truth(const Ray& ray, Vec3 base, Vec3 a, double radius, double height) {
+  const double k = radius / height;
+  const Vec3 ob = ray.origin - base;
+  const double h0 = glm::dot(ob, a), hd = glm::dot(ray.direction, a);
+  const Vec3 o_perp = ob - h0 * a, d_perp = ray.direction - hd * a;
+  for (double t : quadratic_roots(glm::dot(d_perp, d_perp) - k * k * hd * hd,
+                                  2.0 * (glm::dot(o_perp, d_perp) + k * k * (height - h0) * hd),
+                                  glm::dot(o_perp, o_perp) - k * k * (height - h0) * (height - h0))) {
+    const double h = h0 + t * hd;
+    if (t >= 0.0 && h >= 0.0 && h <= height) return t;
+  }
+  return std::nullopt;
+}
+
+double cone_distance(const Vec3& x, Vec3 base, Vec3 a, double radius, double height) {
+  const double h = glm::dot(x - base, a);
+  const Vec3 perp = x - base - h * a;
+  const double rho = std::sqrt(glm::dot(perp, perp));
+  // Distance in the (rho, h) half-plane to the segment (radius, 0) - (0, height).
+  const double ex = -radius, ey = height;
+  const double s = std::clamp(((rho - radius) * ex + h * ey) / (ex * ex + ey * ey), 0.0, 1.0);
+  return std::hypot(rho - (radius + s * ex), h - s * ey);
+}
+
+struct Bilinear {
+  Vec3 p00, p10, p01, p11;
+  Vec3 at(double u, double v) const {
+    return (1 - u) * (1 - v) * p00 + u * (1 - v) * p10 + (1 - u) * v * p01 + u * v * p11;
+  }
+  Vec3 du(double v) const { return (1 - v) * (p10 - p00) + v * (p11 - p01); }
+  Vec3 dv(double u) const { return (1 - u) * (p01 - p00) + u * (p11 - p10); }
+};
+
+// Ray against a bilinear patch: two planes through the ray give two bilinear equations in
+// (u, v); eliminating u leaves a quadratic in v (long double).
+std::optional<double> bilinear_truth(const Ray& ray, const Bilinear& b) {
+  const Vec3 d = glm::normalize(ray.direction);
+  const Vec3 helper = std::abs(d.x) < 0.6 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+  const Vec3 n1 = glm::normalize(glm::cross(d, helper)), n2 = glm::cross(d, n1);
+  const Vec3 e10 = b.p10 - b.p00, e01 = b.p01 - b.p00, e11 = b.p11 - b.p10 - b.p01 + b.p00;
+  const long double A1 = glm::dot(n1, b.p00 - ray.origin), B1 = glm::dot(n1, e10),
+                    C1 = glm::dot(n1, e01), D1 = glm::dot(n1, e11);
+  const long double A2 = glm::dot(n2, b.p00 - ray.origin), B2 = glm::dot(n2, e10),
+                    C2 = glm::dot(n2, e01), D2 = glm::dot(n2, e11);
+  const long double qa = C2 * D1 - C1 * D2, qb = A2 * D1 + C2 * B1 - A1 * D2 - C1 * B2,
+                    qc = A2 * B1 - A1 * B2;
+  std::vector<long double> vs;
+  if (std::fabs(qa) < 1e-18L * (std::fabs(qb) + std::fabs(qc))) {
+    if (qb != 0) vs.push_back(-qc / qb);
+  } else {
+    const long double disc = qb * qb - 4 * qa * qc;
+    if (disc >= 0) {
+      const long double q = -0.5L * (qb + std::copysign(std::sqrt(disc), qb));
+      vs.push_back(q / qa);
+      if (q != 0) vs.push_back(qc / q);
+    }
+  }
+  std::optional<double> best;
+  for (long double v : vs) {
+    if (!(v >= 0 && v <= 1)) continue;
+    const long double den1 = B1 + v * D1, den2 = B2 + v * D2;
+    const long double u = std::fabs(den1) >= std::fabs(den2) ? -(A1 + v * C1) / den1
+                                                           : -(A2 + v * C2) / den2;
+    if (!(u >= 0 && u <= 1)) continue;
+    const Vec3 q = b.at(static_cast<double>(u), static_cast<double>(v));
+    const double t = glm::dot(ray.direction, q - ray.origin) / glm::dot(ray.direction, ray.direction);
+    if (t >= 0.0 && (!best || t < *best)) best = t;
+  }
+  return best;
+}
+
+// Unit vectors perpendicular to a.
+void basis_of(Vec3 a, Vec3& e1, Vec3& e2) {
+  e1 = glm::normalize(glm::cross(a, std::abs(a.x) < 0.6 ? Vec3(1, 0, 0) : Vec3(0, 1, 0)));
+  e2 = glm::cross(a, e1);
+}
+
+std::vector<OpenShape> open_shapes() {
+  const Vec3 cb(0.1, -0.2, -0.9), ca = glm::normalize(Vec3(0.2, 0.1, 1.0));
+  const double cr = 0.74, ch = 1.82;
+  const Vec3 kb(-0.2, 0.3, -0.7), ka = glm::normalize(Vec3(-0.3, 0.2, 1.0));
+  const double kr = 0.6, kh = 1.4;
+  const Bilinear bl{Vec3(-0.8, -0.7, 0.1), Vec3(0.9, -0.6, -0.3), Vec3(-0.7, 0.8, -0.2),
+                    Vec3(0.8, 0.9, 0.5)};
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  return {
+      {"cylinder", make_cylinder(cb, ca, cr, ch),
+       [=](const Ray& r) {
+         const Reference ref = cylinder_reference(r, cb, ca, cr, ch, -1.0);
+         return ref.t;
+       },
+       [=](const Vec3& x) { return cylinder_distance(x, cb, ca, cr, ch); },
+       [=](std::mt19937_64& rng, Vec3& p, Vec3& out, Vec3& n) mutable {
+         Vec3 e1, e2;
+         basis_of(ca, e1, e2);
+         const double phi = 6.283185307179586 * unit(rng);
+         n = std::cos(phi) * e1 + std::sin(phi) * e2;
+         const bool top = rng() % 2 == 0;
+         p = cb + cr * n + (top ? ch : 0.0) * ca;
+         out = top ? ca : -ca;
+       }},
+      {"cone", make_cone(kb, ka, kr, kh),
+       [=](const Ray& r) { return cone_truth(r, kb, ka, kr, kh); },
+       [=](const Vec3& x) { return cone_distance(x, kb, ka, kr, kh); },
+       [=](std::mt19937_64& rng, Vec3& p, Vec3& out, Vec3& n) mutable {
+         Vec3 e1, e2;
+         basis_of(ka, e1, e2);
+         const double phi = 6.283185307179586 * unit(rng);
+         const Vec3 radial = std::cos(phi) * e1 + std::sin(phi) * e2;
+         p = kb + kr * radial;
+         out = glm::normalize(p - (kb + kh * ka));  // down the generator, past the base
+         n = glm::normalize(kh * radial + kr * ka);
+       }},
+      {"bilinear", make_bilinear(bl.p00, bl.p10, bl.p01, bl.p11),
+       [=](const Ray& r) { return bilinear_truth(r, bl); },
+       [=](const Vec3& x) {
+         // Distance to the patch by projected Newton from a grid's best point (exact enough
+         // for a bound: the result is the distance to a point of the patch).
+         double best = kInf, bu = 0.0, bv = 0.0;
+         for (int i = 0; i <= 64; ++i) {
+           for (int j = 0; j <= 64; ++j) {
+             const double dd = glm::length(bl.at(i / 64.0, j / 64.0) - x);
+             if (dd < best) best = dd, bu = i / 64.0, bv = j / 64.0;
+           }
+         }
+         for (int it = 0; it < 60; ++it) {
+           const Vec3 r = bl.at(bu, bv) - x, su = bl.du(bv), sv = bl.dv(bu);
+           const double a11 = glm::dot(su, su), a12 = glm::dot(su, sv), a22 = glm::dot(sv, sv);
+           const double g1 = glm::dot(su, r), g2 = glm::dot(sv, r), det = a11 * a22 - a12 * a12;
+           if (det == 0.0) break;
+           bu = std::clamp(bu - (a22 * g1 - a12 * g2) / det, 0.0, 1.0);
+           bv = std::clamp(bv - (a11 * g2 - a12 * g1) / det, 0.0, 1.0);
+         }
+         return std::min(best, glm::length(bl.at(bu, bv) - x));
+       },
+       [=](std::mt19937_64& rng, Vec3& p, Vec3& out, Vec3& n) mutable {
+         const int edge = static_cast<int>(rng() % 4);
+         const double s = unit(rng);
+         const double u = edge == 0 ? 0.0 : edge == 1 ? 1.0 : s;
+         const double v = edge == 2 ? 0.0 : edge == 3 ? 1.0 : s;
+         p = bl.at(u, v);
+         const Vec3 su = bl.du(v), sv = bl.dv(u);
+         n = glm::normalize(glm::cross(su, sv));
+         // Leaving the domain: -Q_u at u = 0, +Q_u at u = 1, ..., made perpendicular to
+         // the edge's tangent.
+         const Vec3 across = edge == 0 ? -su : edge == 1 ? su : edge == 2 ? -sv : sv;
+         const Vec3 along = edge <= 1 ? sv : su;
+         out = glm::normalize(across - glm::dot(across, along) / glm::dot(along, along) * along);
+       }},
+  };
+}
+
+struct RimStats {
+  int rays = 0, truth_hits = 0, hits = 0, wrong = 0, far = 0;
+  int gross = 0;  // a hit where the truth has none, or off by more than 1e-2 of the size
+  double worst = 0.0;  // |Δ hit point| / size over rays where both hit
+  std::int64_t fallbacks = 0, rejections = 0;
+};
+
+RimStats trace_rims(const OpenShape& shape, const std::vector<Ray>& rays, LeafEstimate leaf,
+                    int depth, double size, std::string* first_failure) {
+  IntersectParams params;
+  params.max_depth = depth;
+  params.hit = HitPolicy::nearest;
+  params.leaf = leaf;
+  RimStats st;
+  for (std::size_t r = 0; r < rays.size(); ++r) {
+    const Ray& ray = rays[r];
+    const std::optional<double> truth = shape.truth(ray);
+    RayCounters c;
+    const PatchHit h = testing::nearest_over(shape.patches, ray, params, c);
+    ++st.rays;
+    st.truth_hits += truth.has_value();
+    st.hits += h.hit;
+    st.fallbacks += c.newton_fallbacks;
+    st.rejections += c.newton_rejections;
+    const double len = glm::length(ray.direction);
+    bool wrong = h.hit != truth.has_value();
+    bool gross = wrong;
+    if (h.hit && truth) {
+      const double err = std::abs(h.t - *truth) * len / size;
+      st.worst = std::max(st.worst, err);
+      wrong = err > 1e-9;
+      gross = err > 1e-2;
+    }
+    st.gross += gross;
+    bool far = false;
+    if (h.hit) {
+      const Vec3 x = ray.at(h.t);
+      const double tol = leaf_hit_tolerance(params, h.leaf_box.diagonal(), ray, h.t, x);
+      far = shape.distance(x) > tol + 8.0 * std::numeric_limits<double>::epsilon() * glm::length(x);
+    }
+    st.wrong += wrong;
+    st.far += far;
+    if ((wrong || far) && first_failure != nullptr && first_failure->empty()) {
+      char buf[300];
+      std::snprintf(buf, sizeof buf, "ray %zu: hit %d t %.17g truth %s%.17g distance %.3g",
+                    r, h.hit ? 1 : 0, h.t, truth ? "" : "none ", truth ? *truth : 0.0,
+                    h.hit ? shape.distance(ray.at(h.t)) : 0.0);
+      *first_failure = buf;
+    }
+  }
+  return st;
+}
+
+// Rays aimed at rim points from both sides of the rim (just beyond it and just inside the
+// surface, 1e-10 .. 1e-2 of the size away) and from both sides of the surface, at more than
+// ~12 degrees from tangent. Every `newton` hit lies within leaf_hit_tolerance of the exact
+// surface and agrees with the analytic nearest crossing (a rim-passing ray hits the wall
+// behind the rim, or nothing); the box estimate is printed for comparison.
+class OpenRims : public ::testing::TestWithParam<int> {};
+
+TEST_P(OpenRims, NewtonLeavesAreDecidedByTheSurface) {
+  const OpenShape shape = open_shapes()[static_cast<std::size_t>(GetParam())];
+  const double size = testing::box_of_all(shape.patches).diagonal();
+  std::mt19937_64 rng(41 + static_cast<unsigned>(GetParam()));
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<Ray> rays;
+  const double offsets[] = {1e-10, 1e-8, 1e-6, 1e-4, 1e-2};
+  for (int r = 0; r < 1000; ++r) {
+    Vec3 p, out, n;
+    shape.rim(rng, p, out, n);
+    const double offset = offsets[r % 5] * size * (r % 2 == 0 ? 1.0 : -1.0);
+    Vec3 w;
+    do {
+      w = glm::normalize(Vec3(normal(rng), normal(rng), normal(rng)));
+    } while (std::abs(glm::dot(w, n)) < 0.2);
+    Ray ray;
+    const Vec3 aim = p + offset * out;
+    ray.origin = aim - 3.0 * size * w;
+    ray.direction = 3.0 * size * w;  // the aimed point at t = 1
+    rays.push_back(ray);
+  }
+  std::string failure;
+  const RimStats box = trace_rims(shape, rays, LeafEstimate::box, 12, size, nullptr);
+  const RimStats newton = trace_rims(shape, rays, LeafEstimate::newton, 12, size, &failure);
+  std::printf("%s rims, %d rays, depth 12, %d truth hits: box %d hits, %d false or off by > "
+              "1e-2 of the size (worst %.2g); newton %d hits, %d off by > 1e-9 (worst %.2g), "
+              "%d farther than the tolerance, fallbacks %lld, rejected %lld\n",
+              shape.name.c_str(), newton.rays, newton.truth_hits, box.hits, box.gross,
+              box.worst, newton.hits, newton.wrong, newton.worst, newton.far,
+              static_cast<long long>(newton.fallbacks),
+              static_cast<long long>(newton.rejections));
+  EXPECT_EQ(newton.far, 0) << failure;
+  EXPECT_EQ(newton.wrong, 0) << failure;
+  EXPECT_GT(newton.rejections, 0);  // the rule is exercised
+  EXPECT_GT(box.gross, 0);          // and the paper's box estimate has the defect
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, OpenRims, ::testing::Values(0, 1, 2),
+                         [](const ::testing::TestParamInfo<int>& param) {
+                           return open_shapes()[static_cast<std::size_t>(param.param)].name;
+                         });
+
+// The open cylinder (radius 0.74, height 1.82): 3000 rays from outside aimed into
+// its box, depth 12. Printed as README's table (box and newton).
+TEST(OpenRims, CylinderFromOutside) {
+  const OpenShape shape = open_shapes()[0];
+  const double size = testing::box_of_all(shape.patches).diagonal();
+  testing::RaySampler sampler(testing::box_of_all(shape.patches), 43, 0.0);
+  std::vector<Ray> rays;
+  for (int r = 0; r < 3000; ++r) rays.push_back(sampler.next());
+  std::string failure;
+  const RimStats box = trace_rims(shape, rays, LeafEstimate::box, 12, size, nullptr);
+  const RimStats newton = trace_rims(shape, rays, LeafEstimate::newton, 12, size, &failure);
+  std::printf("| leaf | hits (truth %d) | false, or off by > 1e-2 of the size | off by > 1e-9 "
+              "| worst error / size | farther than the tolerance | newton_fallbacks | "
+              "newton_rejections |\n|---|---|---|---|---|---|---|---|\n"
+              "| box | %d | %d | %d | %.2g | - | - | - |\n"
+              "| newton | %d | %d | %d | %.2g | %d | %lld | %lld |\n",
+              newton.truth_hits, box.hits, box.gross, box.wrong, box.worst, newton.hits,
+              newton.gross, newton.wrong, newton.worst, newton.far,
+              static_cast<long long>(newton.fallbacks), static_cast<long long>(newton.rejections));
+  EXPECT_EQ(newton.far, 0) << failure;
+  EXPECT_EQ(newton.wrong, 0) << failure;
+}
 
 }  // namespace
 }  // namespace rbsim
