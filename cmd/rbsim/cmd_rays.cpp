@@ -11,15 +11,15 @@
 
 #include <fmt/format.h>
 
-#include "chip_engine.h"
-#include "chip_runner.h"
+#include "tlm/chip_engine.h"
+#include "tlm/chip_session.h"
 #include "commands.h"
-#include "input_error.h"
-#include "output_file.h"
-#include "query.h"
-#include "rays_csv.h"
-#include "scene.h"
-#include "settings.h"
+#include "scene/input_error.h"
+#include "scene/output_file.h"
+#include "scene/query.h"
+#include "scene/rays_csv.h"
+#include "scene/scene.h"
+#include "scene/settings.h"
 
 namespace rbsim::cmd {
 namespace {
@@ -64,7 +64,7 @@ void write_text(const std::string& path, const std::string& text) {
 int run_rays(const RaysOptions& o) {
   const SettingRegistry& registry = settings_registry();
   if (o.list_keys) {
-    std::cout << registry.list_keys();
+    std::cout << tlm::list_keys();
     return kExitOk;
   }
   if (o.list_arch_keys) {

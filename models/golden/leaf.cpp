@@ -1,5 +1,5 @@
 // The leaf step (leaf.h): Newton refinement and the leaf decided by the surface.
-#include "leaf.h"
+#include "golden/leaf.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "evaluate.h"
+#include "golden/evaluate.h"
 
 namespace rbsim {
 namespace {

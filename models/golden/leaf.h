@@ -10,9 +10,9 @@
 // below it from depth ~14 on multi-span nets, and Newton "failed" on clear hits).
 #pragma once
 
-#include "intersect.h"
-#include "patch.h"
-#include "ray.h"
+#include "golden/intersect.h"
+#include "golden/patch.h"
+#include "golden/ray.h"
 
 namespace rbsim {
 

@@ -10,19 +10,22 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "schedule.h"
+#include "datapath/schedule.h"
+#include "sim/timing.h"
 
 namespace rbsim::tlm {
+
+using sim::TimingMode;
+using sim::TraceOptions;
 
 class ArchError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
-
-enum class TimingMode { lt, at };
 
 // Bisecting unit (Figs. 9-12, Tables 1 and 2): the datapath schedule's resources and
 // latencies (models/datapath/schedule.h), handed over unchanged. Two of its fields are not
@@ -88,15 +91,6 @@ struct SubdivisionUnitParams {
   SorterParams sorter;
 };
 
-// Busy-interval traces of the units (models/tlm/busy_trace.h), for the first rays of a
-// session. A run option, not an architecture key: no YAML, not in to_json.
-struct TraceOptions {
-  std::string json_path;  // Chrome/Perfetto trace-event JSON; empty: none
-  std::string vcd_path;   // VCD of one busy signal per unit; empty: none
-  int first_rays = 0;     // the session's first rays (over all jobs) that are traced
-  bool enabled() const { return first_rays > 0 && (!json_path.empty() || !vcd_path.empty()); }
-};
-
 struct ArchParams {
   std::string name = "baseline";
   double clock_mhz = 20.0;  // a 1987 2-µm CMOS process
@@ -129,7 +123,22 @@ void validate(const ArchParams& params, const std::string& source_name);
 
 // The fully resolved configuration, written next to the statistics of every run.
 nlohmann::json to_json(const ArchParams& params);
+// The same as YAML that parse_arch_params reads back to the same params (config.resolved.yaml's
+// `arch:` section, indented by `indent` spaces).
+std::string arch_yaml(const ArchParams& params, int indent = 0);
 
-const char* to_string(TimingMode mode);
+// One key of the architecture, from the key table that the parser, to_json and the
+// listings share (arch_params.cpp): each key is declared once.
+struct ArchKey {
+  std::string key;            // dotted path, e.g. "subdivision.bisecting_unit.mul_latency"
+  std::string type;           // int, real, bool, choice, text
+  std::string default_value;  // ArchParams{} (the baseline: configs/arch/baseline.yaml)
+  std::string domain;         // "1..1000", "serial|parallel", "true|false", "text"
+  std::string unit;           // cycle, byte, entry, MHz, ns, byte/cycle or empty
+  std::string meaning;
+};
+std::vector<ArchKey> arch_keys();
+// arch_keys() as the README's Markdown table (`rbsim rays --list-arch-keys`).
+std::string arch_keys_markdown();
 
 }  // namespace rbsim::tlm

@@ -1,4 +1,4 @@
-#include "chip_engine.h"
+#include "tlm/chip_engine.h"
 
 #include <algorithm>
 #include <cctype>
@@ -11,9 +11,9 @@
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
-#include "input_error.h"
-#include "stats.h"
-#include "top.h"
+#include "scene/input_error.h"
+#include "sim/stats.h"
+#include "tlm/top.h"
 
 namespace rbsim::tlm {
 
@@ -100,87 +100,49 @@ void overlay(YAML::Node& root, const std::string& key, const std::string& value,
   node[parts.back()] = value;
 }
 
-// Keys and meanings in the order of arch_params.h (defaults come from ArchParams{}).
-const std::vector<std::pair<const char*, const char*>>& meanings() {
-  static const std::vector<std::pair<const char*, const char*>> m = {
-      {"name", "design name (reports and stats)"},
-      {"clock_mhz", "chip clock in MHz: cycles to seconds (a 1987 2-um CMOS process)"},
-      {"quantum_ns", "LT: the quantum keeper's global quantum in ns (no cycle count depends on it)"},
-      {"intersection_units",
-       "intersection units (controller, stacks, subdivision unit) sharing one host interface"},
-      {"host_interface.bus_bytes", "host bus width in bytes per beat"},
-      {"host_interface.access_cycles", "cycles per bus beat (address + data phase)"},
-      {"controller.state_cycles", "cycles per Fig. 4 state transition (one per unit request)"},
-      {"subdivision.bisecting_unit.algorithm",
-       "Table 1 row: serial (one CU, Fig. 10) or parallel (k CUs, Fig. 9) subdivision"},
-      {"subdivision.bisecting_unit.unit",
-       "computational unit: serial (2 mul, 2 add, Fig. 12), parallel (6 mul, 2 add, Fig. 11) "
-       "or classic (Oslo with a divider, Table 2)"},
-      {"subdivision.bisecting_unit.cus", "computational units; 0 = 1 (serial) or k (parallel)"},
-      {"subdivision.bisecting_unit.lanes", "coordinate lanes computed side by side (1..4)"},
-      {"subdivision.bisecting_unit.mul_latency", "multiplier latency in cycles"},
-      {"subdivision.bisecting_unit.add_latency", "adder latency in cycles"},
-      {"subdivision.bisecting_unit.div_latency", "divider latency in cycles (classic unit)"},
-      {"subdivision.bisecting_unit.cmp_latency", "comparator latency in cycles"},
-      {"subdivision.bisecting_unit.pipelined", "operators accept a new operation every cycle"},
-      {"subdivision.bisecting_unit.precomputed_knots",
-       "midpoint bisection's knot factors come from a table"},
-      {"subdivision.bisecting_unit.load_path",
-       "round-0 loads: through_cu (the paper's accounting) or direct"},
-      {"subdivision.bisecting_unit.move_cycles", "cycles per copied control point (register move)"},
-      {"subdivision.bisecting_unit.accounting",
-       "times a bisection by the cycle schedule (cycles) or Table 1 steps (paper)"},
-      {"subdivision.box_unit.divide_cycles", "divider latency for P = p.xyz / p.w"},
-      {"subdivision.box_unit.compare_cycles", "min/max comparator cycles per control point"},
-      {"subdivision.box_unit.pipelined", "the divider accepts one point per cycle"},
-      {"subdivision.ray_box_unit.cycles", "cycles per slab test of one box"},
-      {"subdivision.sorter.cycles_per_compare",
-       "cycles per compare-exchange (5 in the 4-input network)"},
-      {"control_point_stack.onchip_entries", "control-point entries held on chip"},
-      {"control_point_stack.block_entries", "entries moved per spill or fill burst"},
-      {"control_point_stack.high_watermark", "a push finding this many entries on chip spills"},
-      {"control_point_stack.low_watermark",
-       "a pop leaving fewer on chip prefetches a block (0 = fill on demand)"},
-      {"control_point_stack.offchip_base", "byte address of the stack's off-chip region"},
-      {"path_stack.onchip_entries", "path entries held on chip"},
-      {"path_stack.block_entries", "entries moved per spill or fill burst"},
-      {"path_stack.high_watermark", "a push finding this many entries on chip spills"},
-      {"path_stack.low_watermark",
-       "a pop leaving fewer on chip prefetches a block (0 = fill on demand)"},
-      {"path_stack.offchip_base", "byte address of the stack's off-chip region"},
-      {"offchip_memory.size_bytes", "off-chip memory size in bytes"},
-      {"offchip_memory.latency_cycles", "first-beat latency of a burst"},
-      {"offchip_memory.bytes_per_cycle", "burst bandwidth"},
-  };
-  return m;
+// A scalar of one group of a stats state, 0 when the group has none.
+std::int64_t scalar_of(const nlohmann::json& group, const char* name) {
+  for (const nlohmann::json& s : group["stats"])
+    if (s["name"] == name && s["kind"] == "scalar") return s["value"].get<std::int64_t>();
+  return 0;
 }
 
-void flatten(const nlohmann::json& j, const std::string& prefix,
-             std::map<std::string, std::string>& out) {
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
-    if (it->is_object())
-      flatten(*it, key, out);
-    else
-      out[key] = it->is_string() ? it->get<std::string>() : it->dump();
+StackTraffic traffic_of(const nlohmann::json& group) {
+  return {scalar_of(group, "spills"), scalar_of(group, "fills"),
+          scalar_of(group, "offchip_bytes_read"), scalar_of(group, "offchip_bytes_written"),
+          scalar_of(group, "stall_cycles")};
+}
+
+// The engine report of a stats state (one process's, or the merge of its workers'): every
+// group with busy cycles is a unit (utilization by the stats' own rule), the stacks and the
+// host interface are found by their groups' roles.
+EngineReport report_of_state(const nlohmann::json& state, std::uint64_t elapsed,
+                             const std::string& model, double clock_hz) {
+  EngineReport r;
+  r.model = model;
+  r.clock_hz = clock_hz;
+  r.elapsed_cycles = elapsed;
+  for (const nlohmann::json& g : state) {
+    const std::string path = g["path"].get<std::string>();
+    const std::string role = g["role"].get<std::string>();
+    const sim::stats::StateInputs in(g["stats"], static_cast<double>(elapsed));
+    for (const nlohmann::json& s : g["stats"]) {
+      if (s["name"] == "busy_cycles" && s["kind"] == "scalar")
+        r.units[path] = {s["value"].get<std::uint64_t>(),
+                         sim::stats::evaluate(sim::stats::utilization_rule(), in)};
+    }
+    if (role == ControlPointStack::kRole) r.cp += traffic_of(g);
+    if (role == PathStack::kRole) r.path += traffic_of(g);
+    if (role == HostInterface::kRole)
+      r.host_interface_bytes += scalar_of(g, "bytes_read") + scalar_of(g, "bytes_written");
+    // The chip's own savings of the skip switches (report.h skip_savings), summed over units.
+    for (const char* name : {"pipeline_events", "process_events_replayed", "bezier_cycles_saved",
+                             "polynomial_cycles_saved", "division_cycles_saved"})
+      r.counters[name] += scalar_of(g, name);
   }
-}
-
-std::int64_t scalar_or_zero(const stats::Group& g, const char* name) {
-  const auto* s = dynamic_cast<const stats::Scalar*>(g.find(name));
-  return s ? s->value() : 0;
-}
-
-bool ends_with(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
-
-void add_stack(StackTraffic& t, const stats::Group& g) {
-  t.spills += scalar_or_zero(g, "spills");
-  t.fills += scalar_or_zero(g, "fills");
-  t.offchip_read_bytes += scalar_or_zero(g, "offchip_bytes_read");
-  t.offchip_write_bytes += scalar_or_zero(g, "offchip_bytes_written");
-  t.stall_cycles += scalar_or_zero(g, "stall_cycles");
+  r.stats_text = sim::stats::text_of_state(state);
+  r.state = state.dump();
+  return r;
 }
 
 }  // namespace
@@ -226,52 +188,12 @@ ArchParams resolve_arch(const std::string& spec, const std::vector<std::string>&
   return params;
 }
 
-namespace {
-void emit_json(YAML::Emitter& out, const nlohmann::json& j) {
-  if (j.is_object()) {
-    out << YAML::BeginMap;
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      out << YAML::Key << it.key() << YAML::Value;
-      emit_json(out, *it);
-    }
-    out << YAML::EndMap;
-  } else if (j.is_string()) {
-    out << j.get<std::string>();
-  } else {
-    out << j.dump();  // numbers round-trip (nlohmann writes doubles with 17 digits)
-  }
-}
-}  // namespace
-
-std::string arch_yaml(const ArchParams& params, int indent) {
-  YAML::Emitter out;
-  emit_json(out, to_json(params));
-  const std::string pad(static_cast<std::size_t>(indent), ' ');
-  std::string text;
-  std::istringstream lines(out.c_str());
-  for (std::string line; std::getline(lines, line);) text += pad + line + "\n";
-  return text;
-}
-
-std::vector<ArchKey> arch_keys() {
-  std::map<std::string, std::string> defaults;
-  flatten(to_json(ArchParams{}), "", defaults);
-  std::vector<ArchKey> keys;
-  for (const auto& [key, meaning] : meanings()) {
-    const auto it = defaults.find(key);
-    if (it == defaults.end()) continue;  // not a key of this build (a test catches it)
-    keys.push_back({key, it->second, meaning});
-    defaults.erase(it);
-  }
-  for (const auto& [key, value] : defaults) keys.push_back({key, value, ""});  // undocumented
-  return keys;
-}
-
-std::string arch_keys_markdown() {
-  std::string o = "| key | default | meaning |\n|---|---|---|\n";
+std::string list_keys() {
+  std::vector<KeyRow> rows = settings_registry().rows();
   for (const ArchKey& k : arch_keys())
-    o += "| `" + k.key + "` | " + k.default_value + " | " + k.meaning + " |\n";
-  return o;
+    rows.push_back({"arch." + k.key, k.type, k.default_value, k.domain,
+                    k.unit.empty() ? k.meaning : k.meaning + " [" + k.unit + "]"});
+  return format_key_rows(rows);
 }
 
 TimingMode timing_mode(RenderModel model) {
@@ -316,35 +238,9 @@ void ChipEngine::finish() {
 }
 
 EngineReport ChipEngine::report() const {
-  EngineReport r;
-  r.model = to_string(session_.mode());
-  r.clock_hz = session_.arch().clock_mhz * 1e6;
-  // Utilization over the simulated time of the whole session (every batch), the same
-  // denominator as the model's own utilization formulas.
-  const std::uint64_t elapsed = session_.cycles();
-  r.elapsed_cycles = elapsed;
-  for (const stats::Group* g : stats::Registry::global().groups()) {
-    const std::string& path = g->path();
-    if (dynamic_cast<const stats::Scalar*>(g->find("busy_cycles"))) {
-      UnitUsage u;
-      u.busy_cycles = static_cast<std::uint64_t>(g->scalar("busy_cycles"));
-      u.utilization = elapsed > 0 ? static_cast<double>(u.busy_cycles) / static_cast<double>(elapsed)
-                                  : 0.0;
-      r.units[path] = u;
-    }
-    if (ends_with(path, "control_point_stack")) add_stack(r.cp, *g);
-    if (ends_with(path, "path_stack")) add_stack(r.path, *g);
-    if (ends_with(path, "host_interface"))
-      r.host_interface_bytes += scalar_or_zero(*g, "bytes_read") + scalar_or_zero(*g, "bytes_written");
-    // The chip's own savings of the skip switches (report.h skip_savings), summed over units.
-    for (const char* name : {"pipeline_events", "process_events_replayed", "bezier_cycles_saved",
-                             "polynomial_cycles_saved", "division_cycles_saved"})
-      r.counters[name] += scalar_or_zero(*g, name);
-  }
-  r.stats_text = session_.stats_text();
-  // For the --jobs merger (register_chip_engines): the statistics as data.
-  r.state = stats::Registry::global().state().dump();
-  return r;
+  // Utilization over the simulated time of the whole session (every batch).
+  return report_of_state(sim::stats::Registry::global().state(), session_.cycles(),
+                         to_string(session_.mode()), session_.arch().clock_mhz * 1e6);
 }
 
 InputError input_error(const ArchError& e) {
@@ -380,17 +276,21 @@ ArchParams check_chip_engine(const Scene& scene, const Settings& settings,
 
 void register_chip_engines() {
   for (const RenderModel model : {RenderModel::lt, RenderModel::at}) {
-    // --jobs: the workers' stats dumps merge into the dump of one process tracing every
-    // ray (stats::merged_text); utilization over the workers' summed simulated cycles.
-    register_engine_text_merger(
+    // --jobs: the workers' statistics merge into those of one process tracing every ray
+    // (sim::stats::merge_states: formulas recomputed over the summed simulated cycles), and
+    // the report is made from the merged statistics as ChipEngine::report makes its own.
+    register_engine_merger(
         to_string(timing_mode(model)), [](const std::vector<EngineReport>& parts) {
           std::vector<nlohmann::json> states;
           std::vector<std::uint64_t> elapsed;
+          std::uint64_t total = 0;
           for (const EngineReport& p : parts) {
             states.push_back(nlohmann::json::parse(p.state));
             elapsed.push_back(p.elapsed_cycles);
+            total += p.elapsed_cycles;
           }
-          return stats::merged_text(states, elapsed);
+          return report_of_state(sim::stats::merge_states(states, elapsed), total,
+                                 parts.front().model, parts.front().clock_hz);
         });
     register_trace_engine(model, [model](const EngineSetup& s) -> std::unique_ptr<TraceEngine> {
       ArchParams arch = resolve_arch(s.arch, s.arch_sets);

@@ -15,10 +15,10 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
-#include "intersect.h"
-#include "leaf.h"
-#include "patch.h"
-#include "ray.h"
+#include "golden/intersect.h"
+#include "golden/leaf.h"
+#include "golden/patch.h"
+#include "golden/ray.h"
 
 namespace rbsim::testing {
 

@@ -16,11 +16,11 @@
 #include <gtest/gtest.h>
 
 #include "depth_sweep.h"
-#include "evaluate.h"
-#include "intersect.h"
-#include "patch.h"
+#include "golden/evaluate.h"
+#include "golden/intersect.h"
+#include "golden/patch.h"
 #include "ray_sampling.h"
-#include "teaset.h"
+#include "golden/teaset.h"
 
 namespace rbsim {
 namespace {
