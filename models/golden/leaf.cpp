@@ -28,8 +28,8 @@ constexpr double kFloorUlps = 64.0;
 constexpr double kSlack = 1e-9;
 
 // Levenberg-Marquardt steps of the closest approach. The leaf's surface is nearly flat, so
-// a crossing converges quadratically in a few; a tangency (silhouette) halves its distance
-// along the ray per step, and 32 reach the floor from a leaf-sized start at depth >= 6.
+// a crossing converges quadratically in a few; a tangency (silhouette) converges linearly,
+// its distance falling about 4x a step, so 32 take a leaf-sized start below 1e-18 of it.
 constexpr int kClosestIterations = 32;
 
 double det3(const Vec3& a, const Vec3& b, const Vec3& c) { return glm::dot(a, glm::cross(b, c)); }
@@ -125,7 +125,7 @@ double leaf_hit_tolerance(const IntersectParams& params, double leaf_diagonal, c
 bool refine_newton(const RationalPatch& root, const Ray& ray, const IntersectParams& params,
                    double leaf_u0, double leaf_u1, double leaf_v0, double leaf_v1,
                    PatchHit& hit) {
-  // The domain Newton may move in: the root's, or (the literal rule) the leaf's.
+  // The domain Newton may move in: the root's, or (NewtonDomain::leaf) the leaf's cell.
   const bool in_leaf = params.newton_domain == NewtonDomain::leaf;
   const double lo_u = in_leaf ? leaf_u0 : root.u_min(), hi_u = in_leaf ? leaf_u1 : root.u_max();
   const double lo_v = in_leaf ? leaf_v0 : root.v_min(), hi_v = in_leaf ? leaf_v1 : root.v_max();

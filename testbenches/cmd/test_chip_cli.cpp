@@ -29,7 +29,7 @@ using rbsim::cli_test::exr_channels;
 using rbsim::cli_test::slurp;
 using rbsim::cli_test::split;
 
-constexpr int kGoldenColumns = 30;  // hit .. bezier_bisections (rays_csv.h)
+constexpr int kGoldenColumns = 32;  // hit .. rejection_limit_exits (rays_csv.h)
 
 // Rows of a CSV (header included) as cells.
 std::vector<std::vector<std::string>> read_csv(const fs::path& path) {
