@@ -10,4 +10,10 @@ add_subdirectory(embree)
 # Scene load + host BVH build + one frame against patch count (tools/bench-scene).
 add_executable(bench_scene bench_scene.cpp)
 target_link_libraries(bench_scene PRIVATE rbsim::scene rbsim::warnings)
-target_include_directories(bench_scene PRIVATE ${PROJECT_SOURCE_DIR}/models)
+# A run config's hit mask against OpenCASCADE ray casting of its CAD model (full size).
+if(RBSIM_OCCT)
+  add_executable(cad_mask cad_mask.cpp)
+  target_link_libraries(cad_mask PRIVATE rbsim::render ${RBSIM_OCCT_LIBS} rbsim::warnings)
+  target_include_directories(cad_mask PRIVATE ${PROJECT_SOURCE_DIR}/testbenches/scene)
+  target_include_directories(cad_mask SYSTEM PRIVATE ${OCCT_INCLUDE_DIR})
+endif()

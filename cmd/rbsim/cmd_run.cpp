@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -16,13 +17,14 @@
 
 #include "tlm/chip_engine.h"
 #include "commands.h"
+#include "engine/trace_engine.h"
 #include "render/frame_run.h"
-#include "scene/input_error.h"
 #include "render/progress.h"
 #include "render/renderer.h"
 #include "render/report.h"
 #include "render/run_config.h"
-#include "engine/trace_engine.h"
+#include "scene/input_error.h"
+#include "scene/output_file.h"
 
 namespace rbsim::cmd {
 namespace {
@@ -58,9 +60,8 @@ int run_run(const RunOptions& o) {
                               : load_run_config(o.config, sets);
     config.arch_sets.insert(config.arch_sets.end(), arch_sets.begin(), arch_sets.end());
     if (!o.arch.empty()) {
-      const bool is_path = o.arch.find('/') != std::string::npos ||
-                           fs::path(o.arch).extension() == ".yaml";
-      config.arch = is_path ? fs::absolute(o.arch).lexically_normal().string() : o.arch;
+      config.arch =
+          is_file_spec(o.arch) ? fs::absolute(o.arch).lexically_normal().string() : o.arch;
     }
     out_dir = o.out.empty() ? (fs::path("out") / config.name).string() : o.out;
     std::error_code ec;
@@ -70,6 +71,16 @@ int run_run(const RunOptions& o) {
     if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec)) {
       throw InputError(out_dir, "exists and is not a folder");
     }
+    check_output_folder(out_dir);
+    // --force replaces the whole folder: only an earlier run folder (or an empty one), so
+    // that `--out ~ --force` cannot take a user's files with it.
+    if (fs::is_directory(out_dir, ec) && !fs::is_empty(out_dir, ec) &&
+        !fs::exists(fs::path(out_dir) / "report.json", ec)) {
+      throw InputError(out_dir, "exists and is not an rbsim run folder (no report.json); "
+                                "--force replaces only run folders");
+    }
+    // Golden and chip trace the same chip-sized pieces (chip_fit.h).
+    fit_run_to_chip(config, tlm::chip_limits(config.arch, config.arch_sets));
     // A bad architecture or a run the chip cannot do is found before the run folder exists.
     const tlm::ArchParams arch =
         tlm::check_chip_engine(config.scene, config.settings, config.arch, config.arch_sets);
@@ -82,14 +93,12 @@ int run_run(const RunOptions& o) {
   // From here a stop signal means "write what there is": installed before the run folder
   // exists, so whoever sees the folder can already stop the run cleanly.
   install_stop_handlers();
-  fs::create_directories(out_dir);
-  // Traces left by an earlier run (--force) would describe another frame.
-  for (const char* stale : {"trace.json", "trace.vcd"}) {
-    std::error_code ignored;
-    fs::remove(fs::path(out_dir) / stale, ignored);
-  }
+  // The folder is built whole beside out_dir and renamed over it at the end: an error or a
+  // kill leaves the old folder (or none), never half of one.
+  OutputFolder folder(out_dir);
+  const std::string& dir = folder.path();
 
-  const EngineSetup setup{config.scene, config.settings, config.arch, out_dir, config.arch_sets};
+  const EngineSetup setup{config.scene, config.settings, config.arch, dir, config.arch_sets};
   const RenderModel used = has_trace_engine(config.settings.render.model)
                                ? config.settings.render.model
                                : RenderModel::golden;
@@ -107,17 +116,27 @@ int run_run(const RunOptions& o) {
                  "no trace.json or trace.vcd (use render.model=lt or at)\n";
   }
 
+  if (config.lights.empty()) {
+    std::cerr << "rbsim: note: the run config gives no lights: a headlight at the camera "
+                 "lights the frame (stats.txt [scene] lights)\n";
+  }
   Progress progress(stderr, isatty(STDERR_FILENO) != 0);
   const FrameRun result = render_run(config, setup, o.jobs, o.no_progress ? nullptr : &progress);
   info.wall_seconds = result.wall_seconds;
-  write_run_outputs(out_dir, config, result, info);
-  // A page left by an earlier run (--force) would describe another frame.
-  std::error_code ignored;
-  fs::remove(fs::path(out_dir) / "report.html", ignored);
+  try {
+    write_run_outputs(dir, config, result, info);
+  } catch (const std::exception& e) {
+    // Name the run folder the user asked for, not its temporary.
+    std::string message = e.what();
+    for (std::size_t at = message.find(dir); at != std::string::npos; at = message.find(dir))
+      message.replace(at, dir.size(), out_dir);
+    throw std::runtime_error(message);
+  }
   std::string html_problem;
-  if (!o.no_html && !write_report_html(out_dir, html_problem)) {
+  if (!o.no_html && !write_report_html(dir, html_problem)) {
     std::cerr << "rbsim: warning: report.html skipped: " << html_problem << "\n";
   }
+  folder.commit();
 
   const Frame& frame = result.frame;
   const FrameStats& s = frame.stats;

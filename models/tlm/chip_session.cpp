@@ -10,23 +10,13 @@
 
 #include "tlm/host_interface.h"
 #include "tlm/stacks/path_stack.h"
+#include "scene/chip_fit.h"
+#include "scene/input_error.h"
 #include "scene/query.h"
 #include "tlm/top.h"
 
 namespace rbsim::tlm {
 
-nlohmann::json intersect_json(const IntersectParams& p) {
-  return {{"max_depth", p.max_depth},
-          {"path_length", p.path_length},
-          {"hit", static_cast<int>(p.hit)},
-          {"leaf", static_cast<int>(p.leaf)},
-          {"algorithm", static_cast<int>(p.algorithm)},
-          {"oslo", p.subdivision.oslo == OsloVariant::classic ? "classic" : "modified"},
-          {"postpone_division", p.subdivision.postpone_division},
-          {"bezier_fast_path", p.subdivision.bezier_fast_path},
-          {"newton_iterations", p.newton_iterations},
-          {"newton_tolerance", p.newton_tolerance}};
-}
 
 namespace {
 
@@ -45,11 +35,14 @@ void check_chip_run(const Scene& scene, const IntersectParams& params, const Arc
   // thread would surface as an sc_report, and the process could not elaborate again).
   for (std::size_t i = 0; i < scene.patches.size(); ++i) {
     const RationalPatch& p = scene.patches[i];
-    if (p.count_u + p.order_u > reg::kMaxKnots || p.count_v + p.order_v > reg::kMaxKnots ||
-        p.points.size() > static_cast<std::size_t>(reg::kMaxPoints))
-      throw std::invalid_argument("patch " + std::to_string(i) + " (" +
-                                  std::to_string(p.count_u) + " x " + std::to_string(p.count_v) +
-                                  " points) exceeds the host interface's registers");
+    if (p.count_u > arch.max_net || p.count_v > arch.max_net || p.order_u > arch.max_order ||
+        p.order_v > arch.max_order)
+      throw std::invalid_argument(
+          "patch " + std::to_string(i) + " (" + std::to_string(p.count_u) + " x " +
+          std::to_string(p.count_v) + " points, order " + std::to_string(p.order_u) + " x " +
+          std::to_string(p.order_v) + ") exceeds the registers (arch.max_net " +
+          std::to_string(arch.max_net) + ", arch.max_order " + std::to_string(arch.max_order) +
+          "): the host splits a scene to them first (fit_run_to_chip)");
   }
   path_entry_bytes(params.path_length, params.max_depth, params.subdivision.arith);  // throws
   BisectingUnit::check_options(arch.subdivision.bisecting_unit, params.subdivision, "chip");
@@ -120,12 +113,6 @@ std::string ChipSession::stats_text() const {
 
 void ChipSession::write_stats(const std::string& dir) const {
   sim::stats::Registry::global().dump(dir);
-  std::ofstream config(std::filesystem::path(dir) / "config.json");
-  config << nlohmann::json{{"arch", to_json(arch_)}, {"intersect", intersect_json(params_)},
-                           {"mode", to_string(mode_)}}
-                .dump(2)
-         << "\n";
-  if (!config) throw std::runtime_error("cannot write " + dir + "/config.json");
 }
 
 std::vector<ChipRayResult> run_chip(const std::vector<RationalPatch>& patches,
@@ -134,6 +121,11 @@ std::vector<ChipRayResult> run_chip(const std::vector<RationalPatch>& patches,
                                     const std::string& stats_dir) {
   Scene scene;
   scene.add_shape(ShapeKind::patch, patches);
+  try {
+    fit_scene_to_chip(scene, ChipLimits{arch.max_order, arch.max_net}, "run_chip");
+  } catch (const InputError& e) {
+    throw std::invalid_argument(e.what());  // an order above arch.max_order
+  }
   ChipSession session(scene, params, arch, mode);
   std::vector<ChipRayResult> results = session.run(rays);
   if (!stats_dir.empty()) session.write_stats(stats_dir);
