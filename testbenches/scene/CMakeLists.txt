@@ -13,4 +13,9 @@ if(RBSIM_OCCT)
   rbsim_add_gtest(test_cad_mask SOURCES test_cad_mask.cpp
     LIBS rbsim::render ${RBSIM_OCCT_LIBS} LABEL cad)
   target_include_directories(test_cad_mask SYSTEM PRIVATE ${OCCT_INCLUDE_DIR})
+  # The IGES lens swept over max_depth against OCCT's line/surface intersection.
+  rbsim_add_gtest(test_lens_depth SOURCES test_lens_depth.cpp LIBS rbsim::scene ${RBSIM_OCCT_LIBS})
+  target_include_directories(test_lens_depth SYSTEM PRIVATE ${OCCT_INCLUDE_DIR})
+  target_include_directories(test_lens_depth PRIVATE ${PROJECT_SOURCE_DIR}/testbenches/common
+    ${PROJECT_SOURCE_DIR}/testbenches/golden/intersect)
 endif()
