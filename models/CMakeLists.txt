@@ -20,4 +20,6 @@ if(NOT RBSIM_FUZZ)  # SystemC: not in the fuzz targets
   add_subdirectory(tlm)
 endif()
 add_subdirectory(render)
-add_subdirectory(sweep)
+if(NOT RBSIM_FUZZ)  # sweeps check points with the chip's engine (tlm)
+  add_subdirectory(sweep)
+endif()
