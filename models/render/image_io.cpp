@@ -9,9 +9,7 @@
 #include <cstring>
 #include <stdexcept>
 
-#include <stdlib.h>  // mkstemp (POSIX)
-#include <sys/stat.h>  // fchmod, umask
-#include <unistd.h>  // close
+#include "scene/output_file.h"
 
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
@@ -25,21 +23,14 @@ namespace rbsim {
 
 void write_atomically(const std::string& path,
                       const std::function<void(const std::string&)>& write) {
-  std::string temp = path + ".tmp-XXXXXX";
-  const int fd = mkstemp(temp.data());
-  if (fd < 0) throw std::runtime_error(path + ": cannot create output: " + std::strerror(errno));
-  // mkstemp creates 0600, and the rename keeps it: give outputs the usual umask mode.
-  const mode_t mask = umask(0);
-  umask(mask);
-  fchmod(fd, 0666 & ~mask);
-  close(fd);
+  // The temporary beside PATH (removed on failure and on a stop signal) that OpenEXR and
+  // libpng write by name; the commit renames it over PATH.
+  AtomicOutputFile out(path);
+  const std::string temp = out.temp_path();
   try {
     write(temp);
-    if (std::rename(temp.c_str(), path.c_str()) != 0) {
-      throw std::runtime_error(path + ": cannot rename output: " + std::strerror(errno));
-    }
+    out.commit();
   } catch (const std::exception& e) {
-    std::remove(temp.c_str());
     // "PATH: reason", naming the output rather than its temporary (OpenEXR and libpng
     // quote the file they were given).
     std::string reason = e.what();

@@ -1,4 +1,4 @@
-// Frame outputs (issue 4 item 4): frame.exr with half RGB and the AOV channels, and a
+// Frame outputs: frame.exr with half RGB and the AOV channels, and a
 // tone-mapped frame.png. Each file is written to a temporary file in the same folder and
 // renamed over the target, so no run ever leaves a truncated file.
 #pragma once
