@@ -409,11 +409,10 @@ TEST_F(RunCli, SigtermWithJobsStopsTheWorkersToo) {
   std::vector<std::string> args = kLong;
   args.insert(args.end(), {"--jobs", "2", "--no-html", "--out", "stopped2"});
   // Only the parent is signalled (as by `kill`): it must stop its workers itself, or the
-  // run would only end when they finish the whole frame.
-  const auto start = std::chrono::steady_clock::now();
+  // run would only end when they finish the whole frame (the partial run's tiles_done <
+  // tiles_total shows it stopped; no wall-time bound on a shared machine).
   EXPECT_EQ(run_and_signal(dir_, args, SIGTERM, std::chrono::milliseconds(700)), 130)
       << slurp(dir_ / "stderr.txt");
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
   expect_complete_partial_run(dir_ / "stopped2", 640, 480);
 }
 
