@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
     const Vec3 up = glm::cross(right, forward);
     const double half = 0.5 * diag / glm::length(centre - eye);
     IntersectParams params;
-    HostCounters host;
+    QueryCounters query;
     RayCounters counters;
     const auto t2 = std::chrono::steady_clock::now();
     for (int y = 0; y < height; ++y) {
@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
                           return intersect_patch(scene.patches[static_cast<std::size_t>(p)], r,
                                                  params, c);
                         },
-                        QueryOptions{}, &host);
+                        QueryOptions{}, &query);
       }
     }
     const double frame_s = seconds_since(t2);
@@ -92,8 +92,8 @@ int main(int argc, char** argv) {
         "\"candidates_per_ray\": %.3f, \"bvh_nodes_per_ray\": %.3f}\n",
         fit.patches_in, scene.patches.size(), load_s, fit_s, bvh_s, load_s + fit_s + bvh_s,
         peak_rss_mib(), bvh.nodes.size(),
-        frame_s, static_cast<double>(host.candidates) / rays,
-        static_cast<double>(host.bvh_nodes) / rays);
+        frame_s, static_cast<double>(query.candidates) / rays,
+        static_cast<double>(query.bvh_nodes) / rays);
   } catch (const InputError& e) {
     std::fprintf(stderr, "rbsim: error: %s\n", e.what());
     return 2;

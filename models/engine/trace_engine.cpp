@@ -31,7 +31,7 @@ void GoldenEngine::trace(const std::vector<RayQuery>& batch, std::vector<TraceRe
     params.hit = batch[i].policy;
     TraceResult& r = results[i];
     static_cast<SceneHit&>(r) =
-        intersect_scene(scene_, batch[i].ray, params, r.counters, golden, options_, &r.host);
+        intersect_scene(scene_, batch[i].ray, params, r.counters, golden, options_, &r.query);
   }
 }
 

@@ -1,4 +1,4 @@
-// The renderer's one door to the ray-tracing hardware (issue 4 item 2). The renderer shades
+// The renderer's one door to the ray-tracing hardware. The renderer shades
 // in wavefronts: it builds a batch of ray queries (all primary rays of a tile, then their
 // shadow rays, then their reflection rays, ...), hands the batch to an engine and shades
 // the results. GoldenEngine answers with the golden scene query; a chip engine pushes the
@@ -36,7 +36,7 @@ struct RayQuery {
 // what it cost.
 struct TraceResult : SceneHit {
   RayCounters counters;   // chip work of this ray
-  HostCounters host;      // host work of this ray (BVH), apart from the chip's
+  QueryCounters query;      // host work of this ray (BVH), apart from the chip's
   std::uint64_t cycles = 0;  // simulated chip cycles of this ray (golden: 0)
 };
 

@@ -31,7 +31,7 @@ void FrameStats::add(const FrameStats& o) {
     cycles_by_kind[k] += o.cycles_by_kind[k];
   }
   chip += o.chip;
-  host += o.host;
+  query += o.query;
   cycles += o.cycles;
   pixels += o.pixels;
   tiles += o.tiles;
@@ -154,7 +154,7 @@ TileResult Renderer::render_tile(const Tile& tile) {
     out.stats.nodes_by_kind[static_cast<std::size_t>(q.kind)] += r.counters.nodes;
     out.stats.cycles_by_kind[static_cast<std::size_t>(q.kind)] += r.cycles;
     out.stats.chip += r.counters;
-    out.stats.host += r.host;
+    out.stats.query += r.query;
     out.stats.cycles += r.cycles;
     ++out.stats.cycles_per_ray[histogram_bin(r.cycles)];
     ++out.stats.nodes_per_ray[histogram_bin(static_cast<std::uint64_t>(r.counters.nodes))];

@@ -1,4 +1,4 @@
-// Whitted ray tracer over a TraceEngine (issue 4 item 2), in tiles and wavefronts.
+// Whitted ray tracer over a TraceEngine, in tiles and wavefronts.
 // A tile's result is a pure function of the config, the scene and the tile rectangle: each
 // pixel's rays depend only on that pixel, so tiles can be rendered in any order, in any
 // process, and merged into the same frame (--jobs, Ctrl-C partial frames).
@@ -60,7 +60,7 @@ struct FrameStats {
   std::array<std::int64_t, 3> nodes_by_kind{};    // chip nodes subdivided, by RayKind
   std::array<std::uint64_t, 3> cycles_by_kind{};  // simulated chip cycles, by RayKind
   RayCounters chip;                    // summed; stack depths are maxima
-  HostCounters host;
+  QueryCounters query;
   std::uint64_t cycles = 0;            // simulated chip cycles over all rays
   std::int64_t pixels = 0;
   std::int64_t tiles = 0;

@@ -147,7 +147,7 @@ const std::vector<SkipSaving>& skip_savings() {
        [](const RunConfig& c, const FrameStats& s, const EngineReport&) -> std::int64_t {
          if (!c.settings.skip.host_bvh) return 0;
          const std::int64_t rays = s.rays[0] + s.rays[1] + s.rays[2];
-         return rays * static_cast<std::int64_t>(c.scene.patches.size()) - s.host.candidates;
+         return rays * static_cast<std::int64_t>(c.scene.patches.size()) - s.query.candidates;
        }},
   };
   return rows;
@@ -222,12 +222,12 @@ nlohmann::json make_report(const RunConfig& config, const Frame& frame,
                 {"seconds_simulated", seconds_simulated(frame, engine)}};
   j["host"] = {{"wall_seconds", info.wall_seconds},
                {"jobs", info.jobs},
-               {"bvh_nodes", s.host.bvh_nodes},
-               {"bvh_box_tests", s.host.bvh_box_tests},
-               {"candidates", s.host.candidates},
-               {"trim_tests", s.host.trim_tests},
-               {"trim_rejects", s.host.trim_rejects},
-               {"requeries", s.host.requeries},
+               {"bvh_nodes", s.query.bvh_nodes},
+               {"bvh_box_tests", s.query.bvh_box_tests},
+               {"candidates", s.query.candidates},
+               {"trim_tests", s.query.trim_tests},
+               {"trim_rejects", s.query.trim_rejects},
+               {"requeries", s.query.requeries},
                {"host_bvh", config.settings.skip.host_bvh}};
   j["scene"] = scene_json(config);
   j["units"] = units;
@@ -306,18 +306,18 @@ std::string make_stats_text(const RunConfig& config, const Frame& frame,
   o += fmt::format("bvh                  {}  ({} nodes over {} patches)\n",
                    config.settings.skip.host_bvh ? "on" : "off (every patch sent)",
                    config.scene.bvh().nodes.size(), config.scene.patches.size());
-  o += fmt::format("bvh nodes visited    {}  ({:.2f}/ray)\n", s.host.bvh_nodes,
-                   static_cast<double>(s.host.bvh_nodes) * per_ray);
-  o += fmt::format("host box tests       {}  ({:.2f}/ray)\n", s.host.bvh_box_tests,
-                   static_cast<double>(s.host.bvh_box_tests) * per_ray);
-  o += fmt::format("candidates sent      {}  ({:.2f}/ray)\n", s.host.candidates,
-                   static_cast<double>(s.host.candidates) * per_ray);
+  o += fmt::format("bvh nodes visited    {}  ({:.2f}/ray)\n", s.query.bvh_nodes,
+                   static_cast<double>(s.query.bvh_nodes) * per_ray);
+  o += fmt::format("host box tests       {}  ({:.2f}/ray)\n", s.query.bvh_box_tests,
+                   static_cast<double>(s.query.bvh_box_tests) * per_ray);
+  o += fmt::format("candidates sent      {}  ({:.2f}/ray)\n", s.query.candidates,
+                   static_cast<double>(s.query.candidates) * per_ray);
   o += fmt::format("trim tests           {}  (hits tested against a face's trim)\n",
-                   s.host.trim_tests);
+                   s.query.trim_tests);
   o += fmt::format("trim rejects         {}  (hits outside the trim, dropped)\n",
-                   s.host.trim_rejects);
+                   s.query.trim_rejects);
   o += fmt::format("re-queries           {}  (pairs sent again past a rejected hit; chip work)\n",
-                   s.host.requeries);
+                   s.query.requeries);
   o += scene_text(config);
   o += "\n[chip counters]  (summed over rays; depths are maxima)\n";
   const RayCounters& c = s.chip;

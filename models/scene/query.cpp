@@ -99,7 +99,7 @@ const Bvh& Scene::bvh() const {
   return cache.bvh;
 }
 
-HostCounters& HostCounters::operator+=(const HostCounters& other) {
+QueryCounters& QueryCounters::operator+=(const QueryCounters& other) {
   bvh_nodes += other.bvh_nodes;
   bvh_box_tests += other.bvh_box_tests;
   candidates += other.candidates;
@@ -134,9 +134,9 @@ bool better(const PatchHit& h, int index, const SceneHit& best) {
 
 SceneHit intersect_scene(const Scene& scene, const Ray& ray, const IntersectParams& params,
                          RayCounters& counters, const PatchIntersector& intersect,
-                         const QueryOptions& options, HostCounters* host) {
-  HostCounters local;
-  HostCounters& hc = host != nullptr ? *host : local;
+                         const QueryOptions& options, QueryCounters* query) {
+  QueryCounters local;
+  QueryCounters& hc = query != nullptr ? *query : local;
   // Both stop at the first patch hit (its traversal stopped at its first leaf).
   const bool any = params.hit == HitPolicy::any || params.hit == HitPolicy::occlusion;
   SceneHit best;

@@ -109,7 +109,7 @@ struct QueryOptions {
 };
 
 // Host software work, counted apart from the chip's RayCounters.
-struct HostCounters {
+struct QueryCounters {
   std::int64_t bvh_nodes = 0;      // BVH nodes visited (popped from the host's queue)
   std::int64_t bvh_box_tests = 0;  // host ray-box tests (BVH nodes and root boxes)
   std::int64_t candidates = 0;     // (ray, patch) pairs sent to the chip
@@ -119,7 +119,7 @@ struct HostCounters {
   std::int64_t trim_rejects = 0;
   std::int64_t requeries = 0;
 
-  HostCounters& operator+=(const HostCounters& other);
+  QueryCounters& operator+=(const QueryCounters& other);
 };
 
 // One (ray, root patch) pair on the chip: the golden intersect_patch, or a simulated chip.
@@ -145,7 +145,7 @@ using PatchIntersector = std::function<PatchHit(int patch, const Ray& ray, RayCo
 inline constexpr int kMaxRequeries = 16;
 SceneHit intersect_scene(const Scene& scene, const Ray& ray, const IntersectParams& params,
                          RayCounters& counters, const PatchIntersector& intersect,
-                         const QueryOptions& options = {}, HostCounters* host = nullptr);
+                         const QueryOptions& options = {}, QueryCounters* query = nullptr);
 
 // The golden chip: intersect_patch with `units` (null: golden kernels), default options.
 SceneHit intersect_scene(const Scene& scene, const Ray& ray, const IntersectParams& params,

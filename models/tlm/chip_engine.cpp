@@ -236,7 +236,7 @@ void ChipEngine::trace(const std::vector<RayQuery>& batch, std::vector<TraceResu
     TraceResult& r = results[i];
     static_cast<SceneHit&>(r) = c;
     r.counters = c.counters;
-    r.host = c.host;
+    r.query = c.query;
     r.cycles = c.cycles;
   }
 }

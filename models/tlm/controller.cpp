@@ -297,7 +297,7 @@ void Controller::run_batch() {
     // The golden scene query with the chip behind its per-(ray, patch) callback: the same
     // candidates in the same order as intersect_scene(..., Units*), which wraps
     // intersect_patch exactly so.
-    HostCounters& host = r.host;
+    QueryCounters& query = r.query;
     const SceneHit h = intersect_scene(
         *scene_, ray, intersect_, r.counters,
         [&](int patch, const Ray& pair_ray, RayCounters& counters) {
@@ -305,8 +305,8 @@ void Controller::run_batch() {
           dp.start_patch(root, pair_ray);
           return intersect_patch(root, pair_ray, intersect_, counters, &dp);
         },
-        query_, &host);
-    host_candidates_ += host.candidates;
+        query_, &query);
+    host_candidates_ += query.candidates;
     static_cast<SceneHit&>(r) = h;
     r.cycles = static_cast<std::uint64_t>((qk_.get_current_time() - start) / clock_period_ + 0.5);
     dp.finish_ray(h, r.counters, r.cycles);

@@ -35,7 +35,7 @@ namespace rbsim::tlm {
 struct ChipRayResult : SceneHit {
   std::uint64_t cycles = 0;  // from the ray's first chip operation to its last
   RayCounters counters;
-  HostCounters host;            // host query work of this ray (BVH), apart from the chip's
+  QueryCounters query;            // host query work of this ray (BVH), apart from the chip's
   StackTraffic cp, path;        // stack traffic of this ray
 };
 

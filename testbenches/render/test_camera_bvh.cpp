@@ -146,7 +146,7 @@ TEST(HostBvh, SameHitsAsSendingEveryPatchAndAsSortingAllBoxes) {
   IntersectParams params;
   params.max_depth = 10;
   int hits = 0;
-  HostCounters with_bvh, without;
+  QueryCounters with_bvh, without;
   QueryOptions off;
   off.host_bvh = false;
   const PatchIntersector golden = [&](int p, const Ray& r, RayCounters& c) {

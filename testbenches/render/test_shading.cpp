@@ -171,7 +171,7 @@ TEST(Shading, TileSizeDoesNotChangeAnyPixelOrStatistic) {
   expect_same_pixels(small, whole, true);
   EXPECT_EQ(small.stats.rays, whole.stats.rays);
   EXPECT_EQ(small.stats.chip.nodes, whole.stats.chip.nodes);
-  EXPECT_EQ(small.stats.host.candidates, whole.stats.host.candidates);
+  EXPECT_EQ(small.stats.query.candidates, whole.stats.query.candidates);
   EXPECT_FALSE(small.partial());
   EXPECT_GT(small.stats.primary_hits, 0);
 }
@@ -186,7 +186,7 @@ TEST(Shading, HostBvhOffRendersTheSameFrame) {
   const Frame off = render(c);
   expect_same_pixels(on, off, false);
   EXPECT_EQ(on.stats.rays, off.stats.rays);
-  EXPECT_LT(on.stats.host.candidates * 4, off.stats.host.candidates);
+  EXPECT_LT(on.stats.query.candidates * 4, off.stats.query.candidates);
   EXPECT_LT(on.stats.chip.patches_tested, off.stats.chip.patches_tested);
 }
 

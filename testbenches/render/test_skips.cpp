@@ -1,4 +1,4 @@
-// Issue 5 item 4: every skip.* switch of the settings registry (looped over, so a new
+// Every skip.* switch of the settings registry (looped over, so a new
 // switch is tested as soon as it is registered) renders the small reference frame (default
 // scene, 48x36, golden model) with the switch off and with all defaults: the images must be
 // identical, or within the switch's stated tolerance below, and what the switch saves must
@@ -52,7 +52,7 @@ const std::map<std::string, WorkMeasure> kWork = {
     {"skip.adaptive_depth", [](const FrameStats& s) { return s.chip.nodes; }},
     {"skip.any_hit",
      [](const FrameStats& s) { return s.nodes_by_kind[static_cast<std::size_t>(RayKind::shadow)]; }},
-    {"skip.host_bvh", [](const FrameStats& s) { return s.host.candidates; }},
+    {"skip.host_bvh", [](const FrameStats& s) { return s.query.candidates; }},
 };
 
 struct Rendered {

@@ -59,19 +59,19 @@ int expect_golden(const Scene& scene, const std::vector<Ray>& rays,
     IntersectParams p = params;
     p.hit = policies.empty() ? params.hit : policies[i];
     RayCounters counters;
-    HostCounters host;
+    QueryCounters query;
     const SceneHit g = intersect_scene(
         scene, rays[i], p, counters,
         [&](int patch, const Ray& r, RayCounters& c) {
           return intersect_patch(scene.patches[static_cast<std::size_t>(patch)], r, p, c);
         },
-        QueryOptions{}, &host);
+        QueryOptions{}, &query);
     const ChipRayResult& c = chip[i];
     EXPECT_EQ(c.hit, g.hit) << i;
     EXPECT_TRUE(same_bits(c.t, g.t) && same_bits(c.u, g.u) && same_bits(c.v, g.v)) << i;
     EXPECT_EQ(c.patch, g.patch) << i;
     EXPECT_EQ(c.counters.nodes, counters.nodes) << i;
-    EXPECT_EQ(c.host.candidates, host.candidates) << i;
+    EXPECT_EQ(c.query.candidates, query.candidates) << i;
     if (g.hit) {
       ++hits;
       EXPECT_GT(c.cycles, 0u) << i;
