@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""report.html of an `rbsim run` folder (issue 4 item 4).
+"""report.html of an `rbsim run` folder.
 
     make_report.py RUN_DIR
+    make_report.py RUN_DIR --summary-png OUT.png     (README's picture of the page)
 
 Reads RUN_DIR/report.json, RUN_DIR/pixels.bin (per-pixel cycles, nodes, stack depth,
 patch; layout in report.json "pixels") and RUN_DIR/frame.png, and writes one
@@ -239,9 +240,73 @@ def html_page(title, parts, extra_style=""):
             + "\n".join(parts) + "</body></html>\n")
 
 
+def summary_png(run_dir, out_png):
+    """One picture of what report.html leads with (README's docs/images/report.png, made by
+    tools/docs-figures): the frame, the headline numbers, per-unit utilization and the
+    cycles heat map, drawn from the same report.json and pixels.bin as the page."""
+    with open(os.path.join(run_dir, "report.json"), encoding="utf-8") as f:
+        rep = json.load(f)
+    fr = rep["frame"]
+    w, h = fr["width"], fr["height"]
+    px = read_pixels(run_dir, w, h)
+    rays = fr["rays"]
+    total_rays = rays["primary"] + rays["shadow"] + rays["reflection"]
+    units = rep["units"]
+    fig = plt.figure(figsize=(13, 8.5))
+    grid = fig.add_gridspec(2, 2, width_ratios=[1, 1.15], height_ratios=[1, 1.1])
+    ax = fig.add_subplot(grid[0, 0])
+    ax.imshow(plt.imread(os.path.join(run_dir, "frame.png")), interpolation="nearest")
+    ax.set_title(f"frame.png ({w}x{h}, model {rep['model']}, arch {rep['arch']})")
+    ax.axis("off")
+    ax = fig.add_subplot(grid[0, 1])
+    ax.axis("off")
+    lines = [
+        ("rays", f"{total_rays:,} ({rays['primary']:,} primary, {rays['shadow']:,} shadow, "
+                 f"{rays['reflection']:,} reflection)"),
+        ("simulated cycles", f"{fr['cycles']:,}"),
+        ("cycles per ray", f"{fr['cycles'] / total_rays:.1f}" if total_rays else "-"),
+        ("seconds simulated", f"{fr['seconds_simulated']:.4g} s at {fr['clock_hz'] / 1e6:g} MHz"),
+        ("candidates sent to the chip", f"{rep['host']['candidates']:,}"),
+        ("host interface bytes", f"{rep['host_interface']['bytes']:,}"),
+    ]
+    for n in ("cp", "path"):
+        st = rep["stacks"][n]
+        lines.append((f"{n} stack", f"max depth {st['max_depth']}, off-chip "
+                      f"{st['offchip_write_bytes']:,} B written, {st['offchip_read_bytes']:,} B read"))
+    for i, (k, v) in enumerate(lines):
+        ax.text(0.0, 1 - i * 0.1, k, fontweight="bold", va="top", fontsize=10)
+        ax.text(0.42, 1 - i * 0.1, v, va="top", fontsize=10)
+    ax.set_title("report.html: summary", loc="left")
+    ax = fig.add_subplot(grid[1, 0])
+    values = px["cycles"] if fr["cycles"] > 0 else px["nodes"]
+    nonzero = values[values > 0]
+    vmax = float(np.percentile(nonzero, 99.5)) if nonzero.size else 1.0
+    im = ax.imshow(values, cmap="inferno", interpolation="nearest", vmin=0, vmax=max(vmax, 1e-12))
+    ax.set_title("simulated cycles per pixel (colours clipped at p99.5)")
+    ax.axis("off")
+    fig.colorbar(im, ax=ax, shrink=0.8)
+    ax = fig.add_subplot(grid[1, 1])
+    names = sorted(units)
+    util = [units[n]["utilization"] for n in names]
+    bars = ax.barh(names, util, color="#4a7ab7")
+    ax.set_xlim(0, 1)
+    ax.invert_yaxis()
+    ax.tick_params(axis="y", labelsize=7)
+    ax.set_title("per-unit utilization (busy / elapsed cycles)")
+    for bar, u in zip(bars, util):
+        ax.text(min(u + 0.01, 0.9), bar.get_y() + bar.get_height() / 2, f"{u:.1%}",
+                va="center", fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=80)
+    plt.close(fig)
+
+
 def main():
+    if len(sys.argv) == 4 and sys.argv[2] == "--summary-png":
+        summary_png(sys.argv[1], sys.argv[3])
+        return 0
     if len(sys.argv) != 2:
-        print("usage: make_report.py RUN_DIR", file=sys.stderr)
+        print("usage: make_report.py RUN_DIR [--summary-png OUT.png]", file=sys.stderr)
         return 2
     run_dir = sys.argv[1]
     write_page(run_dir, build(run_dir))
