@@ -1,5 +1,5 @@
-// Wall time of the golden model against the SystemC chip on the same teapot rays (issue 3
-// item 8: lt within 1.5x of golden). One process holds one ChipSession (SystemC elaborates
+// Wall time of the golden model against the SystemC chip on the same teapot rays (goal:
+// lt within 1.5x of golden). One process holds one ChipSession (SystemC elaborates
 // once), and every iteration runs the whole ray batch through it again, so BM_Golden and
 // BM_Chip of one run are side by side under the same machine load; the chip's model is
 // --model=lt|at (default lt). tools/bench-chip runs lt and at back to back and prints the

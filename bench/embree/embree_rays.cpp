@@ -1,4 +1,4 @@
-// The alternative a user would pick to just render the picture (issue 5 item 5): tessellate
+// The alternative a user would pick to just render the picture: tessellate
 // every root patch into a uniform n x n grid in (u, v) on the golden surface (evaluate.h),
 // trace the rays with Embree 3, and write the same per-ray CSV as `rbsim rays` so that
 // tools/bench measures both with one error function.

@@ -1,5 +1,5 @@
 // `rbsim rays`: batch ray queries against a scene file, through the golden model or the
-// SystemC chip (--model lt|at, issue 3 item 3). Input and output formats are in
+// SystemC chip (--model lt|at). Input and output formats are in
 // models/scene/rays_csv.h, scene files in models/scene/scene.h, keys in settings.h, the
 // architecture keys in models/tlm/arch_params.h (README "Architecture configuration").
 #include <algorithm>

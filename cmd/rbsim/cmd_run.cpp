@@ -1,4 +1,4 @@
-// `rbsim run [CONFIG.yaml]`: renders one frame (issue 4 items 1, 2, 4-6) and writes the
+// `rbsim run [CONFIG.yaml]`: renders one frame and writes the
 // run folder: frame.exr, frame.png, pixels.bin, report.json, config.resolved.yaml,
 // stats.txt, report.html. With no config it renders the embedded default scene into
 // out/default/. --jobs N renders in N worker processes; Ctrl-C writes the frame so far

@@ -22,7 +22,7 @@ struct Box {
 // Box of the Cartesian control points P_ij = p_ij.xyz / p_ij.w.
 Box box_of(const RationalPatch& patch);
 
-// The box unit in the datapath's number format (issue 5): each x / w is divided in the
+// The box unit in the datapath's number format: each x / w is divided in the
 // format's number type and, in fp32 and fixed point, every bound is widened outward by the
 // quotient's rounding (one unit roundoff, then rounded onto the grid), so the box contains
 // the exact quotients' box; fp64 is box_of(patch) bit for bit. With `polynomial`

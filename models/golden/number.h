@@ -1,4 +1,4 @@
-// Number formats of the datapath (issue 5): the kernels of the bisecting, box and ray-box
+// Number formats of the datapath: the kernels of the bisecting, box and ray-box
 // units are written once over a number type T (Embree style) and run in
 //   fp64   double, the reference (bit-identical to the untemplated kernels),
 //   fp32   IEEE single with round-to-nearest-even, overflow/underflow events counted,

@@ -1,4 +1,4 @@
-// Pinhole camera (issue 4 item 2): position, look-at point, up vector, vertical field of
+// Pinhole camera: position, look-at point, up vector, vertical field of
 // view and resolution. Pixel (x, y) is row y from the top; its ray goes through the pixel
 // centre with a unit direction, so a hit's t is the distance from the eye (the Z AOV).
 #pragma once

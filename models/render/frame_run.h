@@ -1,4 +1,4 @@
-// One `rbsim run` frame (issue 4 items 4-6): renders in this process or in N forked worker
+// One `rbsim run` frame: renders in this process or in N forked worker
 // processes, stops cleanly on SIGINT/SIGTERM, and writes the run folder.
 //
 // --jobs N: the parent forks N workers before any engine exists (a chip engine elaborates

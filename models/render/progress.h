@@ -1,4 +1,4 @@
-// Progress of a long run on stderr (issue 4 item 5): on a terminal one line redrawn in
+// Progress of a long run on stderr: on a terminal one line redrawn in
 // place (rows done, rays per second, ETA); otherwise (a log, a CI job) one plain line every
 // few seconds, so a log is readable and a short run writes nothing.
 #pragma once

@@ -1,4 +1,4 @@
-// report.json and stats.txt of a run (issue 4 item 4). Every figure except host wall-clock
+// report.json and stats.txt of a run. Every figure except host wall-clock
 // time comes from the merged FrameStats and the engine's report, so runs that render the
 // same tiles give the same report whatever the tile order or job count.
 #pragma once

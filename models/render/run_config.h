@@ -1,4 +1,4 @@
-// Run configs of `rbsim run` (issue 4 item 1): strict YAML naming the architecture, the
+// Run configs of `rbsim run`: strict YAML naming the architecture, the
 // scene, the camera, lights, materials and every setting. Top-level keys:
 //   include: [other.yaml, ...]   loaded first, in order; this file's keys override them
 //   arch: baseline | path.yaml   architecture for the chip engine (stored by golden)

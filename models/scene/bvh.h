@@ -1,4 +1,4 @@
-// Host-side BVH over the root patch boxes (issue 4 item 2): the host software in front of
+// Host-side BVH over the root patch boxes: the host software in front of
 // the processor sends only candidate (ray, patch) pairs, nearest root box first, and stops
 // once the best hit is nearer than the next box. Flattened binned-SAH tree; the leaves hold
 // patch indices, and each patch's own root box (Scene::root_boxes, the same box_of the chip

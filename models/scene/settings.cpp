@@ -283,7 +283,7 @@ SettingRegistry make_registry() {
        {"unit_knots", FactorRemedy::unit_knots},
        {"both", FactorRemedy::both}},
       [](Settings& s) -> FactorRemedy& { return s.intersect.subdivision.arith.remedy; }));
-  // Arithmetic skips of the bisecting and box units (issue 5 item 4, subdivide.h).
+  // Arithmetic skips of the bisecting and box units (subdivide.h).
   r.add(bool_setting("skip.polynomial",
                      "all weights equal: no w lane in the bisecting units, no per-point x/w "
                      "division in the box unit (false: 4 lanes everywhere)",
@@ -331,7 +331,7 @@ SettingRegistry make_registry() {
   r.add(bool_setting("skip.host_bvh",
                      "host BVH culls and orders candidate patches (false: send every patch)",
                      [](Settings& s) -> bool& { return s.skip.host_bvh; }));
-  // Renderer-side skips (issue 5 item 4): ray cones stop subdividing at the pixel
+  // Renderer-side skips: ray cones stop subdividing at the pixel
   // footprint; shadow rays stop at their first hit.
   r.add(bool_setting("skip.adaptive_depth",
                      "stop subdividing where the box is below the ray cone's footprint "

@@ -221,7 +221,7 @@ class Group {
 
 // The number format's range events (number.h ArithEvents: zero in fp64) that a unit's
 // kernel calls raise, as three counts of the unit's group. A kernel call never yields, so
-// the thread's events read around it are that call's alone (issue 5 item 1).
+// the thread's events read around it are that call's alone.
 class ArithCounts {
  public:
   explicit ArithCounts(Group& group);

@@ -1,6 +1,6 @@
 // The chip behind the user-facing commands: architecture resolution (built-in configs,
 // files, --set arch.KEY=VALUE overlays) and ChipEngine, the renderer's TraceEngine for the
-// lt and at models (issue 4 item 2: a frame rendered through the simulated processor).
+// lt and at models (a frame rendered through the simulated processor).
 // Lives apart from rbsim::tlm (library rbsim::chip) so the model does not depend on the
 // renderer, and apart from rbsim::host so the host library never links SystemC.
 #pragma once

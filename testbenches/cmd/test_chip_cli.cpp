@@ -146,7 +146,7 @@ TEST_F(ChipCli, StatsWritesGroupsAndResolvedConfig) {
     EXPECT_NE(resolved.find(key), std::string::npos) << key;
 }
 
-// skip.bezier and skip.polynomial (issue 5 item 4) on the teapot (Bézier, weights 1): each
+// skip.bezier and skip.polynomial on the teapot (Bézier, weights 1): each
 // switch on lowers the chip's cycles; hits stay the same; the stats show what was saved and
 // the arith range events of the units.
 TEST_F(ChipCli, ArithmeticSkipsLowerCyclesAndShowInStats) {

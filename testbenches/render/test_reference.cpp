@@ -1,4 +1,4 @@
-// Reference-image regression (issue 4 item 7): a small golden frame against committed
+// Reference-image regression: a small golden frame against committed
 // images. Patch ids (the hit buffer that says which surface each pixel sees) must match
 // exactly; the tone-mapped colours may move by a few 8-bit steps, the slack a different
 // libm's pow/sqrt can cause. RBSIM_UPDATE_REFERENCE=1 rewrites the references instead

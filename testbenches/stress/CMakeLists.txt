@@ -1,4 +1,4 @@
-# Numerical stress suite (issue 5 item 3), ctest label `stress`: every test runs in each
+# Numerical stress suite, ctest label `stress`: every test runs in each
 # number format (fp64, fp32, fixed; a format whose keys are not registered is skipped).
 rbsim_add_gtest(test_stress
   SOURCES stress_common.cpp test_holes.cpp test_geometry.cpp test_bad_geometry.cpp

@@ -1,4 +1,4 @@
-// Shared pieces of the numerical stress suite (issue 5 item 3): the number formats every
+// Shared pieces of the numerical stress suite: the number formats every
 // test runs in, ray generators with a known answer, and the checks every output must pass.
 //
 // Formats are selected through the settings registry (`arith.*` keys), exactly as a user
@@ -38,7 +38,7 @@ struct FormatCase {
 };
 
 // fp64 is the reference; fp32 runs with the stage-division remedy and with unit knots
-// (issue 5: "fp32 and fixed with the remedy included"); fixed with both remedies and with
+// ("fp32 and fixed with the remedy included"); fixed with both remedies and with
 // stage division alone (its root-parameter knot differences, 2^-depth, keep few bits: the
 // box margin grows with 1/f for it, format_box_margin; HoleRepro in test_holes.cpp).
 inline std::vector<FormatCase> stress_formats() {

@@ -1,4 +1,4 @@
-// Bad geometry is rejected before it reaches the chip (issue 5 item 3): non-finite
+// Bad geometry is rejected before it reaches the chip: non-finite
 // coordinates and weights <= 0 throw from validate (GeometryError naming the control
 // point) and from the scene parser (InputError "FILE:LINE: problem"), so no query runs.
 #include <cmath>

@@ -1,4 +1,4 @@
-// Zero holes (issue 5 item 3): rays aimed at points of closed surfaces (sphere, torus,
+// Zero holes: rays aimed at points of closed surfaces (sphere, torus,
 // teapot body), a third of them exactly at patch edges and a third at patch corners (interior
 // knots and patch boundaries, where neighbouring patches meet), from outside along a
 // direction within 60 degrees of the outward normal: away from the silhouette, so the

@@ -12,7 +12,7 @@
 // ceil((int_bits + frac_bits + 1) / 8)). Knots stay binary64: they are control data the
 // golden algorithm computes in double (bisection midpoints, exact dyadic values to depth
 // ~50) and the kernels round on load; in fp32 the midpoints of a subpatch below depth 23
-// would merge (2^-24 of the domain), and issue 5 runs fp32 with a remedy to depth >= 24.
+// would merge (2^-24 of the domain), and the stress suite runs fp32 with a remedy to depth >= 24.
 #pragma once
 
 #include <cstdint>

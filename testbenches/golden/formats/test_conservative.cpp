@@ -1,4 +1,4 @@
-// Conservative boxes in every format (issue 5 item 3): rays aimed at points of the shared
+// Conservative boxes in every format: rays aimed at points of the shared
 // edges and corners of closed surfaces (sphere, teapot body), away from the silhouette,
 // hit in fp32 and fixed point exactly as in fp64, near the same t; and fp32/fixed keep the
 // staged/recursive bit-identity.

@@ -1,5 +1,5 @@
 // The range of the Fig. 6 factors f against subdivision depth in each number format, the
-// failures without a remedy and the error bound with one (issue 5 item 2, docs/numerics.md).
+// failures without a remedy and the error bound with one (docs/numerics.md).
 #include <cstdio>
 #include <string>
 #include <vector>

@@ -1,4 +1,4 @@
-// skip.polynomial and skip.bezier (issue 5 item 4): the kernels' fast paths against the
+// skip.polynomial and skip.bezier: the kernels' fast paths against the
 // 4-lane Oslo path they replace, and whole intersections with each switch off and on.
 //
 // Stated tolerance (docs/numerics.md "Arithmetic skips"): de Casteljau with 3 lanes is the

@@ -1,4 +1,4 @@
-// Stack entries in the datapath's number format (issue 5): bytes per number per format,
+// Stack entries in the datapath's number format: bytes per number per format,
 // the encodings (fp32 binary32, fixed raw two's complement, little-endian), lossless for
 // kernel values and rounded for the root, entry sizes of both stacks, and whole-chip runs
 // in every format (each in a forked child: SystemC elaborates once per process) whose hits
