@@ -275,14 +275,14 @@ def summary_png(run_dir, out_png):
                       f"{st['offchip_write_bytes']:,} B written, {st['offchip_read_bytes']:,} B read"))
     for i, (k, v) in enumerate(lines):
         ax.text(0.0, 1 - i * 0.1, k, fontweight="bold", va="top", fontsize=10)
-        ax.text(0.42, 1 - i * 0.1, v, va="top", fontsize=10)
+        ax.text(0.48, 1 - i * 0.1, v, va="top", fontsize=10)
     ax.set_title("report.html: summary", loc="left")
     ax = fig.add_subplot(grid[1, 0])
     values = px["cycles"] if fr["cycles"] > 0 else px["nodes"]
     nonzero = values[values > 0]
     vmax = float(np.percentile(nonzero, 99.5)) if nonzero.size else 1.0
     im = ax.imshow(values, cmap="inferno", interpolation="nearest", vmin=0, vmax=max(vmax, 1e-12))
-    ax.set_title("simulated cycles per pixel (colours clipped at p99.5)")
+    ax.set_title("cycles per pixel (colours clipped at p99.5)")
     ax.axis("off")
     fig.colorbar(im, ax=ax, shrink=0.8)
     ax = fig.add_subplot(grid[1, 1])
