@@ -191,16 +191,27 @@ void reverse_v(RationalPatch& patch) {
 
 }  // namespace
 
+// Each set is parsed once per process and copied out: a scene of thousands of teapots
+// would otherwise spend most of its load time in strtod (bench_scene, 3125 teapots).
 std::vector<RationalPatch> teapot() {
-  std::vector<RationalPatch> patches = parse_teaset(teaset_data::kTeapot, "teapot");
-  for (RationalPatch& patch : patches) reverse_v(patch);
-  return patches;
+  static const std::vector<RationalPatch> parsed = [] {
+    std::vector<RationalPatch> patches = parse_teaset(teaset_data::kTeapot, "teapot");
+    for (RationalPatch& patch : patches) reverse_v(patch);
+    return patches;
+  }();
+  return parsed;
 }
 
-std::vector<RationalPatch> teacup() { return parse_teaset(teaset_data::kTeacup, "teacup"); }
+std::vector<RationalPatch> teacup() {
+  static const std::vector<RationalPatch> parsed =
+      parse_teaset(teaset_data::kTeacup, "teacup");
+  return parsed;
+}
 
 std::vector<RationalPatch> teaspoon() {
-  return parse_teaset(teaset_data::kTeaspoon, "teaspoon");
+  static const std::vector<RationalPatch> parsed =
+      parse_teaset(teaset_data::kTeaspoon, "teaspoon");
+  return parsed;
 }
 
 }  // namespace rbsim
