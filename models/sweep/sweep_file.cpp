@@ -82,7 +82,9 @@ class Reader {
 
   std::string absolute(const std::string& p) const {
     const fs::path path(p);
-    return (path.is_absolute() ? path : dir_ / path).lexically_normal().string();
+    // Absolute: the value is read again relative to the sweep file's folder (a scene axis
+    // becomes the base config's `scene:`), and by points run from any working directory.
+    return fs::absolute(path.is_absolute() ? path : dir_ / path).lexically_normal().string();
   }
 
  private:

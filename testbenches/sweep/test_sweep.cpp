@@ -3,6 +3,7 @@
 // invalid combinations recorded rather than fatal, the Pareto front and CSV quoting.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,22 @@ TEST(SweepPlan, SameSettingsSameIdAndInvalidCombinationsAreRecorded) {
   EXPECT_NE(plan.points[0].config_text.find("max_depth: 5"), std::string::npos);
   EXPECT_NE(plan.points[2].error.find("int_bits + arith.frac_bits"), std::string::npos) << plan.points[2].error;
   EXPECT_TRUE(plan.points[2].config_text.empty());
+}
+
+// A sweep file named by a path relative to the working directory, with a scene axis
+// relative to the file (configs/sweeps/table1.yaml run from the source tree): the axis
+// value is read again as the base config's `scene:`, relative to the same folder.
+TEST(SweepPlan, SceneAxisRelativeToASweepFileNamedRelatively) {
+  const std::filesystem::path old = std::filesystem::current_path();
+  std::filesystem::current_path(RBSIM_SOURCE_DIR);
+  const SweepFile s = parse_sweep_text(
+      "run: {arch: baseline, scene: scenes/order2.yaml, camera: {width: 8, height: 6}}\n"
+      "grid: {scene: [scenes/order2.yaml, scenes/order3.yaml]}\n",
+      "configs/sweeps/inline.yaml");
+  const SweepPlan plan = make_plan(s);
+  std::filesystem::current_path(old);
+  ASSERT_EQ(plan.points.size(), 2u);
+  for (const PlannedPoint& p : plan.points) EXPECT_TRUE(p.error.empty()) << p.error;
 }
 
 TEST(SweepPlan, AnArchValueThatBreaksOnlyACrossKeyRuleIsTheCombinationsProblem) {
