@@ -242,6 +242,37 @@ TEST_F(BadInput, IncludeNameTheSystemRefusesIsALineError) {
   EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
+// ---- CAD files that are not what their name says: garbage, a real STEP file cut short,
+// an empty file, a STEP file with no faces. Each is one error naming the file, through
+// `rbsim run` and `rbsim rays`, and leaves no run folder or output (with or without
+// OpenCASCADE in the build: without it the error says so, naming the file too).
+
+TEST_F(BadInput, BrokenStepFilesAreOneErrorNamingTheFile) {
+  const std::string real =
+      slurp(fs::path(RBSIM_SOURCE_DIR) / "data/cad/nist_ftc_06_asme1_rd.stp");
+  ASSERT_GT(real.size(), 4000u);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"garbage", "this is not a STEP file\n\x01\x02\x03"},
+      {"truncated", real.substr(0, real.size() / 3)},
+      {"empty", ""},
+      {"no faces", "ISO-10303-21;\nHEADER;\nFILE_DESCRIPTION((''),'2;1');\n"
+                   "FILE_NAME('','',(''),(''),'','','');\nFILE_SCHEMA(('AUTOMOTIVE_DESIGN'));\n"
+                   "ENDSEC;\nDATA;\nENDSEC;\nEND-ISO-10303-21;\n"}};
+  for (const auto& [what, text] : cases) {
+    SCOPED_TRACE(what);
+    write("bad.step", text);
+    // kTinyRun's shapes replaced by the STEP file.
+    write("run.yaml", "shapes:\n  - step: {file: bad.step}\n" +
+                          std::string(kTinyRun).substr(std::string(kTinyRun).find("lights:")));
+    expect_error(rbsim("run run.yaml --no-html --no-progress --out out"), ".*bad\\.step: ");
+    EXPECT_FALSE(fs::exists(dir_ / "out"));
+    write("s.yaml", "shapes:\n  - step: {file: bad.step}\n");
+    write("r.csv", kRays);
+    expect_error(rbsim("rays --scene s.yaml --rays r.csv --out o.csv"), ".*bad\\.step: ");
+    expect_only({"bad.step", "run.yaml", "s.yaml", "r.csv"});
+  }
+}
+
 // ---- row: an arch file with a key twice used the first value.
 
 TEST_F(BadInput, DuplicateArchKeyIsRefusedAtItsLine) {
