@@ -11,9 +11,12 @@ max_net: 5              # and 5 x 5 control points; larger nets are split by the
 host_interface:
   bus_bytes: 4
   access_cycles: 2
+  patch_cache_entries: 0   # root patches kept on chip per unit (LRU); 0 = none
 controller:
   state_cycles: 1
 subdivision:
+  box_units: 4       # one box unit per quadrant (Fig. 7); 2 or 1 = shared by the quadrants
+  ray_box_units: 4   # likewise the ray-box units
   bisecting_unit:
     algorithm: serial  # Table 1 row: one CU (Fig. 10)
     unit: parallel     # Table 1 column: Fig. 11 CU

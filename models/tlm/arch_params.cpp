@@ -1,5 +1,6 @@
 #include "tlm/arch_params.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <functional>
@@ -77,6 +78,23 @@ KeyDecl number_key(std::string key, T lo, T hi, const char* unit, const char* me
     field(p) = value;
   };
   d.value = json_of(field);
+  return d;
+}
+
+// A number out of a short list (a unit count that divides the four quadrants): read as a
+// number in [first, last], then checked against the list.
+KeyDecl int_set_key(std::string key, std::vector<int> allowed, const char* unit,
+                    const char* meaning, Field<int> field) {
+  KeyDecl d = number_key<int>(key, allowed.front(), allowed.back(), unit, meaning, field);
+  std::string names;
+  for (int a : allowed) names += (names.empty() ? "" : "|") + std::to_string(a);
+  d.info.domain = names;
+  d.read = [key, allowed, names, field, read = d.read](ArchParams& p, const YAML::Node& v,
+                                                     const std::string& file) {
+    read(p, v, file);
+    if (std::find(allowed.begin(), allowed.end(), field(p)) == allowed.end())
+      fail_at(file, v, key + ": " + std::to_string(field(p)) + " is not one of " + names);
+  };
   return d;
 }
 
@@ -186,9 +204,21 @@ std::vector<KeyDecl> make_table() {
   t.push_back(number_key<int>("host_interface.access_cycles", 1, 1000, "cycle",
                               "cycles per bus beat (address + data phase)",
                               [](ArchParams& p) -> int& { return p.host_interface.access_cycles; }));
+  t.push_back(number_key<int>(
+      "host_interface.patch_cache_entries", 0, kMaxPatchCacheEntries, "entry",
+      "root patches kept on chip per unit (LRU); a cached patch's load writes no bus beats",
+      [](ArchParams& p) -> int& { return p.host_interface.patch_cache_entries; }));
   t.push_back(number_key<int>("controller.state_cycles", 0, 1000, "cycle",
                               "cycles per Fig. 4 state transition (one per unit request)",
                               [](ArchParams& p) -> int& { return p.controller.state_cycles; }));
+  t.push_back(int_set_key(
+      "subdivision.box_units", {1, 2, 4}, "",
+      "box units shared by the four quadrants (quadrant q on unit q mod N; 4 = Fig. 7)",
+      [](ArchParams& p) -> int& { return p.subdivision.box_units; }));
+  t.push_back(int_set_key(
+      "subdivision.ray_box_units", {1, 2, 4}, "",
+      "ray-box units shared by the four quadrants (quadrant q on unit q mod N; 4 = Fig. 7)",
+      [](ArchParams& p) -> int& { return p.subdivision.ray_box_units; }));
   const std::string bu = "subdivision.bisecting_unit.";
   auto dp = [](ArchParams& p) -> DatapathParams& { return p.subdivision.bisecting_unit.datapath; };
   t.push_back(choice_key<BisectionAlgorithm>(

@@ -60,10 +60,15 @@ struct ControllerParams {
   int state_cycles = 1;  // cycles per state transition (decision, stage counter update)
 };
 
+inline constexpr int kMaxPatchCacheEntries = 64;  // arch.host_interface.patch_cache_entries
+
 // Host interface: memory-mapped registers on a host bus (docs/tlm.md has the register map).
 struct HostInterfaceParams {
   int bus_bytes = 4;      // bytes per bus beat
   int access_cycles = 2;  // cycles per beat (address + data phase)
+  // Root patches kept on chip per register bank (LRU); a start naming an entry copies it
+  // into the patch registers, so the host writes no patch words. 0: no cache.
+  int patch_cache_entries = 0;
 };
 
 // Off-chip memory behind the stacks' swap logic.
@@ -85,6 +90,10 @@ struct StackParams {
 };
 
 struct SubdivisionUnitParams {
+  // Box and ray-box units time-multiplexed over the four quadrants (quadrant q on unit
+  // q mod N, in digit order): 4 = one pair per quadrant (Fig. 7), 2 or 1 = shared.
+  int box_units = 4;
+  int ray_box_units = 4;
   BisectingUnitParams bisecting_unit;
   BoxUnitParams box_unit;
   RayBoxUnitParams ray_box_unit;

@@ -79,6 +79,9 @@ void ChipSession::run(const std::vector<Ray>& rays, const std::vector<HitPolicy>
                   rays.begin() + static_cast<std::ptrdiff_t>(end));
     // An any/first hit abandons its path stack; drop it before the entry size is set again.
     top_->reset_path_stacks();
+    // Each job (a tile's wavefront) starts with an empty patch cache, so its figures do
+    // not depend on the tile order or on --jobs.
+    top_->empty_patch_cache();
     top_->set_job(scene_, chunk_, p, EntryNumbers::bytes_of(p.subdivision.arith));
     // The first sc_start runs the Controller's thread into its first job; later ones wake
     // it from its wait. Either way sc_start returns by event starvation when the job ends.

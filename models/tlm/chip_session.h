@@ -45,7 +45,8 @@ class ChipSession {
   // Runs one batch: results[i] answers rays[i] (resized). `policies` is empty (every ray
   // uses params.hit) or one hit policy per ray (shadow rays: occlusion). A ray's result
   // does not depend on the other rays of the batch: every root patch starts with empty
-  // stacks.
+  // stacks (with a patch cache its cycles do: an earlier ray may have left its patch on
+  // chip; the cache is emptied per job).
   void run(const std::vector<Ray>& rays, const std::vector<HitPolicy>& policies,
            std::vector<ChipRayResult>& results);
   std::vector<ChipRayResult> run(const std::vector<Ray>& rays);

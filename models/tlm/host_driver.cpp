@@ -2,6 +2,7 @@
 
 #include "sim/unit.h"
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -29,6 +30,7 @@ void HostDriver::load_patch(const RationalPatch& p, sc_core::sc_time& delay, int
     throw std::invalid_argument(std::string(name()) + ": patch of " + std::to_string(p.count_u) +
                                 " x " + std::to_string(p.count_v) +
                                 " points exceeds the register map");
+  if (cache_entries_ > 0 && cached(p, unit)) return;
   const std::uint32_t shape[5] = {static_cast<std::uint32_t>(p.order_u),
                                   static_cast<std::uint32_t>(p.order_v),
                                   static_cast<std::uint32_t>(p.count_u),
@@ -53,6 +55,43 @@ void HostDriver::load_patch(const RationalPatch& p, sc_core::sc_time& delay, int
   }
 }
 
+namespace {
+template <class T>
+bool same_words(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+// Bit for bit, as the registers would hold it.
+bool same_patch(const RationalPatch& a, const RationalPatch& b) {
+  return a.order_u == b.order_u && a.order_v == b.order_v && a.count_u == b.count_u &&
+         a.count_v == b.count_v && same_words(a.knots_u, b.knots_u) &&
+         same_words(a.knots_v, b.knots_v) && same_words(a.points, b.points) &&
+         same_words(a.factors, b.factors);
+}
+}  // namespace
+
+bool HostDriver::cached(const RationalPatch& p, int unit) {
+  const std::size_t u = static_cast<std::size_t>(unit);
+  if (u >= cache_.size()) cache_.resize(u + 1);
+  if (u >= cache_control_.size()) cache_control_.resize(u + 1, 0);
+  std::vector<CachedPatch>& lru = cache_[u];
+  const auto hit = std::find_if(lru.begin(), lru.end(),
+                                [&](const CachedPatch& c) { return same_patch(c.patch, p); });
+  if (hit != lru.end()) {
+    std::rotate(lru.begin(), hit, hit + 1);  // now the most recently used
+    cache_control_[u] = static_cast<std::uint32_t>(lru.front().entry + 1) << reg::kCacheEntryShift;
+    return true;
+  }
+  // A miss takes a free entry, or the least recently used one's.
+  int entry = static_cast<int>(lru.size());
+  if (entry == cache_entries_) {
+    entry = lru.back().entry;
+    lru.pop_back();
+  }
+  lru.insert(lru.begin(), CachedPatch{p, entry});
+  cache_control_[u] = (static_cast<std::uint32_t>(entry + 1) << reg::kCacheEntryShift) | reg::kCacheKeep;
+  return false;
+}
+
 void HostDriver::load_ray(const Ray& r, sc_core::sc_time& delay, int unit, bool with_cone) {
   // CONE lies right below RAY: with the cone, one burst from CONE.
   double words[10] = {r.cone_width,   r.cone_spread,  r.origin.x, r.origin.y,
@@ -68,6 +107,11 @@ void HostDriver::load_ray(const Ray& r, sc_core::sc_time& delay, int unit, bool 
 
 void HostDriver::start(sc_core::sc_time& delay, int unit, bool with_cone) {
   std::uint32_t control = with_cone ? 3u : 1u;
+  const std::size_t u = static_cast<std::size_t>(unit);
+  if (u < cache_control_.size()) {
+    control |= cache_control_[u];
+    cache_control_[u] = 0;
+  }
   access(::tlm::TLM_WRITE_COMMAND, reg::kControl, &control, sizeof control, delay, unit);
 }
 

@@ -1,6 +1,8 @@
 // HostDriver: the host side of Fig. 7, a TLM-2.0 initiator that loads a root patch and a
 // ray into the HostInterface registers, starts the chip and reads the result, one burst
-// per register block (LT: delays annotated on the caller's time).
+// per register block (LT: delays annotated on the caller's time). With a patch cache
+// (arch.host_interface.patch_cache_entries) the host keeps the cache's tags: a patch held
+// in one of a unit's last N entries (LRU) is not written again, its start names the entry.
 #pragma once
 
 #include <array>
@@ -51,6 +53,10 @@ class HostDriver : public sc_core::sc_module, public HostDriverIf {
   void start(sc_core::sc_time& delay, int unit = 0, bool with_cone = false) override;
   std::uint32_t status(sc_core::sc_time& delay, int unit = 0);
   HostResult read_result(sc_core::sc_time& delay, int unit = 0) override;
+  // Entries of each unit's patch cache (0: none); before the first load.
+  void set_patch_cache(int entries) { cache_entries_ = entries; }
+  // Forget every kept patch (a new job: its figures must not depend on earlier jobs).
+  void empty_patch_cache() { cache_.clear(); }
 
  private:
   void access(::tlm::tlm_command command, std::uint64_t address, void* data, std::size_t bytes,
@@ -59,6 +65,15 @@ class HostDriver : public sc_core::sc_module, public HostDriverIf {
   // write can wait for the host bus while another unit loads its patch (a deque: growing
   // it keeps the waiting unit's buffer in place).
   std::deque<std::vector<double>> words_;
+  struct CachedPatch {
+    RationalPatch patch;  // the host's copy: the tag
+    int entry = 0;        // where the host interface keeps it
+  };
+  int cache_entries_ = 0;
+  std::vector<std::vector<CachedPatch>> cache_;  // per unit, most recently used first
+  std::vector<std::uint32_t> cache_control_;     // per unit: the next start's cache field
+  // A load with the cache: true when `p` is kept (nothing to write); sets the start's field.
+  bool cached(const RationalPatch& p, int unit);
 };
 
 }  // namespace rbsim::tlm

@@ -18,6 +18,14 @@ HostInterface::HostInterface(sc_core::sc_module_name name, const HostInterfacePa
       cone_valid_(start_.size(), 0),
       stats_(this->name(), kRole) {
   socket.register_b_transport(this, &HostInterface::b_transport);
+  if (params.patch_cache_entries > 0) {
+    cache_.assign(start_.size(), std::vector<std::vector<std::uint8_t>>(
+                                     static_cast<std::size_t>(params.patch_cache_entries)));
+    cache_hits_.emplace(stats_, "patch_cache_hits", "count",
+                        "root patches the chip took from its patch cache (no bus beats)");
+    cache_misses_.emplace(stats_, "patch_cache_misses", "count",
+                          "root patches written over the bus and kept in the patch cache");
+  }
   for (int b = 0; b < this->banks(); ++b)
     store<std::uint32_t>(static_cast<std::uint64_t>(b) * reg::kBankStride + reg::kId,
                          reg::kIdValue);
@@ -67,6 +75,11 @@ void HostInterface::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_t
       std::uint32_t control = 0;
       std::memcpy(&control, trans.get_data_ptr(), std::min<std::uint64_t>(n, 4));
       if (control & 1u) {
+        if (!patch_cache(bank, control)) {
+          ++errors_;
+          trans.set_response_status(::tlm::TLM_COMMAND_ERROR_RESPONSE);
+          return;
+        }
         start_[bank] = 1;
         cone_valid_[bank] = (control & 2u) != 0 ? 1 : 0;
       }
@@ -124,6 +137,52 @@ sc_core::sc_time HostInterface::arbitrate(std::uint64_t bank, std::int64_t cycle
     pending_ = std::move(later);
   }
   return request.end - sc_core::sc_time_stamp();
+}
+
+std::vector<std::pair<std::uint64_t, std::size_t>> HostInterface::patch_blocks(
+    std::uint64_t bank) const {
+  const std::uint64_t base = bank * reg::kBankStride;
+  // Clipped to the map, so a shape the host never wrote cannot reach past it.
+  const auto word = [&](std::uint64_t at) {
+    return std::min<std::size_t>(load<std::uint32_t>(base + at), reg::kMaxPoints);
+  };
+  const auto capped = [](std::size_t n, int limit) {
+    return std::min(n, static_cast<std::size_t>(limit));
+  };
+  const std::size_t knots_u = capped(word(reg::kOrderU) + word(reg::kCountU), reg::kMaxKnots);
+  const std::size_t knots_v = capped(word(reg::kOrderV) + word(reg::kCountV), reg::kMaxKnots);
+  const std::size_t points = capped(word(reg::kCountU) * word(reg::kCountV), reg::kMaxPoints);
+  const bool factors = (load<std::uint32_t>(base + reg::kFlags) & 1u) != 0;
+  return {{reg::kOrderU, reg::kFlags + 4 - reg::kOrderU},
+          {reg::kKnotsU, knots_u * 8},
+          {reg::kKnotsV, knots_v * 8},
+          {reg::kPoints, points * 32},
+          {reg::kFactors, factors ? points * 8 : 0}};
+}
+
+bool HostInterface::patch_cache(std::uint64_t bank, std::uint32_t control) {
+  const std::uint32_t field = (control & reg::kCacheEntryMask) >> reg::kCacheEntryShift;
+  if (field == 0) return true;  // the host wrote the patch registers
+  if (cache_.empty() || field > cache_[bank].size()) return false;
+  std::vector<std::uint8_t>& entry = cache_[bank][field - 1];
+  std::uint8_t* const regs = regs_.data() + bank * reg::kBankStride;
+  if ((control & reg::kCacheKeep) != 0) {
+    entry.clear();
+    for (const auto& [at, bytes] : patch_blocks(bank))
+      entry.insert(entry.end(), regs + at, regs + at + bytes);
+    ++*cache_misses_;
+    return true;
+  }
+  if (entry.empty()) return false;  // nothing kept there
+  // The shape block comes first and sizes the others.
+  std::memcpy(regs + reg::kOrderU, entry.data(), reg::kFlags + 4 - reg::kOrderU);
+  std::size_t from = 0;
+  for (const auto& [at, bytes] : patch_blocks(bank)) {
+    std::memcpy(regs + at, entry.data() + from, bytes);
+    from += bytes;
+  }
+  ++*cache_hits_;
+  return true;
 }
 
 bool HostInterface::holds_patch(const RationalPatch& p, int bank) const {

@@ -1,11 +1,14 @@
 // HostInterface (Fig. 7 "registers that can be accessed by the host"): a TLM-2.0 target
 // with memory-mapped registers for the patch (orders, counts, knots, control points,
 // postponed-division factors), the ray, control/status and the result. The register map
-// is in docs/tlm.md; every access costs ceil(bytes / bus_bytes) * access_cycles.
+// is in docs/tlm.md; every access costs ceil(bytes / bus_bytes) * access_cycles. With
+// patch_cache_entries N, each bank also keeps N patch-register images: a start can keep
+// the patch just written in one or take a kept one (CONTROL bits 8-16), with no bus beats.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <systemc>
@@ -22,7 +25,8 @@ namespace rbsim::tlm {
 // Byte addresses of the register map (docs/tlm.md).
 namespace reg {
 inline constexpr std::uint64_t kId = 0x0000;        // RO 32-bit: 'RBSP'
-inline constexpr std::uint64_t kControl = 0x0004;   // WO 32-bit: bit 0 start, bit 1 cone valid
+inline constexpr std::uint64_t kControl = 0x0004;   // WO 32-bit: bit 0 start, bit 1 cone valid,
+                                                    // bits 8-15 cache entry E + 1, bit 16 keep
 inline constexpr std::uint64_t kStatus = 0x0008;    // RO 32-bit: bit 0 busy, 1 done, 2 hit
 inline constexpr std::uint64_t kOrderU = 0x000C;    // RW 32-bit each
 inline constexpr std::uint64_t kOrderV = 0x0010;
@@ -43,6 +47,12 @@ inline constexpr std::uint64_t kBankStride = 0x4000;
 inline constexpr int kMaxKnots = 64;
 inline constexpr int kMaxPoints = 256;
 inline constexpr std::uint32_t kIdValue = 0x52425350;  // "RBSP"
+// CONTROL's patch cache field (arch.host_interface.patch_cache_entries > 0): a start with
+// entry E + 1 in bits 8-15 and bit 16 clear uses entry E (the patch registers take its
+// patch: the host wrote none); with bit 16 set it keeps the patch just written in entry E.
+inline constexpr int kCacheEntryShift = 8;
+inline constexpr std::uint32_t kCacheEntryMask = 0xFFu << kCacheEntryShift;
+inline constexpr std::uint32_t kCacheKeep = 1u << 16;
 }  // namespace reg
 
 // What the chip's Controller reads and posts in its register bank (its port's interface).
@@ -91,6 +101,10 @@ class HostInterface : public sc_core::sc_module, public ChipRegistersIf {
   T load(std::uint64_t address) const;
   template <typename T>
   void store(std::uint64_t address, T value);
+  // CONTROL's cache field of a start on `bank`: false for an entry outside the cache.
+  bool patch_cache(std::uint64_t bank, std::uint32_t control);
+  // The patch registers' (offset, bytes) blocks that `bank`'s shape registers say are in use.
+  std::vector<std::pair<std::uint64_t, std::size_t>> patch_blocks(std::uint64_t bank) const;
 
   HostInterfaceParams params_;
   sc_core::sc_time clock_period_;
@@ -112,6 +126,9 @@ class HostInterface : public sc_core::sc_module, public ChipRegistersIf {
   };
   sc_core::sc_time arbitrate(std::uint64_t bank, std::int64_t cycles, sc_core::sc_time delay);
   std::vector<BusRequest*> pending_;
+  // Patch cache: per bank, patch_cache_entries saved patch-register images (empty when
+  // never kept).
+  std::vector<std::vector<std::vector<std::uint8_t>>> cache_;
 
   sim::stats::Group stats_;
   sim::stats::Scalar reads_{stats_, "reads", "count", "host read transactions"};
@@ -120,6 +137,8 @@ class HostInterface : public sc_core::sc_module, public ChipRegistersIf {
   sim::stats::Scalar bytes_written_{stats_, "bytes_written", "byte", "bytes the host wrote"};
   sim::stats::Scalar busy_cycles_{stats_, "busy_cycles", "cycle", "bus cycles of host accesses"};
   sim::stats::Scalar errors_{stats_, "errors", "count", "accesses outside the map or read-only"};
+  // Only with a patch cache (the default's statistics stay as they were).
+  std::optional<sim::stats::Scalar> cache_hits_, cache_misses_;
 };
 
 }  // namespace rbsim::tlm

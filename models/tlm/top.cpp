@@ -19,6 +19,7 @@ Top::Top(sc_core::sc_module_name name, const ArchParams& p, TimingMode m)
       first_unit_(p, clock_period) {
   tlm_utils::tlm_quantumkeeper::set_global_quantum(sc_core::sc_time(p.quantum_ns, sc_core::SC_NS));
   host_driver.socket.bind(host_interface.socket);
+  host_driver.set_patch_cache(p.host_interface.patch_cache_entries);
   host_interface.set_timing(mode);
   units_.push_back(&first_unit_);
   for (int i = 1; i < p.intersection_units; ++i) {

@@ -52,6 +52,8 @@ class Top : public sc_core::sc_module {
   void set_query_options(const QueryOptions& options);
   void enable_batches();
   void reset_path_stacks();
+  // The host forgets the patch cache (a job's figures do not depend on earlier jobs).
+  void empty_patch_cache() { host_driver.empty_patch_cache(); }
   // The next job: the rays are dealt round-robin, ray i to unit i % units().
   void set_job(const Scene& scene, const std::vector<Ray>& rays, const IntersectParams& params,
                int number_bytes);

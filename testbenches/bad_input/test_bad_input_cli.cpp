@@ -256,6 +256,27 @@ TEST_F(BadInput, DuplicateArchKeyIsRefusedAtItsLine) {
   expect_only({"s.yaml", "r.csv", "a.yaml"});
 }
 
+// ---- row: shared box / ray-box units other than 1, 2, 4 and a negative patch cache.
+
+TEST_F(BadInput, SharedUnitsAndPatchCacheOutOfRangeAreLineErrors) {
+  write("s.yaml", kSphere);
+  write("r.csv", kRays);
+  write("a.yaml", "name: x\nsubdivision:\n  box_units: 3\n");
+  expect_error(rbsim("rays --scene s.yaml --rays r.csv --out o.csv --model lt --arch a.yaml"),
+               "a\\.yaml:3: subdivision\\.box_units: 3 is not one of 1\\|2\\|4");
+  write("a.yaml", "subdivision: {ray_box_units: 3}\n");
+  expect_error(rbsim("rays --scene s.yaml --rays r.csv --out o.csv --model at --arch a.yaml"),
+               "a\\.yaml:1: subdivision\\.ray_box_units: 3 is not one of 1\\|2\\|4");
+  write("a.yaml", "host_interface:\n  patch_cache_entries: -1\n");
+  expect_error(rbsim("rays --scene s.yaml --rays r.csv --out o.csv --model lt --arch a.yaml"),
+               "a\\.yaml:2: host_interface\\.patch_cache_entries: -1 out of range \\[0, 64\\]");
+  write("run.yaml", kTinyRun);
+  expect_error(rbsim("run run.yaml --set render.model=lt --set arch.subdivision.box_units=3 "
+                     "--no-html --no-progress --out out"),
+               ".*subdivision\\.box_units: 3 is not one of 1\\|2\\|4");
+  expect_only({"s.yaml", "r.csv", "a.yaml", "run.yaml"});
+}
+
 // ---- row: --out naming a file the scene loads (m.obj) or the arch file was overwritten.
 
 TEST_F(BadInput, OutputNeverReplacesAnInputEvenWithForce) {

@@ -291,6 +291,40 @@ TEST_F(ChipCli, RunThroughLtReportsTheChipAndHitBuffersEqualGolden) {
   for (const char* c : {"Z", "N.x", "N.y", "N.z", "patch", "u", "v"}) EXPECT_EQ(at.at(c), golden.at(c)) << c;
 }
 
+// Shared units and the patch cache change cycles, never the hit buffers; the cache is
+// emptied per job (a tile's wavefront), so tiles on two workers give --jobs 1's figures.
+TEST_F(ChipCli, SharedUnitsAndPatchCacheKeepTheHitBuffersAndDoNotDependOnJobs) {
+  const std::string small = " --set camera.width=32 --set camera.height=24 --no-html --no-progress";
+  ASSERT_EQ(rbsim("run" + small + " --set render.model=golden --out golden"), 0) << err_;
+  ASSERT_EQ(rbsim("run" + small + " --out lt0"), 0) << err_;
+  const std::string options = " --set arch.subdivision.box_units=1 --set arch.subdivision.ray_box_units=2"
+                              " --set arch.host_interface.patch_cache_entries=4";
+  ASSERT_EQ(rbsim("run" + small + options + " --out lt"), 0) << err_;
+  ASSERT_EQ(rbsim("run" + small + options + " --jobs 2 --out lt2"), 0) << err_;
+  ASSERT_EQ(rbsim("run" + small + options + " --set render.model=at --out at"), 0) << err_;
+  const auto golden = exr_channels(dir_ / "golden" / "frame.exr");
+  for (const char* run : {"lt", "lt2", "at"}) {
+    const auto chip = exr_channels(dir_ / run / "frame.exr");
+    for (const char* c : {"Z", "N.x", "N.y", "N.z", "patch", "u", "v"})
+      EXPECT_EQ(chip.at(c), golden.at(c)) << run << " " << c;
+  }
+  const auto report = [&](const char* run) {
+    return nlohmann::json::parse(slurp(dir_ / run / "report.json"));
+  };
+  EXPECT_EQ(report("lt")["frame"]["cycles"], report("lt2")["frame"]["cycles"]);
+  EXPECT_EQ(report("lt")["units"], report("lt2")["units"]);
+  EXPECT_EQ(report("lt")["host_interface"], report("lt2")["host_interface"]);
+  EXPECT_LT(report("lt")["host_interface"]["bytes"].get<std::int64_t>(),
+            report("lt0")["host_interface"]["bytes"].get<std::int64_t>());
+  EXPECT_TRUE(report("lt")["units"].contains("top.subdivision.box_unit_0"));
+  EXPECT_FALSE(report("lt")["units"].contains("top.subdivision.box_unit_1"));
+  EXPECT_TRUE(report("lt")["units"].contains("top.subdivision.ray_box_unit_1"));
+  EXPECT_FALSE(report("lt")["units"].contains("top.subdivision.ray_box_unit_2"));
+  const std::string stats = slurp(dir_ / "lt" / "stats.txt");
+  EXPECT_NE(stats.find("top.host_interface.patch_cache_hits"), std::string::npos);
+  EXPECT_EQ(slurp(dir_ / "lt0" / "stats.txt").find("patch_cache"), std::string::npos);
+}
+
 TEST_F(ChipCli, RunRejectsABadArchBeforeTheRunFolderExists) {
   const fs::path arch = write("bad.yaml", "subdivision:\n  sorter:\n    cycles_per_compar: 1\n");
   EXPECT_EQ(rbsim("run --set camera.width=8 --set camera.height=6 --arch '" + arch.string() +

@@ -29,27 +29,35 @@ double scalar(const std::string& stats, const std::string& key) {
   return std::stod(stats.substr(at + key.size()));
 }
 
-class IdleUnits : public CliTest {};
+class IdleUnits : public CliTest {
+ protected:
+  // Runs `common` into on/ (skip.idle_units, the default) and off/ (processes) and checks
+  // that they agree: cycles, units, stacks, statistics and image.
+  void expect_same_pipelines(const std::string& common) {
+    ASSERT_EQ(rbsim(common + " --out on").code, 0);
+    const auto off = rbsim(common + " --set skip.idle_units=false --out off");
+    ASSERT_EQ(off.code, 0) << off.err;
+    on_report = nlohmann::json::parse(slurp(dir_ / "on/report.json"));
+    off_report = nlohmann::json::parse(slurp(dir_ / "off/report.json"));
+    EXPECT_GT(on_report["frame"]["cycles"].get<double>(), 0.0);
+    EXPECT_EQ(on_report["frame"]["cycles"], off_report["frame"]["cycles"]);
+    EXPECT_EQ(on_report["units"], off_report["units"]);
+    EXPECT_EQ(on_report["stacks"], off_report["stacks"]);
+    on_stats = slurp(dir_ / "on/stats.txt");
+    off_stats = slurp(dir_ / "off/stats.txt");
+    EXPECT_EQ(comparable_stats(on_stats), comparable_stats(off_stats));
+    EXPECT_EQ(slurp(dir_ / "on/frame.exr"), slurp(dir_ / "off/frame.exr"));
+  }
+  nlohmann::json on_report, off_report;
+  std::string on_stats, off_stats;
+};
 
 TEST_F(IdleUnits, EventFreePipelineEqualsProcessPipeline) {
   // Two units: the shared host bus sees both pipelines' request times.
-  const std::string common =
+  ASSERT_NO_FATAL_FAILURE(expect_same_pipelines(
       "run --no-html --no-progress --set camera.width=24 --set camera.height=18 "
       "--set render.max_depth=1 --set intersect.max_depth=8 --set render.model=at "
-      "--set arch.intersection_units=2 --set render.trace_rays=40";
-  ASSERT_EQ(rbsim(common + " --out on").code, 0);
-  const auto off = rbsim(common + " --set skip.idle_units=false --out off");
-  ASSERT_EQ(off.code, 0) << off.err;
-  const nlohmann::json on_report = nlohmann::json::parse(slurp(dir_ / "on/report.json"));
-  const nlohmann::json off_report = nlohmann::json::parse(slurp(dir_ / "off/report.json"));
-  EXPECT_GT(on_report["frame"]["cycles"].get<double>(), 0.0);
-  EXPECT_EQ(on_report["frame"]["cycles"], off_report["frame"]["cycles"]);
-  EXPECT_EQ(on_report["units"], off_report["units"]);
-  EXPECT_EQ(on_report["stacks"], off_report["stacks"]);
-  const std::string on_stats = slurp(dir_ / "on/stats.txt");
-  const std::string off_stats = slurp(dir_ / "off/stats.txt");
-  EXPECT_EQ(comparable_stats(on_stats), comparable_stats(off_stats));
-  EXPECT_EQ(slurp(dir_ / "on/frame.exr"), slurp(dir_ / "off/frame.exr"));
+      "--set arch.intersection_units=2 --set render.trace_rays=40"));
   // The busy traces: the same intervals on the same tracks (events in another order).
   const nlohmann::json on_trace = nlohmann::json::parse(slurp(dir_ / "on/trace.json"));
   const nlohmann::json off_trace = nlohmann::json::parse(slurp(dir_ / "off/trace.json"));
@@ -74,6 +82,18 @@ TEST_F(IdleUnits, EventFreePipelineEqualsProcessPipeline) {
             off_events - on_events + scalar(on_stats, "top.unit1.subdivision.process_events_replayed") -
                 scalar(on_stats, "top.unit1.subdivision.pipeline_events"));
   EXPECT_EQ(off_report["skip"]["idle_units"]["saved"]["pipeline_events_saved"].get<double>(), 0.0);
+}
+
+// Shared box and ray-box units: the schedule takes a unit's quadrants in the order the
+// processes do, so both pipelines still give the same cycles and unit statistics.
+TEST_F(IdleUnits, EventFreePipelineEqualsProcessPipelineWithSharedUnits) {
+  ASSERT_NO_FATAL_FAILURE(expect_same_pipelines(
+      "run --no-html --no-progress --set camera.width=16 --set camera.height=12 "
+      "--set render.max_depth=1 --set intersect.max_depth=8 --set render.model=at "
+      "--set arch.subdivision.box_units=2 --set arch.subdivision.ray_box_units=1"));
+  EXPECT_TRUE(on_report["units"].contains("top.subdivision.box_unit_1"));
+  EXPECT_FALSE(on_report["units"].contains("top.subdivision.box_unit_2"));
+  EXPECT_FALSE(on_report["units"].contains("top.subdivision.ray_box_unit_1"));
 }
 
 }  // namespace

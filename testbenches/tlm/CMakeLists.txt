@@ -8,6 +8,9 @@ rbsim_add_gtest(test_tlm_params SYSTEMC SOURCES test_arch_params.cpp
 rbsim_add_gtest(test_tlm_host SYSTEMC SOURCES test_host.cpp LIBS rbsim::tlm)
 rbsim_add_gtest(test_tlm_chip SYSTEMC SOURCES test_chip.cpp LIBS rbsim::tlm nlohmann_json::nlohmann_json)
 rbsim_add_gtest(test_tlm_at SYSTEMC SOURCES test_at.cpp LIBS rbsim::tlm nlohmann_json::nlohmann_json)
+# Shared box / ray-box units and the patch cache against the golden model.
+rbsim_add_gtest(test_tlm_sharing SYSTEMC SOURCES test_sharing.cpp
+  LIBS rbsim::tlm nlohmann_json::nlohmann_json)
 # ChipSession batches, ChipEngine and arch resolution in process.
 rbsim_add_gtest(test_chip_session SYSTEMC SOURCES test_chip_session.cpp
   LIBS rbsim::tlm nlohmann_json::nlohmann_json)

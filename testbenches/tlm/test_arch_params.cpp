@@ -105,6 +105,31 @@ TEST(ArchParams, OutOfRangeAndBadValues) {
   EXPECT_EQ(parse_arch_params("intersection_units: 16\n", "arch.yaml").intersection_units, 16);
 }
 
+TEST(ArchParams, SharedUnitsAndPatchCacheRanges) {
+  EXPECT_EQ(error_of("subdivision:\n  box_units: 3\n"),
+            "arch.yaml:2: subdivision.box_units: 3 is not one of 1|2|4");
+  EXPECT_EQ(error_of("name: x\nsubdivision:\n  ray_box_units: 3\n"),
+            "arch.yaml:3: subdivision.ray_box_units: 3 is not one of 1|2|4");
+  EXPECT_EQ(error_of("subdivision:\n  box_units: 8\n"),
+            "arch.yaml:2: subdivision.box_units: 8 out of range [1, 4]");
+  EXPECT_EQ(error_of("subdivision:\n  ray_box_units: 0\n"),
+            "arch.yaml:2: subdivision.ray_box_units: 0 out of range [1, 4]");
+  EXPECT_EQ(error_of("host_interface:\n  patch_cache_entries: -1\n"),
+            "arch.yaml:2: host_interface.patch_cache_entries: -1 out of range [0, 64]");
+  EXPECT_EQ(error_of("host_interface:\n  patch_cache_entries: 65\n"),
+            "arch.yaml:2: host_interface.patch_cache_entries: 65 out of range [0, 64]");
+  const ArchParams p = parse_arch_params(
+      "subdivision: {box_units: 2, ray_box_units: 1}\nhost_interface: {patch_cache_entries: 64}\n",
+      "arch.yaml");
+  EXPECT_EQ(p.subdivision.box_units, 2);
+  EXPECT_EQ(p.subdivision.ray_box_units, 1);
+  EXPECT_EQ(p.host_interface.patch_cache_entries, 64);
+  // The defaults are today's chip: four of each, no cache.
+  EXPECT_EQ(ArchParams{}.subdivision.box_units, 4);
+  EXPECT_EQ(ArchParams{}.subdivision.ray_box_units, 4);
+  EXPECT_EQ(ArchParams{}.host_interface.patch_cache_entries, 0);
+}
+
 TEST(ArchParams, YamlSyntaxErrorHasItsLine) {
   const std::string e = error_of("name: x\nhost_interface:\n  bus_bytes: [4\n");
   EXPECT_EQ(e.rfind("arch.yaml:", 0), 0u) << e;

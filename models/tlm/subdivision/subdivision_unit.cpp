@@ -15,11 +15,11 @@ SubdivisionUnit::SubdivisionUnit(sc_core::sc_module_name name,
       bisect_u("bisect_u", params.bisecting_unit, clock_period),
       bisect_v0("bisect_v0", params.bisecting_unit, clock_period),
       bisect_v1("bisect_v1", params.bisecting_unit, clock_period),
-      box_units("box_unit", 4,
+      box_units("box_unit", static_cast<std::size_t>(params.box_units),
                 [&](const char* n, std::size_t) {
                   return new BoxUnit(n, params.box_unit, clock_period);
                 }),
-      ray_box_units("ray_box_unit", 4,
+      ray_box_units("ray_box_unit", static_cast<std::size_t>(params.ray_box_units),
                     [&](const char* n, std::size_t) {
                       return new RayBoxUnit(n, params.ray_box_unit, clock_period);
                     }),
@@ -27,8 +27,8 @@ SubdivisionUnit::SubdivisionUnit(sc_core::sc_module_name name,
       to_bisect_u("to_bisect_u"),
       to_bisect_v0("to_bisect_v0"),
       to_bisect_v1("to_bisect_v1"),
-      to_box("to_box", 4),
-      to_ray_box("to_ray_box", 4),
+      to_box("to_box", box_units.size()),
+      to_ray_box("to_ray_box", ray_box_units.size()),
       to_sorter("to_sorter"),
       clock_period_(clock_period),
       u_start_("u_start", 1),
@@ -45,18 +45,18 @@ SubdivisionUnit::SubdivisionUnit(sc_core::sc_module_name name,
   to_bisect_u.bind(bisect_u.target);
   to_bisect_v0.bind(bisect_v0.target);
   to_bisect_v1.bind(bisect_v1.target);
-  for (int i = 0; i < 4; ++i) {
-    to_box[i].bind(box_units[i].target);
-    to_ray_box[i].bind(ray_box_units[i].target);
-  }
+  for (std::size_t i = 0; i < box_units.size(); ++i) to_box[i].bind(box_units[i].target);
+  for (std::size_t i = 0; i < ray_box_units.size(); ++i) to_ray_box[i].bind(ray_box_units[i].target);
   to_sorter.bind(sorter.target);
   // The AT processes; in LT they block on empty FIFOs and cost nothing.
   SC_THREAD(u_process);
   for (int i = 0; i < 2; ++i) sc_core::sc_spawn([this, i] { v_process(i); }, sc_core::sc_gen_unique_name("v_process"));
   for (int i = 0; i < 4; ++i) {
-    sc_core::sc_spawn([this, i] { box_process(i); }, sc_core::sc_gen_unique_name("box_process"));
-    sc_core::sc_spawn([this, i] { ray_box_process(i); },
-                      sc_core::sc_gen_unique_name("ray_box_process"));
+    if (i < static_cast<int>(box_units.size()))
+      sc_core::sc_spawn([this, i] { box_process(i); }, sc_core::sc_gen_unique_name("box_process"));
+    if (i < static_cast<int>(ray_box_units.size()))
+      sc_core::sc_spawn([this, i] { ray_box_process(i); },
+                        sc_core::sc_gen_unique_name("ray_box_process"));
   }
 }
 
@@ -64,18 +64,15 @@ void SubdivisionUnit::set_timing(TimingMode mode) {
   mode_ = mode;
   for (sim::Unit* u : std::initializer_list<sim::Unit*>{&bisect_u, &bisect_v0, &bisect_v1, &sorter})
     u->set_timing(mode);
-  for (int i = 0; i < 4; ++i) {
-    box_units[static_cast<std::size_t>(i)].set_timing(mode);
-    ray_box_units[static_cast<std::size_t>(i)].set_timing(mode);
-  }
+  for (BoxUnit& u : box_units) u.set_timing(mode);
+  for (RayBoxUnit& u : ray_box_units) u.set_timing(mode);
 }
 
 void SubdivisionUnit::attach_trace(sim::BusyTrace* trace, int pid, const bool* gate) {
   for (sim::Unit* u : std::initializer_list<sim::Unit*>{&bisect_u, &bisect_v0, &bisect_v1})
     u->attach_trace(trace, pid, gate);
-  for (int i = 0; i < 4; ++i) box_units[static_cast<std::size_t>(i)].attach_trace(trace, pid, gate);
-  for (int i = 0; i < 4; ++i)
-    ray_box_units[static_cast<std::size_t>(i)].attach_trace(trace, pid, gate);
+  for (BoxUnit& u : box_units) u.attach_trace(trace, pid, gate);
+  for (RayBoxUnit& u : ray_box_units) u.attach_trace(trace, pid, gate);
   sorter.attach_trace(trace, pid, gate);
 }
 
@@ -124,31 +121,40 @@ void SubdivisionUnit::v_process(int h) {
   }
 }
 
-void SubdivisionUnit::box_process(int q) {
-  const std::size_t qs = static_cast<std::size_t>(q);
-  BoxUnit& unit = box_units[qs];
-  for (;;) {
-    const int i = to_box_rows_[qs].read();
-    const int rows = job_.rows[qs / 2];  // a quadrant has the rows of its u half
-    std::int64_t cycles = unit.row_cycles(job_.row_points[qs], i == 0, job_.divides[qs]);
-    if (i + 1 == rows) cycles += unit.compare_cycles();
-    busy_for(unit, cycles);
-    if (i + 1 == rows) {
-      ++pipeline_events_;
-      to_ray_box_[qs].write(q);
+// Box unit `n` serves quadrants n, n + N, ... (N box units) one box at a time, in digit
+// order; each quadrant's rows wait in its FIFO while the unit is busy with another.
+void SubdivisionUnit::box_process(int n) {
+  BoxUnit& unit = box_units[static_cast<std::size_t>(n)];
+  const int stride = static_cast<int>(box_units.size());
+  for (;;)
+    for (int q = n; q < 4; q += stride) {
+      const std::size_t qs = static_cast<std::size_t>(q);
+      for (bool last = false; !last;) {
+        const int i = to_box_rows_[qs].read();
+        const int rows = job_.rows[qs / 2];  // a quadrant has the rows of its u half
+        last = i + 1 == rows;
+        std::int64_t cycles = unit.row_cycles(job_.row_points[qs], i == 0, job_.divides[qs]);
+        if (last) cycles += unit.compare_cycles();
+        busy_for(unit, cycles);
+        if (last) {
+          ++pipeline_events_;
+          to_ray_box_[qs].write(q);
+        }
+      }
     }
-  }
 }
 
-void SubdivisionUnit::ray_box_process(int q) {
-  const std::size_t qs = static_cast<std::size_t>(q);
-  RayBoxUnit& unit = ray_box_units[qs];
-  for (;;) {
-    to_ray_box_[qs].read();
-    busy_for(unit, unit.cycles());
-    ++pipeline_events_;
-    lanes_done_.write(q);
-  }
+// Ray-box unit `n`: the boxes of quadrants n, n + N, ... in digit order.
+void SubdivisionUnit::ray_box_process(int n) {
+  RayBoxUnit& unit = ray_box_units[static_cast<std::size_t>(n)];
+  const int stride = static_cast<int>(ray_box_units.size());
+  for (;;)
+    for (int q = n; q < 4; q += stride) {
+      to_ray_box_[static_cast<std::size_t>(q)].read();
+      busy_for(unit, unit.cycles());
+      ++pipeline_events_;
+      lanes_done_.write(q);
+    }
 }
 
 std::int64_t SubdivisionUnit::schedule_job() {
@@ -177,6 +183,7 @@ std::int64_t SubdivisionUnit::schedule_job() {
       ++events;  // the row's FIFO write to its v unit
     }
   std::int64_t end = 0;
+  std::array<std::int64_t, 4> box_free{}, ray_box_free{};  // when each unit is free again
   for (std::size_t h = 0; h < 2; ++h) {
     const int rows = job_.rows[h];
     if (rows == 0) continue;
@@ -193,15 +200,20 @@ std::int64_t SubdivisionUnit::schedule_job() {
       end = std::max(end, v);
       continue;
     }
+    // Quadrant q on box unit q mod N and ray-box unit q mod M, in digit order (as
+    // box_process and ray_box_process take them).
     for (std::size_t q = 2 * h; q < 2 * h + 2; ++q) {
-      BoxUnit& box = box_units[q];
-      std::int64_t b = 0;
+      const std::size_t n = q % box_units.size(), m = q % ray_box_units.size();
+      BoxUnit& box = box_units[n];
+      std::int64_t b = box_free[n];
       for (int i = 0; i < rows; ++i) {
         std::int64_t cycles = box.row_cycles(job_.row_points[q], i == 0, job_.divides[q]);
         if (i + 1 == rows) cycles += box.compare_cycles();
         b = busy(box, std::max(v_row_end_[static_cast<std::size_t>(i)], b), cycles);
       }
-      end = std::max(end, busy(ray_box_units[q], b, ray_box_units[q].cycles()));
+      box_free[n] = b;
+      ray_box_free[m] = busy(ray_box_units[m], std::max(b, ray_box_free[m]), ray_box_units[m].cycles());
+      end = std::max(end, ray_box_free[m]);
       events += 2;  // the box's and the ray-box test's FIFO writes
     }
   }
@@ -213,8 +225,7 @@ void SubdivisionUnit::configure(const SubdivisionOptions& options) {
   bisect_u.configure(options);
   bisect_v0.configure(options);
   bisect_v1.configure(options);
-  for (std::size_t i = 0; i < 4; ++i)
-    box_units[i].configure(options.arith, options.polynomial_fast_path);
+  for (BoxUnit& u : box_units) u.configure(options.arith, options.polynomial_fast_path);
 }
 
 void SubdivisionUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {
@@ -270,11 +281,17 @@ void SubdivisionUnit::sort(SortRequest& s, sc_core::sc_time& delay) {
 void SubdivisionUnit::test_quad(SubdivisionRequest& r, sc_core::sc_time& delay) {
   SortRequest& s = *r.sort;
   if (mode_ == TimingMode::lt) {
-    // The lanes start together; the sort starts when the slowest is done.
+    // The lanes start together, a shared unit takes its quadrants one after another
+    // (digit order); the sort starts when the slowest lane is done.
+    std::array<sc_core::sc_time, 4> box_free, ray_box_free;
+    box_free.fill(delay);
+    ray_box_free.fill(delay);
     sc_core::sc_time end = delay;
     for (std::size_t lane = 0; lane < 4; ++lane) {
-      sc_core::sc_time d = delay;
-      lane_test(lane, (*r.lanes)[lane], *r.tester, d, s.hits[lane]);
+      const std::size_t n = lane % box_units.size(), m = lane % ray_box_units.size();
+      sc_core::sc_time d = box_free[n];
+      lane_test(lane, (*r.lanes)[lane], *r.tester, d, s.hits[lane], &box_free[n], &ray_box_free[m]);
+      ray_box_free[m] = d;
       end = std::max(end, d);
     }
     delay = end + r.sort_state;
@@ -294,12 +311,14 @@ void SubdivisionUnit::test_quad(SubdivisionRequest& r, sc_core::sc_time& delay) 
 
 void SubdivisionUnit::lane_test(std::size_t lane, const RationalPatch& patch,
                                 const RayBoxTester& tester, sc_core::sc_time& delay,
-                                RayBoxHit& hit, sc_core::sc_time* boxed) {
+                                RayBoxHit& hit, sc_core::sc_time* boxed,
+                                const sc_core::sc_time* ray_box_free) {
   BoxRequest b{&patch};
-  sim::transport(to_box[lane], b, delay);
+  sim::transport(to_box[lane % to_box.size()], b, delay);
   if (boxed) *boxed = delay;
+  if (ray_box_free) delay = std::max(delay, *ray_box_free);
   RayBoxRequest rb{&b.box, &tester};
-  sim::transport(to_ray_box[lane], rb, delay);
+  sim::transport(to_ray_box[lane % to_ray_box.size()], rb, delay);
   assign_hit(hit, rb.hit);
 }
 
@@ -331,7 +350,7 @@ void SubdivisionUnit::subdivide(SubdivisionRequest& r, sc_core::sc_time& delay) 
   job_.v_cycles = {v0.cycles, v1.cycles};
   for (std::size_t i = 0; i < 4; ++i) {
     job_.row_points[i] = q[i].count_v;
-    job_.divides[i] = box_units[i].divides(q[i]);
+    job_.divides[i] = box_units[0].divides(q[i]);  // the same rule in every box unit
   }
   ++jobs_;
   if (event_free_) {
@@ -384,8 +403,8 @@ void SubdivisionUnit::box_test(SubdivisionRequest& r, sc_core::sc_time& delay) {
   if (mode_ == TimingMode::at) {
     // AT root box test: the caller waits `delay`; the units are busy in that window.
     const sc_core::sc_time now = sc_core::sc_time_stamp();
-    box_units[lane].trace_busy(now + start, now + boxed);
-    ray_box_units[lane].trace_busy(now + boxed, now + delay);
+    box_units[lane % box_units.size()].trace_busy(now + start, now + boxed);
+    ray_box_units[lane % ray_box_units.size()].trace_busy(now + boxed, now + delay);
   }
 }
 

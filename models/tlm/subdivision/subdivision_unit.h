@@ -1,6 +1,8 @@
 // SubdivisionUnit (Fig. 8 with the box and ray-box blocks of Fig. 7): three bisecting
 // units (bisect_u, then bisect_v0 and bisect_v1 on the two u halves, in parallel), four
 // box units and four ray-box units (one pair per quadrant, in parallel) and the sorter.
+// arch.subdivision.box_units / ray_box_units 2 or 1 share them: quadrant q runs on unit
+// q mod N, a unit's quadrants one after another in digit order (LT and AT alike).
 // Every sub-unit sits behind its own socket, so its latency is visible at its port; in LT
 // parallel units start from the same local time and the request ends with the slowest.
 //
@@ -85,10 +87,12 @@ class SubdivisionUnit : public sc_core::sc_module, public sim::DirectTarget {
   void box_test(SubdivisionRequest& r, sc_core::sc_time& delay);
   void test_quad(SubdivisionRequest& r, sc_core::sc_time& delay);
   void sort(SortRequest& s, sc_core::sc_time& delay);
-  // Box unit then ray-box unit of `lane` on `patch` into `hit` (LT: their latency added
-  // to `delay`; `boxed`, when given, receives `delay` between the two).
+  // Box unit then ray-box unit of `lane` (units lane mod N, lane mod M) on `patch` into
+  // `hit` (LT: their latency added to `delay`; `boxed`, when given, receives `delay`
+  // between the two; the ray-box test starts no earlier than `ray_box_free`, when given).
   void lane_test(std::size_t lane, const RationalPatch& patch, const RayBoxTester& tester,
-                 sc_core::sc_time& delay, RayBoxHit& hit, sc_core::sc_time* boxed = nullptr);
+                 sc_core::sc_time& delay, RayBoxHit& hit, sc_core::sc_time* boxed = nullptr,
+                 const sc_core::sc_time* ray_box_free = nullptr);
 
   InitiatorSocket to_bisect_u;
   InitiatorSocket to_bisect_v0;
