@@ -294,7 +294,9 @@ TEST_F(ChipCli, RunThroughLtReportsTheChipAndHitBuffersEqualGolden) {
 // Shared units and the patch cache change cycles, never the hit buffers; the cache is
 // emptied per job (a tile's wavefront), so tiles on two workers give --jobs 1's figures.
 TEST_F(ChipCli, SharedUnitsAndPatchCacheKeepTheHitBuffersAndDoNotDependOnJobs) {
-  const std::string small = " --set camera.width=32 --set camera.height=24 --no-html --no-progress";
+  // Twelve 8 x 8 tiles, dealt to two workers.
+  const std::string small = " --set camera.width=32 --set camera.height=24 --set render.tile_size=8"
+                            " --no-html --no-progress";
   ASSERT_EQ(rbsim("run" + small + " --set render.model=golden --out golden"), 0) << err_;
   ASSERT_EQ(rbsim("run" + small + " --out lt0"), 0) << err_;
   const std::string options = " --set arch.subdivision.box_units=1 --set arch.subdivision.ray_box_units=2"

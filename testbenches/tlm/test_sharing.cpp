@@ -115,8 +115,9 @@ void check_shared_units(TimingMode mode) {
   EXPECT_LE(four.cycles, two.cycles);
   EXPECT_LE(two.cycles, one.cycles);
   EXPECT_LT(four.cycles, one.cycles);
-  EXPECT_LE(four.cycles, runs[3].cycles);
-  EXPECT_LE(four.cycles, runs[4].cycles);
+  // Either kind alone shared to one unit is slower too (each kind's sharing is timed).
+  EXPECT_LT(four.cycles, runs[3].cycles);
+  EXPECT_LT(four.cycles, runs[4].cycles);
   EXPECT_LE(runs[3].cycles, one.cycles);
   EXPECT_LE(runs[4].cycles, one.cycles);
   // The same boxes are computed however many units share them: the busy cycles move, their
