@@ -110,7 +110,9 @@ nlohmann::json to_json(const EngineReport& r) {
           {"counters", r.counters},
           {"elapsed_cycles", r.elapsed_cycles},
           {"stats_text", r.stats_text},
-          {"state", r.state}};
+          {"state", r.state},
+          {"area_energy", r.area_energy},
+          {"cost_model", r.cost_model}};
 }
 
 EngineReport engine_report_from_json(const nlohmann::json& j) {
@@ -126,6 +128,8 @@ EngineReport engine_report_from_json(const nlohmann::json& j) {
   r.elapsed_cycles = j.at("elapsed_cycles").get<std::uint64_t>();
   r.stats_text = j.at("stats_text").get<std::string>();
   r.state = j.at("state").get<std::string>();
+  r.area_energy = j.at("area_energy").get<std::string>();
+  r.cost_model = j.at("cost_model").get<std::string>();
   return r;
 }
 

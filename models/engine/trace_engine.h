@@ -70,6 +70,11 @@ struct EngineReport {
   std::string stats_text;             // the engine's own stats.txt section
   // The engine's statistics as data, for its merger (below); carried from the workers.
   std::string state;
+  // A chip engine's area and energy (JSON text, tlm/area_energy.h): the evaluated report
+  // ({"area", "energy", "tech"}: report.json's keys) and the model it was evaluated from,
+  // which the merger evaluates again on the merged statistics. Empty for golden.
+  std::string area_energy;
+  std::string cost_model;
 };
 
 // The report as JSON (report.json's `units` and `host_interface` are these members) and

@@ -253,6 +253,11 @@ nlohmann::json make_report(const RunConfig& config, const Frame& frame,
       {"nodes_per_ray", histogram_json(s.nodes_per_ray)}};
   j["pixels"] = {{"file", "pixels.bin"},
                  {"layout", pixels_bin_layout()}};
+  // A chip engine's area and energy model (docs/area_energy.md); golden has no chip.
+  if (!engine.area_energy.empty()) {
+    const nlohmann::json cost = nlohmann::json::parse(engine.area_energy);
+    for (const char* key : {"area", "energy", "tech"}) j[key] = cost.at(key);
+  }
   return j;
 }
 

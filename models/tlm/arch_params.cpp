@@ -1,5 +1,6 @@
 #include "tlm/arch_params.h"
 
+#include <cctype>
 #include <cmath>
 #include <limits>
 #include <functional>
@@ -15,6 +16,7 @@
 #include "golden/patch.h"
 #include "scene/input_error.h"
 #include "scene/yaml_input.h"
+#include "tlm/area_energy.h"
 
 namespace rbsim::tlm {
 
@@ -180,6 +182,26 @@ std::vector<KeyDecl> make_table() {
       "max_net", 2, 16, "point",
       "register capacity: control points per direction (the host splits larger nets)",
       [](ArchParams& p) -> int& { return p.max_net; }));
+  // The technology file is read here, so a bad one is refused with the architecture: its
+  // own errors name its lines, a file that cannot be read names this key's line.
+  KeyDecl tech = text_key("tech", "technology file of the area and energy model: built-in name or YAML file",
+                          [](ArchParams& p) -> std::string& { return p.tech; });
+  tech.read = [](ArchParams& p, const YAML::Node& v, const std::string& file) {
+    if (!v.IsScalar()) fail_at(file, v, "tech: expected a string");
+    try {
+      load_tech(v.Scalar());
+    } catch (const ArchError& e) {
+      const std::string msg = e.what();
+      // A file's own FILE:LINE error stands as it is; anything else is this key's problem.
+      if (msg.rfind(v.Scalar() + ":", 0) == 0 && msg.size() > v.Scalar().size() + 1 &&
+          std::isdigit(static_cast<unsigned char>(msg[v.Scalar().size() + 1])))
+        throw;
+      if (msg.rfind("configs/tech/", 0) == 0) throw;
+      fail_at(file, v, "tech: " + msg);
+    }
+    p.tech = v.Scalar();
+  };
+  t.push_back(std::move(tech));
   t.push_back(number_key<int>("host_interface.bus_bytes", 1, 64, "byte",
                               "host bus width per beat",
                               [](ArchParams& p) -> int& { return p.host_interface.bus_bytes; }));

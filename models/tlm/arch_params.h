@@ -108,6 +108,9 @@ struct ArchParams {
   // (docs/tlm.md) and the control point stack's entries are sized from these.
   int max_order = 5;
   int max_net = 5;
+  // Technology file of the area and energy model (area_energy.h): a built-in name
+  // (configs/tech/NAME.yaml) or a YAML file.
+  std::string tech = "cmos40";
   HostInterfaceParams host_interface;
   ControllerParams controller;
   SubdivisionUnitParams subdivision;

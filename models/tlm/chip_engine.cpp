@@ -141,6 +141,17 @@ EngineReport report_of_state(const nlohmann::json& state, std::uint64_t elapsed,
   return r;
 }
 
+// The area and energy of `model` evaluated on the counts of `state` (the report's own):
+// report.json's area and energy, stats.txt's top.area and top.energy groups.
+void add_cost(EngineReport& r, const nlohmann::json& state, const CostModel& model) {
+  const AreaEnergy cost = evaluate(model, op_counts_of_state(state));
+  nlohmann::json with_cost = state;
+  append_stats_groups(with_cost, cost);
+  r.stats_text = sim::stats::text_of_state(with_cost);
+  r.area_energy = to_json(cost).dump();
+  r.cost_model = to_json(model).dump();
+}
+
 }  // namespace
 
 std::vector<std::string> take_arch_sets(std::vector<std::string>& sets) {
@@ -252,8 +263,11 @@ void ChipEngine::finish() {
 
 EngineReport ChipEngine::report() const {
   // Utilization over the simulated time of the whole session (every batch).
-  return report_of_state(sim::stats::Registry::global().state(), session_.cycles(),
-                         to_string(session_.mode()), session_.arch().clock_mhz * 1e6);
+  const nlohmann::json state = sim::stats::Registry::global().state();
+  EngineReport r = report_of_state(state, session_.cycles(), to_string(session_.mode()),
+                                   session_.arch().clock_mhz * 1e6);
+  add_cost(r, state, session_.cost_model());
+  return r;
 }
 
 InputError input_error(const ArchError& e) {
@@ -311,8 +325,11 @@ void register_chip_engines() {
             elapsed.push_back(p.elapsed_cycles);
             total += p.elapsed_cycles;
           }
-          return report_of_state(sim::stats::merge_states(states, elapsed), total,
-                                 parts.front().model, parts.front().clock_hz);
+          const nlohmann::json merged = sim::stats::merge_states(states, elapsed);
+          EngineReport r = report_of_state(merged, total, parts.front().model, parts.front().clock_hz);
+          if (!parts.front().cost_model.empty())
+            add_cost(r, merged, cost_model_from_json(nlohmann::json::parse(parts.front().cost_model)));
+          return r;
         });
     register_trace_engine(model, [model](const EngineSetup& s) -> std::unique_ptr<TraceEngine> {
       ArchParams arch = resolve_arch(s.arch, s.arch_sets);

@@ -17,6 +17,7 @@
 
 namespace rbsim::tlm {
 
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -54,6 +55,7 @@ ChipSession::ChipSession(const Scene& scene, const IntersectParams& params,
   if (g_elaborated)
     throw std::logic_error("ChipSession: SystemC elaborates once per process (one session)");
   check_chip_run(scene, params, arch, mode);
+  cost_model_ = tlm::cost_model(arch_, load_tech(arch_.tech), run_shape(params_));
   g_elaborated = true;
   top_ = std::make_unique<Top>("top", arch_, mode_);
   top_->configure(params_.subdivision);
@@ -112,7 +114,19 @@ std::string ChipSession::stats_text() const {
 }
 
 void ChipSession::write_stats(const std::string& dir) const {
-  sim::stats::Registry::global().dump(dir);
+  const sim::stats::Registry& registry = sim::stats::Registry::global();
+  nlohmann::json state = registry.state();
+  const AreaEnergy cost = evaluate(cost_model_, op_counts_of_state(state));
+  append_stats_groups(state, cost);
+  nlohmann::json json = registry.to_json();
+  add_stats_json(json, cost);
+  fs::create_directories(dir);
+  std::ofstream json_out(fs::path(dir) / "stats.json");
+  std::ofstream text_out(fs::path(dir) / "stats.txt");
+  if (!json_out || !text_out) throw std::runtime_error("cannot write statistics to " + dir);
+  json_out << json.dump(2) << "\n";
+  text_out << sim::stats::text_of_state(state);
+  if (!json_out || !text_out) throw std::runtime_error("error writing statistics to " + dir);
 }
 
 std::vector<ChipRayResult> run_chip(const std::vector<RationalPatch>& patches,

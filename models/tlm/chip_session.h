@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "tlm/arch_params.h"
+#include "tlm/area_energy.h"
 #include "tlm/controller.h"
 #include "golden/intersect.h"
 #include "golden/patch.h"
@@ -60,7 +61,11 @@ class ChipSession {
 
   // The stats registry as stats.txt text (every module group).
   std::string stats_text() const;
-  // Writes DIR/stats.json and DIR/stats.txt (every module group). The run's resolved
+  // The area and energy model of this chip and run (arch.tech, the run's format and stack
+  // entries); evaluate it on op_counts_of_state(Registry::global().state()).
+  const CostModel& cost_model() const { return cost_model_; }
+  // Writes DIR/stats.json and DIR/stats.txt (every module group, then the groups top.area
+  // and top.energy of the area and energy model so far). The run's resolved
   // configuration is the command's config.resolved.yaml. Throws std::runtime_error when
   // DIR cannot be written.
   void write_stats(const std::string& dir) const;
@@ -70,6 +75,7 @@ class ChipSession {
   IntersectParams params_;
   ArchParams arch_;
   TimingMode mode_;
+  CostModel cost_model_;
   std::unique_ptr<Top> top_;
   bool started_ = false;
   std::uint64_t rays_ = 0;

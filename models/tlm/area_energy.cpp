@@ -1,0 +1,467 @@
+#include "tlm/area_energy.h"
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "datapath/schedule.h"
+#include "golden/patch.h"
+#include "scene/input_error.h"
+#include "scene/settings.h"
+#include "scene/yaml_input.h"
+#include "tlm/host_interface.h"
+#include "tlm/stacks/control_point_stack.h"
+#include "tlm/stacks/path_stack.h"
+
+namespace rbsim::tlm {
+
+namespace {
+
+[[noreturn]] void fail_at(const std::string& file, const YAML::Node& at,
+                          const std::string& problem) {
+  throw ArchError(file + ":" + std::to_string(at.Mark().line + 1) + ": " + problem);
+}
+
+double read_amount(const YAML::Node& v, const std::string& key, const std::string& file) {
+  if (!v.IsScalar()) fail_at(file, v, key + ": expected a number");
+  double x = 0;
+  try {
+    x = v.as<double>();
+  } catch (const YAML::Exception&) {
+    fail_at(file, v, key + ": '" + v.Scalar() + "' is not a valid number");
+  }
+  if (!std::isfinite(x)) fail_at(file, v, key + ": must be finite");
+  if (x < 0) fail_at(file, v, key + ": " + v.Scalar() + " is negative");
+  return x;
+}
+
+// Reads the mapping `node` whose keys must be exactly those of `fields` (each once).
+void read_section(const YAML::Node& node, const std::string& section, const std::string& file,
+                  const std::vector<std::pair<const char*, double*>>& fields) {
+  if (!node.IsMap()) fail_at(file, node, section + " must be a mapping");
+  std::set<std::string> seen;
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string name = it->first.Scalar();
+    const std::string key = section + "." + name;
+    if (!seen.insert(name).second) fail_at(file, it->first, "duplicate key '" + key + "'");
+    double* field = nullptr;
+    for (const auto& [n, f] : fields)
+      if (name == n) field = f;
+    if (field == nullptr) fail_at(file, it->first, "unknown key '" + key + "'");
+    *field = read_amount(it->second, key, file);
+  }
+  for (const auto& [n, f] : fields)
+    if (!seen.count(n)) fail_at(file, node, section + "." + n + ": missing (every number is required)");
+}
+
+const std::string* builtin_tech_text(const std::string& name) {
+  for (const auto& [n, text] : builtin_tech_configs())
+    if (n == name) return &text;
+  return nullptr;
+}
+
+// The last component of a stats group path ("top.unit1.subdivision.box_unit_0" -> box_unit_0).
+std::string leaf_of(const std::string& path) {
+  const std::size_t dot = path.rfind('.');
+  return dot == std::string::npos ? path : path.substr(dot + 1);
+}
+
+bool starts_with(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
+
+std::int64_t scalar_in(const nlohmann::json& group, const char* name) {
+  for (const nlohmann::json& s : group["stats"])
+    if (s["name"] == name && s["kind"] == "scalar") return s["value"].get<std::int64_t>();
+  return 0;
+}
+
+double ratio(int bits, int reference) { return static_cast<double>(bits) / reference; }
+
+constexpr double kUm2PerMm2 = 1e6;
+constexpr double kPjPerUj = 1e6;
+
+// Arithmetic of one unit kind: functional units and register numbers it instantiates.
+struct Units {
+  double multipliers = 0, adders = 0, dividers = 0, comparators = 0;
+  double register_numbers = 0;  // numbers of storage_bits each
+  double register_bits = 0;     // further register bits (digits, control)
+};
+
+double units_um2(const Units& u, const TechParams& t, int op_bits, int store_bits) {
+  const double w = ratio(op_bits, t.reference_bits);
+  const auto& a = t.area_um2;
+  return u.multipliers * a.multiplier * w * w + u.dividers * a.divider * w * w +
+         u.adders * a.adder * w + u.comparators * a.comparator * w +
+         (u.register_numbers * store_bits + u.register_bits) * a.register_bit;
+}
+
+}  // namespace
+
+TechParams parse_tech(const std::string& yaml_text, const std::string& source_name) {
+  YAML::Node root;
+  try {
+    root = load_yaml(yaml_text, source_name);
+  } catch (const InputError& e) {
+    throw ArchError(e.what());
+  }
+  TechParams t;
+  t.source = source_name;
+  if (!root.IsMap()) fail_at(source_name, root, "a technology file must be a mapping");
+  std::set<std::string> seen;
+  for (auto it = root.begin(); it != root.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    const YAML::Node& v = it->second;
+    if (!seen.insert(key).second) fail_at(source_name, it->first, "duplicate key '" + key + "'");
+    if (key == "name") {
+      if (!v.IsScalar()) fail_at(source_name, v, "name: expected a string");
+      t.name = v.Scalar();
+    } else if (key == "reference_bits") {
+      const double bits = read_amount(v, key, source_name);
+      if (bits < 1 || bits > 256 || bits != std::floor(bits))
+        fail_at(source_name, v, "reference_bits: '" + v.Scalar() + "' is not a whole number in 1..256");
+      t.reference_bits = static_cast<int>(bits);
+    } else if (key == "area_um2") {
+      auto& a = t.area_um2;
+      read_section(v, key, source_name,
+                   {{"adder", &a.adder}, {"multiplier", &a.multiplier}, {"divider", &a.divider},
+                    {"comparator", &a.comparator}, {"register_bit", &a.register_bit},
+                    {"sram_bit", &a.sram_bit}});
+    } else if (key == "energy_pj") {
+      auto& e = t.energy_pj;
+      read_section(v, key, source_name,
+                   {{"add", &e.add}, {"multiply", &e.multiply}, {"divide", &e.divide},
+                    {"compare", &e.compare}, {"register_bit", &e.register_bit},
+                    {"sram_bit", &e.sram_bit}, {"offchip_byte", &e.offchip_byte}});
+    } else {
+      fail_at(source_name, it->first, "unknown key '" + key + "'");
+    }
+  }
+  for (const char* required : {"name", "reference_bits", "area_um2", "energy_pj"})
+    if (!seen.count(required))
+      fail_at(source_name, root, std::string(required) + ": missing (every section is required)");
+  return t;
+}
+
+TechParams load_tech(const std::string& spec) {
+  if (!is_file_spec(spec)) {
+    if (const std::string* text = builtin_tech_text(spec))
+      return parse_tech(*text, "configs/tech/" + spec + ".yaml");
+    std::string names;
+    for (const auto& [n, text] : builtin_tech_configs()) names += (names.empty() ? "" : ", ") + n;
+    throw ArchError(spec + ": unknown technology (built in: " + names + "; or a tech YAML file)");
+  }
+  std::string text;
+  try {
+    text = read_text_file(spec);
+  } catch (const InputError& e) {
+    throw ArchError(e.what());
+  }
+  return parse_tech(text, spec);
+}
+
+int box_units_per_subdivision(const ArchParams&) {
+  return 4;  // arch.subdivision.box_units once it exists
+}
+int ray_box_units_per_subdivision(const ArchParams&) {
+  return 4;  // arch.subdivision.ray_box_units once it exists
+}
+int patch_cache_entries(const ArchParams&) {
+  return 0;  // arch.host_interface.patch_cache_entries once it exists
+}
+
+int operand_bits(const ArithFormat& f) {
+  switch (f.format) {
+    case NumberFormat::fp64: return 53;
+    case NumberFormat::fp32: return 24;
+    case NumberFormat::fixed: return f.int_bits + f.frac_bits;
+  }
+  return 53;
+}
+
+int storage_bits(const ArithFormat& f) {
+  switch (f.format) {
+    case NumberFormat::fp64: return 64;
+    case NumberFormat::fp32: return 32;
+    case NumberFormat::fixed: return f.int_bits + f.frac_bits + 1;
+  }
+  return 64;
+}
+
+RunShape run_shape(const IntersectParams& p) {
+  RunShape s;
+  s.format = p.subdivision.arith;
+  s.postponed_division = p.subdivision.postpone_division;
+  s.path_length = p.path_length;
+  s.max_depth = p.max_depth;
+  return s;
+}
+
+const std::vector<std::pair<const char*, std::int64_t OpCounts::*>>& op_count_fields() {
+  static const std::vector<std::pair<const char*, std::int64_t OpCounts::*>> f = {
+      {"multiplies", &OpCounts::multiplies},       {"adds", &OpCounts::adds},
+      {"divides", &OpCounts::divides},             {"bisect_points", &OpCounts::bisect_points},
+      {"box_points", &OpCounts::box_points},       {"box_divisions", &OpCounts::box_divisions},
+      {"ray_box_tests", &OpCounts::ray_box_tests}, {"sorts", &OpCounts::sorts},
+      {"cp_accesses", &OpCounts::cp_accesses},     {"path_accesses", &OpCounts::path_accesses},
+      {"host_bytes", &OpCounts::host_bytes},       {"offchip_bytes", &OpCounts::offchip_bytes}};
+  return f;
+}
+
+OpCounts op_counts_of_state(const nlohmann::json& state) {
+  OpCounts c;
+  for (const nlohmann::json& g : state) {
+    const std::string path = g["path"].get<std::string>();
+    const std::string role = g["role"].get<std::string>();
+    const std::string leaf = leaf_of(path);
+    if (starts_with(leaf, "bisect_")) {
+      c.multiplies += scalar_in(g, "multiplies");
+      c.adds += scalar_in(g, "adds");
+      c.divides += scalar_in(g, "divides");
+      c.bisect_points += scalar_in(g, "new_points") + scalar_in(g, "copied_points");
+    } else if (starts_with(leaf, "box_unit_")) {
+      // Three divisions per point, except in boxes that bypassed the divider (all weights
+      // 1); the stats count those boxes, not their points, so their points are the
+      // unit's mean points per box (exact when a frame's patches have equal nets).
+      const std::int64_t points = scalar_in(g, "points");
+      const std::int64_t boxes = scalar_in(g, "operations");
+      const std::int64_t undivided = scalar_in(g, "undivided_boxes");
+      c.box_points += points;
+      if (boxes > 0) c.box_divisions += 3 * (points - points * undivided / boxes);
+    } else if (starts_with(leaf, "ray_box_unit_")) {
+      c.ray_box_tests += scalar_in(g, "operations");
+    } else if (leaf == "sorter") {
+      c.sorts += scalar_in(g, "operations");
+    } else if (leaf == "offchip_memory") {
+      c.offchip_bytes += scalar_in(g, "bytes_read") + scalar_in(g, "bytes_written");
+    }
+    const auto stack_accesses = [&g] {
+      return scalar_in(g, "pushes") + scalar_in(g, "onchip_hits") + scalar_in(g, "misses");
+    };
+    if (role == ControlPointStack::kRole) c.cp_accesses += stack_accesses();
+    if (role == PathStack::kRole) c.path_accesses += stack_accesses();
+    if (role == HostInterface::kRole)
+      c.host_bytes += scalar_in(g, "bytes_read") + scalar_in(g, "bytes_written");
+  }
+  return c;
+}
+
+CostModel cost_model(const ArchParams& arch, const TechParams& tech, const RunShape& shape) {
+  CostModel m;
+  m.tech = tech.name;
+  m.tech_source = tech.source;
+  const int ob = operand_bits(shape.format);
+  const int sb = storage_bits(shape.format);
+  m.operand_bits = ob;
+  m.storage_bits = sb;
+  const double w = ratio(ob, tech.reference_bits);
+  const auto& e = tech.energy_pj;
+  const double mul_pj = e.multiply * w * w, div_pj = e.divide * w * w;
+  const double add_pj = e.add * w, cmp_pj = e.compare * w;
+  const double reg_number_pj = e.register_bit * sb;
+  const double n = arch.intersection_units;
+  const int factor = shape.postponed_division ? 1 : 0;  // f_i beside R_i (Fig. 6)
+
+  // Bisecting units (Figs. 9-12): the functional units of every CU, each `lanes` wide
+  // (a lane computes one coordinate of R), the unit's final divider when division is not
+  // postponed, and the register field of max_order slots (R_i's 4 coordinates, f_i).
+  datapath::DatapathParams dp = arch.subdivision.bisecting_unit.datapath;
+  dp.postponed_division = shape.postponed_division;
+  const datapath::DatapathParams resolved = datapath::resolve(dp, arch.max_order);
+  Units bisect;
+  for (const datapath::FuPool& pool : datapath::fu_pools(resolved)) {
+    const double count = pool.count * (pool.kind == datapath::FuKind::comparator ? 1 : resolved.lanes);
+    switch (pool.kind) {
+      case datapath::FuKind::multiplier: bisect.multipliers += count; break;
+      case datapath::FuKind::adder: bisect.adders += count; break;
+      case datapath::FuKind::divider: bisect.dividers += count; break;
+      case datapath::FuKind::comparator: bisect.comparators += count; break;
+      case datapath::FuKind::port: break;  // wiring, no arithmetic
+    }
+  }
+  bisect.register_numbers = static_cast<double>(resolved.register_fields) * arch.max_order * (4 + factor);
+  constexpr int kBisectingUnits = 3;  // bisect_u, bisect_v0, bisect_v1 (Fig. 8)
+  // Box unit: P = p.xyz / p.w (three dividers: one point per cycle), min and max per axis
+  // (six comparators), the point in and the box out.
+  const Units box{0, 0, 3, 6, 4 + 6, 0};
+  // Ray-box unit (box.h slab test): (lo - o), (hi - o) per axis, times 1/d, min/max of
+  // each slab's pair, t_near = max of three, t_far = min of three, t_near <= t_far
+  // (6 + 4 + 1 comparators); the box, the ray's origin and reciprocal direction, t_near
+  // and t_far.
+  const Units ray_box{6, 6, 0, 11, 6 + 6 + 2, 0};
+  // Sorter: the 4-input network's five compare-exchanges on t_near, four keys with their
+  // 2-bit quadrant digits.
+  const Units sorter{0, 0, 0, 5, 4, 4 * 2};
+  // Stack entries on chip sized from the register limits (docs/tlm.md: the largest entry is
+  // a max_order x max_order patch of max_net x max_net points).
+  RationalPatch largest;
+  largest.order_u = largest.order_v = arch.max_order;
+  largest.count_u = largest.count_v = arch.max_net;
+  const double cp_bits = 8.0 * static_cast<double>(cp_entry_bytes(largest, shape.postponed_division, shape.format));
+  const double path_bits =
+      8.0 * static_cast<double>(path_entry_bytes(shape.path_length, shape.max_depth, shape.format));
+  // Host-interface register bank per intersection unit (docs/tlm.md register map, the
+  // registers a chip has): 7 words of id, control, status, orders, counts, flags; cone 2,
+  // ray 8, result 4, counters 5 binary64; knots, points (4 each) and factors of a
+  // max_order x max_net patch in binary64.
+  const double knots = 2.0 * (arch.max_net + arch.max_order);
+  const double points = static_cast<double>(arch.max_net) * arch.max_net;
+  const double patch_bits = 64.0 * (knots + 5 * points);
+  const double host_bits = 7 * 32 + 64.0 * (2 + 8 + 4 + 5) + patch_bits;
+
+  const double per_sub_box = box_units_per_subdivision(arch);
+  const double per_sub_ray_box = ray_box_units_per_subdivision(arch);
+  const auto& a = tech.area_um2;
+  m.area = {
+      {"bisecting_units", n * kBisectingUnits * units_um2(bisect, tech, ob, sb),
+       "3 per intersection unit: " + std::to_string(static_cast<int>(bisect.multipliers)) + " mul, " +
+           std::to_string(static_cast<int>(bisect.adders)) + " add, " +
+           std::to_string(static_cast<int>(bisect.dividers)) + " div, " +
+           std::to_string(static_cast<int>(bisect.comparators)) + " cmp, " +
+           std::to_string(static_cast<int>(bisect.register_numbers)) + " register numbers each"},
+      {"box_units", n * per_sub_box * units_um2(box, tech, ob, sb),
+       std::to_string(static_cast<int>(per_sub_box)) + " per intersection unit: 3 div, 6 cmp, 10 register numbers each"},
+      {"ray_box_units", n * per_sub_ray_box * units_um2(ray_box, tech, ob, sb),
+       std::to_string(static_cast<int>(per_sub_ray_box)) + " per intersection unit: 6 mul, 6 add, 11 cmp, 14 register numbers each"},
+      {"sorters", n * units_um2(sorter, tech, ob, sb), "1 per intersection unit: 5 cmp, 4 keys"},
+      {"cp_stack", n * arch.control_point_stack.onchip_entries * cp_bits * a.sram_bit,
+       std::to_string(arch.control_point_stack.onchip_entries) + " on-chip entries of " +
+           std::to_string(static_cast<long>(cp_bits)) + " bits"},
+      {"path_stack", n * arch.path_stack.onchip_entries * path_bits * a.sram_bit,
+       std::to_string(arch.path_stack.onchip_entries) + " on-chip entries of " +
+           std::to_string(static_cast<long>(path_bits)) + " bits"},
+      {"host_registers", n * host_bits * a.register_bit,
+       std::to_string(static_cast<long>(host_bits)) + " register bits per intersection unit"},
+      {"patch_cache", patch_cache_entries(arch) * patch_bits * a.sram_bit,
+       std::to_string(patch_cache_entries(arch)) + " entries of " +
+           std::to_string(static_cast<long>(patch_bits)) + " bits"},
+  };
+  m.energy = {
+      {"bisecting_units", "multiplies", mul_pj},
+      {"bisecting_units", "adds", add_pj},
+      {"bisecting_units", "divides", div_pj},
+      {"bisecting_units", "bisect_points", (4 + factor) * reg_number_pj},
+      {"box_units", "box_divisions", div_pj},
+      {"box_units", "box_points", 6 * cmp_pj + 4 * reg_number_pj},
+      {"ray_box_units", "ray_box_tests", 6 * add_pj + 6 * mul_pj + 11 * cmp_pj + 6 * reg_number_pj},
+      {"sorters", "sorts", 5 * cmp_pj},
+      {"cp_stack", "cp_accesses", cp_bits * e.sram_bit},
+      {"path_stack", "path_accesses", path_bits * e.sram_bit},
+      {"host_registers", "host_bytes", 8 * e.register_bit},
+      {"offchip", "offchip_bytes", e.offchip_byte},
+  };
+  return m;
+}
+
+AreaEnergy evaluate(const CostModel& m, const OpCounts& counts) {
+  AreaEnergy r;
+  r.tech = m.tech;
+  r.operand_bits = m.operand_bits;
+  r.storage_bits = m.storage_bits;
+  for (const CostModel::AreaItem& item : m.area) {
+    r.area_mm2.emplace_back(item.component, item.um2 / kUm2PerMm2);
+    r.total_mm2 += r.area_mm2.back().second;
+  }
+  for (const CostModel::EnergyTerm& term : m.energy) {
+    std::int64_t count = 0;
+    bool known = false;
+    for (const auto& [name, field] : op_count_fields()) {
+      if (term.count == name) {
+        count = counts.*field;
+        known = true;
+      }
+    }
+    if (!known) throw std::logic_error("cost model: unknown count '" + term.count + "'");
+    const double uj = static_cast<double>(count) * term.pj_each / kPjPerUj;
+    if (r.energy_uj.empty() || r.energy_uj.back().first != term.component)
+      r.energy_uj.emplace_back(term.component, 0.0);
+    r.energy_uj.back().second += uj;
+  }
+  for (const auto& [name, uj] : r.energy_uj) r.total_uj += uj;
+  return r;
+}
+
+AreaEnergy area_energy(const ArchParams& arch, const TechParams& tech, const RunShape& shape,
+                       const OpCounts& counts) {
+  return evaluate(cost_model(arch, tech, shape), counts);
+}
+
+nlohmann::json to_json(const CostModel& m) {
+  nlohmann::json area = nlohmann::json::array(), energy = nlohmann::json::array();
+  for (const auto& a : m.area) area.push_back({a.component, a.um2, a.what});
+  for (const auto& e : m.energy) energy.push_back({e.component, e.count, e.pj_each});
+  return {{"tech", m.tech},
+          {"tech_source", m.tech_source},
+          {"operand_bits", m.operand_bits},
+          {"storage_bits", m.storage_bits},
+          {"area", area},
+          {"energy", energy}};
+}
+
+CostModel cost_model_from_json(const nlohmann::json& j) {
+  CostModel m;
+  m.tech = j.at("tech").get<std::string>();
+  m.tech_source = j.at("tech_source").get<std::string>();
+  m.operand_bits = j.at("operand_bits").get<int>();
+  m.storage_bits = j.at("storage_bits").get<int>();
+  for (const nlohmann::json& a : j.at("area"))
+    m.area.push_back({a.at(0).get<std::string>(), a.at(1).get<double>(), a.at(2).get<std::string>()});
+  for (const nlohmann::json& e : j.at("energy"))
+    m.energy.push_back({e.at(0).get<std::string>(), e.at(1).get<std::string>(), e.at(2).get<double>()});
+  return m;
+}
+
+nlohmann::json to_json(const AreaEnergy& ae) {
+  nlohmann::json area = nlohmann::json::object(), energy = nlohmann::json::object();
+  for (const auto& [c, v] : ae.area_mm2) area[c + "_mm2"] = v;
+  area["total_mm2"] = ae.total_mm2;
+  for (const auto& [c, v] : ae.energy_uj) energy[c + "_uj"] = v;
+  energy["total_uj"] = ae.total_uj;
+  return {{"area", area},
+          {"energy", energy},
+          {"tech",
+           {{"name", ae.tech}, {"operand_bits", ae.operand_bits}, {"storage_bits", ae.storage_bits}}}};
+}
+
+namespace {
+
+// {group path, [(stat name, value, unit, description)]} of the two groups.
+struct CostStat {
+  std::string name;
+  double value;
+  const char* unit;
+  std::string description;
+};
+std::vector<std::pair<std::string, std::vector<CostStat>>> cost_groups(const AreaEnergy& ae) {
+  std::vector<CostStat> area, energy;
+  const std::string tech = " (" + ae.tech + ", relative model)";
+  for (const auto& [c, v] : ae.area_mm2) area.push_back({c + "_mm2", v, "mm2", "area of the " + c + tech});
+  area.push_back({"total_mm2", ae.total_mm2, "mm2", "area of the chip" + tech});
+  for (const auto& [c, v] : ae.energy_uj)
+    energy.push_back({c + "_uj", v, "uJ", "energy of the " + c + " in this run" + tech});
+  energy.push_back({"total_uj", ae.total_uj, "uJ", "energy of this run" + tech});
+  return {{"top.area", area}, {"top.energy", energy}};
+}
+
+}  // namespace
+
+void append_stats_groups(nlohmann::json& state, const AreaEnergy& ae) {
+  for (const auto& [path, stats] : cost_groups(ae)) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const CostStat& s : stats)
+      list.push_back({{"name", s.name}, {"kind", "formula"}, {"rule", "area_energy"},
+                      {"value", s.value}, {"unit", s.unit}, {"description", s.description}});
+    state.push_back({{"path", path}, {"role", "cost"}, {"stats", list}});
+  }
+}
+
+void add_stats_json(nlohmann::json& stats_json, const AreaEnergy& ae) {
+  for (const auto& [path, stats] : cost_groups(ae))
+    for (const CostStat& s : stats)
+      stats_json[path][s.name] = {{"value", s.value}, {"unit", s.unit}, {"description", s.description}};
+}
+
+}  // namespace rbsim::tlm

@@ -1,0 +1,134 @@
+// Area and energy of an architecture (docs/area_energy.md): a relative model for ranking
+// designs, not a prediction of mm^2. Area counts what ArchParams instantiates (the
+// functional units and registers of every computational unit of every bisecting unit, the
+// box and ray-box units, the sorter, the on-chip stack entries, the host-interface
+// registers) times arch.intersection_units; energy counts the operations a run performed
+// (the units' kernel counts in the stats) and its register, stack and off-chip traffic.
+// The per-component numbers come from a technology file (configs/tech/*.yaml, arch.tech),
+// scaled by the run's operand width: multipliers and dividers with bits^2, adders and
+// comparators with bits, storage per bit.
+//
+// The model is data (CostModel: areas and pJ per counted event), so the --jobs merger can
+// evaluate it again on the merged statistics: area_energy = evaluate(cost_model(...), counts).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "golden/intersect.h"
+#include "golden/number.h"
+#include "tlm/arch_params.h"
+
+namespace rbsim::tlm {
+
+// One technology file. Areas and energies are at reference_bits operand bits.
+struct TechParams {
+  std::string name = "cmos40";
+  std::string source;  // where it was read (file or configs/tech/NAME.yaml)
+  int reference_bits = 32;
+  struct Area {  // um^2
+    double adder = 0, multiplier = 0, divider = 0, comparator = 0;
+    double register_bit = 0, sram_bit = 0;
+  } area_um2;
+  struct Energy {  // pJ
+    double add = 0, multiply = 0, divide = 0, compare = 0;
+    double register_bit = 0, sram_bit = 0, offchip_byte = 0;
+  } energy_pj;
+};
+
+// configs/tech/*.yaml as they were at build time: {name (file stem), YAML text}.
+const std::vector<std::pair<std::string, std::string>>& builtin_tech_configs();
+// A built-in name ("cmos40") or a YAML file (a spec with a '/' or ending in .yaml, read
+// from the working directory). Strict: unknown keys, missing keys, negative or non-numeric
+// values throw ArchError "FILE:LINE: problem"; a file that cannot be read "FILE: problem".
+TechParams load_tech(const std::string& spec);
+TechParams parse_tech(const std::string& yaml_text, const std::string& source_name);
+
+// Units per subdivision unit and patch-cache entries (the sizes a later arch key sets).
+int box_units_per_subdivision(const ArchParams& arch);
+int ray_box_units_per_subdivision(const ArchParams& arch);
+int patch_cache_entries(const ArchParams& arch);
+
+// Operand and storage width of a number format: the significand for floating point (fp64
+// 53, fp32 24), int_bits + frac_bits for fixed; storage adds exponent and sign (64, 32,
+// int_bits + frac_bits + 1).
+int operand_bits(const ArithFormat& format);
+int storage_bits(const ArithFormat& format);
+
+// What a run fixes of the hardware's sizes: the number format, whether factors are stored
+// (postponed division), and the path stack's entry (path_length, max_depth).
+struct RunShape {
+  ArithFormat format;
+  bool postponed_division = true;
+  int path_length = 4;
+  int max_depth = 12;
+};
+RunShape run_shape(const IntersectParams& params);
+
+// The events energy is counted from, summed over every intersection unit.
+struct OpCounts {
+  std::int64_t multiplies = 0, adds = 0, divides = 0;  // bisecting units' kernels
+  std::int64_t bisect_points = 0;   // new + copied control points written to register fields
+  std::int64_t box_points = 0;      // control points through the box units
+  std::int64_t box_divisions = 0;   // coordinate divisions of the box units (P = p.xyz / p.w)
+  std::int64_t ray_box_tests = 0;   // slab tests
+  std::int64_t sorts = 0;           // sorter operations (5 compare-exchanges each)
+  std::int64_t cp_accesses = 0;     // control-point stack pushes, pops and tops on chip
+  std::int64_t path_accesses = 0;   // path stack pushes, pops and tops on chip
+  std::int64_t host_bytes = 0;      // host-interface register bytes read and written
+  std::int64_t offchip_bytes = 0;   // off-chip memory bytes read and written
+};
+// The counts from a stats state (sim::stats::Registry::state, or a merge of them).
+OpCounts op_counts_of_state(const nlohmann::json& state);
+// The name of each OpCounts field (the CostModel's terms refer to counts by name).
+const std::vector<std::pair<const char*, std::int64_t OpCounts::*>>& op_count_fields();
+
+struct CostModel {
+  std::string tech;       // TechParams::name
+  std::string tech_source;
+  int operand_bits = 0, storage_bits = 0;
+  struct AreaItem {
+    std::string component;  // report.json area.<component>_mm2
+    double um2 = 0;
+    std::string what;       // how it was counted
+  };
+  struct EnergyTerm {
+    std::string component;  // report.json energy.<component>_uj
+    std::string count;      // an op_count_fields() name
+    double pj_each = 0;
+  };
+  std::vector<AreaItem> area;         // component order of the reports
+  std::vector<EnergyTerm> energy;     // terms in component order (several per component)
+};
+CostModel cost_model(const ArchParams& arch, const TechParams& tech, const RunShape& shape);
+
+struct AreaEnergy {
+  std::string tech;
+  int operand_bits = 0, storage_bits = 0;
+  std::vector<std::pair<std::string, double>> area_mm2;    // per component
+  double total_mm2 = 0;                                    // their sum
+  std::vector<std::pair<std::string, double>> energy_uj;   // per component
+  double total_uj = 0;                                     // their sum
+};
+AreaEnergy evaluate(const CostModel& model, const OpCounts& counts);
+// The whole model: a pure function of the architecture, the technology, the run's shape
+// and its counted operations.
+AreaEnergy area_energy(const ArchParams& arch, const TechParams& tech, const RunShape& shape,
+                       const OpCounts& counts);
+
+nlohmann::json to_json(const CostModel& model);
+CostModel cost_model_from_json(const nlohmann::json& j);
+// report.json: {"area": {"<c>_mm2": .., "total_mm2": ..}, "energy": {"<c>_uj": ..,
+// "total_uj": ..}, "tech": {"name", "operand_bits", "storage_bits"}}.
+nlohmann::json to_json(const AreaEnergy& ae);
+// The two stats groups top.area and top.energy appended to a stats state (for
+// text_of_state: stats.txt lines top.area.<c>_mm2, top.energy.<c>_uj).
+void append_stats_groups(nlohmann::json& state, const AreaEnergy& ae);
+// The same two groups in Registry::to_json's shape (stats.json of rbsim rays --stats).
+void add_stats_json(nlohmann::json& stats_json, const AreaEnergy& ae);
+
+}  // namespace rbsim::tlm
