@@ -8,6 +8,7 @@ quantum_ns: 100000     # LT quantum keeper (no LT result depends on it: docs/tlm
 intersection_units: 1  # copies of controller + stacks + subdivision unit (1..16)
 max_order: 5            # register capacity: order k, l <= 5 (paper §5)
 max_net: 5              # and 5 x 5 control points; larger nets are split by the host
+tech: cmos40            # area and energy model: configs/tech/cmos40.yaml (docs/area_energy.md)
 host_interface:
   bus_bytes: 4
   access_cycles: 2

@@ -1,6 +1,5 @@
 #include "tlm/arch_params.h"
 
-#include <cctype>
 #include <cmath>
 #include <limits>
 #include <functional>
@@ -190,14 +189,10 @@ std::vector<KeyDecl> make_table() {
     if (!v.IsScalar()) fail_at(file, v, "tech: expected a string");
     try {
       load_tech(v.Scalar());
+    } catch (const TechError&) {
+      throw;  // the tech file's own FILE:LINE
     } catch (const ArchError& e) {
-      const std::string msg = e.what();
-      // A file's own FILE:LINE error stands as it is; anything else is this key's problem.
-      if (msg.rfind(v.Scalar() + ":", 0) == 0 && msg.size() > v.Scalar().size() + 1 &&
-          std::isdigit(static_cast<unsigned char>(msg[v.Scalar().size() + 1])))
-        throw;
-      if (msg.rfind("configs/tech/", 0) == 0) throw;
-      fail_at(file, v, "tech: " + msg);
+      fail_at(file, v, std::string("tech: ") + e.what());
     }
     p.tech = v.Scalar();
   };

@@ -24,7 +24,7 @@ namespace {
 
 [[noreturn]] void fail_at(const std::string& file, const YAML::Node& at,
                           const std::string& problem) {
-  throw ArchError(file + ":" + std::to_string(at.Mark().line + 1) + ": " + problem);
+  throw TechError(file + ":" + std::to_string(at.Mark().line + 1) + ": " + problem);
 }
 
 double read_amount(const YAML::Node& v, const std::string& key, const std::string& file) {
@@ -41,8 +41,8 @@ double read_amount(const YAML::Node& v, const std::string& key, const std::strin
 }
 
 // Reads the mapping `node` whose keys must be exactly those of `fields` (each once).
-void read_section(const YAML::Node& node, const std::string& section, const std::string& file,
-                  const std::vector<std::pair<const char*, double*>>& fields) {
+void read_section(const YAML::Node& key_node, const YAML::Node& node, const std::string& section,
+                  const std::string& file, const std::vector<std::pair<const char*, double*>>& fields) {
   if (!node.IsMap()) fail_at(file, node, section + " must be a mapping");
   std::set<std::string> seen;
   for (auto it = node.begin(); it != node.end(); ++it) {
@@ -56,7 +56,7 @@ void read_section(const YAML::Node& node, const std::string& section, const std:
     *field = read_amount(it->second, key, file);
   }
   for (const auto& [n, f] : fields)
-    if (!seen.count(n)) fail_at(file, node, section + "." + n + ": missing (every number is required)");
+    if (!seen.count(n)) fail_at(file, key_node, section + "." + n + ": missing (every number is required)");
 }
 
 const std::string* builtin_tech_text(const std::string& name) {
@@ -106,7 +106,7 @@ TechParams parse_tech(const std::string& yaml_text, const std::string& source_na
   try {
     root = load_yaml(yaml_text, source_name);
   } catch (const InputError& e) {
-    throw ArchError(e.what());
+    throw TechError(e.what());
   }
   TechParams t;
   t.source = source_name;
@@ -114,7 +114,7 @@ TechParams parse_tech(const std::string& yaml_text, const std::string& source_na
   std::set<std::string> seen;
   for (auto it = root.begin(); it != root.end(); ++it) {
     const std::string key = it->first.Scalar();
-    const YAML::Node& v = it->second;
+    const YAML::Node v = it->second;
     if (!seen.insert(key).second) fail_at(source_name, it->first, "duplicate key '" + key + "'");
     if (key == "name") {
       if (!v.IsScalar()) fail_at(source_name, v, "name: expected a string");
@@ -126,13 +126,13 @@ TechParams parse_tech(const std::string& yaml_text, const std::string& source_na
       t.reference_bits = static_cast<int>(bits);
     } else if (key == "area_um2") {
       auto& a = t.area_um2;
-      read_section(v, key, source_name,
+      read_section(it->first, v, key, source_name,
                    {{"adder", &a.adder}, {"multiplier", &a.multiplier}, {"divider", &a.divider},
                     {"comparator", &a.comparator}, {"register_bit", &a.register_bit},
                     {"sram_bit", &a.sram_bit}});
     } else if (key == "energy_pj") {
       auto& e = t.energy_pj;
-      read_section(v, key, source_name,
+      read_section(it->first, v, key, source_name,
                    {{"add", &e.add}, {"multiply", &e.multiply}, {"divide", &e.divide},
                     {"compare", &e.compare}, {"register_bit", &e.register_bit},
                     {"sram_bit", &e.sram_bit}, {"offchip_byte", &e.offchip_byte}});

@@ -25,6 +25,13 @@
 
 namespace rbsim::tlm {
 
+// An error inside a technology file ("FILE:LINE: problem"): it names the tech file's own
+// line, so callers that re-anchor an arch error at an override pass it on unchanged.
+class TechError : public ArchError {
+ public:
+  using ArchError::ArchError;
+};
+
 // One technology file. Areas and energies are at reference_bits operand bits.
 struct TechParams {
   std::string name = "cmos40";
@@ -44,7 +51,8 @@ struct TechParams {
 const std::vector<std::pair<std::string, std::string>>& builtin_tech_configs();
 // A built-in name ("cmos40") or a YAML file (a spec with a '/' or ending in .yaml, read
 // from the working directory). Strict: unknown keys, missing keys, negative or non-numeric
-// values throw ArchError "FILE:LINE: problem"; a file that cannot be read "FILE: problem".
+// values throw TechError "FILE:LINE: problem"; an unknown name or a file that cannot be
+// read ArchError "SPEC: problem".
 TechParams load_tech(const std::string& spec);
 TechParams parse_tech(const std::string& yaml_text, const std::string& source_name);
 

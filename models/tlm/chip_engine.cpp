@@ -205,6 +205,8 @@ ArchParams resolve_arch(const std::string& spec, const std::vector<std::string>&
     try {
       // Cross-key checks once every override is in (max_net may follow max_order).
       params = parse_arch_params(out.c_str(), where, k + 1 == overrides.size());
+    } catch (const TechError&) {
+      throw;  // names the tech file's line, not the override's
     } catch (const ArchError& e) {
       rethrow_at(e, where);
     }

@@ -14,3 +14,6 @@ rbsim_add_gtest(test_idle_units_cli CLI SOURCES test_idle_units_cli.cpp
 # visible diff (RBSIM_UPDATE_GOLDEN=1 rewrites them).
 rbsim_add_gtest(test_golden_log CLI SOURCES test_golden_log.cpp
   LIBS nlohmann_json::nlohmann_json LABEL cli)
+# Area and energy in rays --stats and run reports; bad tech files (docs/area_energy.md).
+rbsim_add_gtest(test_area_energy_cli CLI SOURCES test_area_energy_cli.cpp
+  LIBS nlohmann_json::nlohmann_json LABEL cli)

@@ -5,6 +5,9 @@ add_subdirectory(subdivision)
 add_subdirectory(stacks)
 rbsim_add_gtest(test_tlm_params SYSTEMC SOURCES test_arch_params.cpp
   LIBS rbsim::tlm nlohmann_json::nlohmann_json)
+# The area and energy model as a function, and tech files (area_energy.h).
+rbsim_add_gtest(test_area_energy SYSTEMC SOURCES test_area_energy.cpp
+  LIBS rbsim::tlm nlohmann_json::nlohmann_json)
 rbsim_add_gtest(test_tlm_host SYSTEMC SOURCES test_host.cpp LIBS rbsim::tlm)
 rbsim_add_gtest(test_tlm_chip SYSTEMC SOURCES test_chip.cpp LIBS rbsim::tlm nlohmann_json::nlohmann_json)
 rbsim_add_gtest(test_tlm_at SYSTEMC SOURCES test_at.cpp LIBS rbsim::tlm nlohmann_json::nlohmann_json)

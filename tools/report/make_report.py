@@ -148,6 +148,29 @@ def skip_table(skip):
             f"{rows}</table>")
 
 
+def cost_table(rep):
+    """report.json "area" and "energy" (docs/area_energy.md): each component with its share
+    of the total; a relative model for ranking designs, not mm^2 to expect from silicon."""
+    rows = ""
+    for section, unit in (("area", "mm2"), ("energy", "uj")):
+        part = rep[section]
+        total = part[f"total_{unit}"]
+        for key, value in sorted(part.items(), key=lambda kv: -kv[1]):
+            if key == f"total_{unit}":
+                continue
+            share = f"{100.0 * value / total:.1f} %" if total > 0 else "-"
+            rows += (f"<tr><th>{section}</th><td>{html.escape(key[:-len(unit) - 1])}</td>"
+                     f"<td>{value:.6g}</td><td>{share}</td></tr>")
+        rows += (f"<tr><th>{section}</th><td><b>total</b></td><td><b>{total:.6g} "
+                 f"{'mm&sup2;' if unit == 'mm2' else '&micro;J'}</b></td><td>100 %</td></tr>")
+    tech = rep["tech"]
+    return ("<table><tr><th></th><th>component</th><th>value</th><th>share</th></tr>"
+            f"{rows}</table>" +
+            note(f"tech {tech['name']}, {tech['operand_bits']}-bit operands, "
+                 f"{tech['storage_bits']}-bit stored numbers; a relative model "
+                 "(docs/area_energy.md): use it to rank designs, not as absolute mm2"))
+
+
 def build(run_dir):
     with open(os.path.join(run_dir, "report.json"), encoding="utf-8") as f:
         rep = json.load(f)
@@ -220,6 +243,9 @@ def build(run_dir):
 
     parts.append("<h2>Skips: what each switch saved</h2>")
     parts.append(skip_table(rep.get("skip", {})))
+
+    parts.append("<h2>Area and energy</h2>")
+    parts.append(cost_table(rep) if "area" in rep else note(NO_CHIP + ": no area or energy"))
 
     parts.append("<h2>Chip counters</h2>")
     parts.append(table(sorted(rep["counters"].items())))
