@@ -184,7 +184,18 @@ TEST(ChipEngine, TracesBatchesAndReportsUnitsAndStacks) {
                               const std::vector<std::uint64_t>& elapsed) {
     return sim::stats::text_of_state(sim::stats::merge_states(states, elapsed));
   };
-  EXPECT_EQ(merged_text({state}, {rep.elapsed_cycles}), rep.stats_text);
+  // The text adds the groups top.area and top.energy (area_energy.h), which are evaluated
+  // from the state, not part of it.
+  std::string without_cost;
+  std::istringstream rep_lines(rep.stats_text);
+  int cost_lines = 0;
+  for (std::string l; std::getline(rep_lines, l);) {
+    const bool cost = l.rfind("top.area.", 0) == 0 || l.rfind("top.energy.", 0) == 0;
+    cost_lines += cost ? 1 : 0;
+    if (!cost) without_cost += l + "\n";
+  }
+  EXPECT_GT(cost_lines, 2);
+  EXPECT_EQ(merged_text({state}, {rep.elapsed_cycles}), without_cost);
   const std::string twice = merged_text({state, state}, {rep.elapsed_cycles, rep.elapsed_cycles});
   const auto line = [](const std::string& text, const std::string& name) {
     const std::size_t at = text.find("\n" + name + " ");
