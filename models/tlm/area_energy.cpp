@@ -163,14 +163,12 @@ TechParams load_tech(const std::string& spec) {
   return parse_tech(text, spec);
 }
 
-int box_units_per_subdivision(const ArchParams&) {
-  return 4;  // arch.subdivision.box_units once it exists
+int box_units_per_subdivision(const ArchParams& arch) { return arch.subdivision.box_units; }
+int ray_box_units_per_subdivision(const ArchParams& arch) {
+  return arch.subdivision.ray_box_units;
 }
-int ray_box_units_per_subdivision(const ArchParams&) {
-  return 4;  // arch.subdivision.ray_box_units once it exists
-}
-int patch_cache_entries(const ArchParams&) {
-  return 0;  // arch.host_interface.patch_cache_entries once it exists
+int patch_cache_entries(const ArchParams& arch) {
+  return arch.host_interface.patch_cache_entries;
 }
 
 int operand_bits(const ArithFormat& f) {

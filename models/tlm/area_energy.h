@@ -56,7 +56,8 @@ const std::vector<std::pair<std::string, std::string>>& builtin_tech_configs();
 TechParams load_tech(const std::string& spec);
 TechParams parse_tech(const std::string& yaml_text, const std::string& source_name);
 
-// Units per subdivision unit and patch-cache entries (the sizes a later arch key sets).
+// Units per subdivision unit and patch-cache entries: what arch.subdivision.box_units,
+// ray_box_units and arch.host_interface.patch_cache_entries instantiate.
 int box_units_per_subdivision(const ArchParams& arch);
 int ray_box_units_per_subdivision(const ArchParams& arch);
 int patch_cache_entries(const ArchParams& arch);
