@@ -1,7 +1,7 @@
 // AT mode and several intersection units against the golden model: every ray's hit
-// bit-identical in both timing modes with N = 1, 2, 4 units, AT never slower than LT on
-// the same rays (each TEST elaborates once; the LT reference runs in a forked child), and
-// the busy traces (JSON with one track per unit, VCD with one var per unit).
+// bit-identical in both timing modes with N = 1, 2, 4 units, LT timed as AT on the same
+// rays (each TEST elaborates once; the LT reference runs in a forked child), and the busy
+// traces (JSON with one track per unit, VCD with one var per unit).
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -54,23 +54,24 @@ std::vector<std::uint64_t> cycles_in_child(const std::vector<RationalPatch>& pat
   return cycles;
 }
 
-// AT overlaps the v bisections with bisect_u's rows, the box units with the v units' rows
-// and background stack bursts with computation; the control flow is the same, so no ray
-// can take longer than in LT (one unit: no host-bus contention).
-void expect_at_not_slower(const std::vector<std::uint64_t>& lt,
-                          const std::vector<ChipRayResult>& at) {
-  ASSERT_EQ(lt.size(), at.size());
-  std::uint64_t sum_lt = 0, sum_at = 0;
-  for (std::size_t i = 0; i < lt.size(); ++i) {
-    EXPECT_LE(at[i].cycles, lt[i]) << "ray " << i;
-    sum_lt += lt[i];
-    sum_at += at[i].cycles;
+// LT times the subdivision pipeline from the schedule AT's processes follow, so every ray
+// takes the same cycles (one unit: no host-bus contention); what remains is AT's
+// background stack bursts (a prefetch fill that the Controller does not wait for).
+// Returns LT's cycles minus AT's over all rays.
+std::int64_t expect_lt_timed_as_at(const std::vector<std::uint64_t>& lt,
+                                   const std::vector<ChipRayResult>& at) {
+  EXPECT_EQ(lt.size(), at.size());
+  std::int64_t sum_lt = 0, sum_at = 0;
+  for (std::size_t i = 0; i < lt.size() && i < at.size(); ++i) {
+    sum_lt += static_cast<std::int64_t>(lt[i]);
+    sum_at += static_cast<std::int64_t>(at[i].cycles);
   }
-  EXPECT_LT(sum_at, sum_lt);  // and the overlap really saves time
+  EXPECT_GT(sum_at, 0);
   std::cout << "cycles LT " << sum_lt << " AT " << sum_at << "\n";
+  return sum_lt - sum_at;
 }
 
-TEST(AtChip, TeapotBaselineIsBitIdenticalAndNotSlowerThanLt) {
+TEST(AtChip, TeapotBaselineIsBitIdenticalAndLtTakesTheSameCycles) {
   const std::vector<RationalPatch> patches = teapot();
   const std::vector<Ray> rays = grid_rays(patches, 16, 12);
   IntersectParams params;
@@ -79,10 +80,11 @@ TEST(AtChip, TeapotBaselineIsBitIdenticalAndNotSlowerThanLt) {
   const auto lt = cycles_in_child(patches, rays, params, a, TimingMode::lt);
   const auto at = run_chip(patches, rays, params, a, TimingMode::at, "");
   EXPECT_GT(expect_golden(patches, rays, params, at), 30);
-  expect_at_not_slower(lt, at);
+  EXPECT_EQ(expect_lt_timed_as_at(lt, at), 0);  // no spills: nothing in the background
+  for (std::size_t i = 0; i < lt.size() && i < at.size(); ++i) EXPECT_EQ(lt[i], at[i].cycles) << "ray " << i;
 }
 
-TEST(AtChip, SphereSmallStackSpillsBitIdenticalAndNotSlowerThanLt) {
+TEST(AtChip, SphereSmallStackSpillsBitIdenticalAndLtWithinOnePercent) {
   const std::vector<RationalPatch> patches = make_sphere(Vec3(0.5, -0.25, 1.0), 1.5);
   const std::vector<Ray> rays = grid_rays(patches, 10, 10);
   IntersectParams params;
@@ -93,7 +95,12 @@ TEST(AtChip, SphereSmallStackSpillsBitIdenticalAndNotSlowerThanLt) {
                    ("rbsim_at_sphere_" + std::to_string(::getpid()));
   const auto at = run_chip(patches, rays, params, a, TimingMode::at, dir.string());
   EXPECT_GT(expect_golden(patches, rays, params, at), 30);
-  expect_at_not_slower(lt, at);
+  // AT's background bursts only start work earlier; LT waits for every burst.
+  const std::int64_t lt_more = expect_lt_timed_as_at(lt, at);
+  EXPECT_GE(lt_more, 0);
+  std::int64_t sum_at = 0;
+  for (const ChipRayResult& r : at) sum_at += static_cast<std::int64_t>(r.cycles);
+  EXPECT_LT(static_cast<double>(lt_more), 0.01 * static_cast<double>(sum_at));
   std::ifstream in(dir / "stats.json");
   const auto stats = nlohmann::json::parse(in);
   EXPECT_GT(stats["top.control_point_stack"]["spilled_entries"]["value"].get<std::int64_t>(), 0);

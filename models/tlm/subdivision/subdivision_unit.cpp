@@ -62,11 +62,13 @@ SubdivisionUnit::SubdivisionUnit(sc_core::sc_module_name name,
 
 void SubdivisionUnit::set_timing(TimingMode mode) {
   mode_ = mode;
+  // In both modes this unit times its sub-units from the schedule and traces them itself
+  // (LT: at the caller's local time), so their own accounting only counts.
   for (sim::Unit* u : std::initializer_list<sim::Unit*>{&bisect_u, &bisect_v0, &bisect_v1, &sorter})
-    u->set_timing(mode);
+    u->set_timing(TimingMode::at);
   for (int i = 0; i < 4; ++i) {
-    box_units[static_cast<std::size_t>(i)].set_timing(mode);
-    ray_box_units[static_cast<std::size_t>(i)].set_timing(mode);
+    box_units[static_cast<std::size_t>(i)].set_timing(TimingMode::at);
+    ray_box_units[static_cast<std::size_t>(i)].set_timing(TimingMode::at);
   }
 }
 
@@ -151,13 +153,12 @@ void SubdivisionUnit::ray_box_process(int q) {
   }
 }
 
-std::int64_t SubdivisionUnit::schedule_job() {
+std::int64_t SubdivisionUnit::schedule_job(const sc_core::sc_time& now) {
   // The processes above, replayed in cycles: each unit starts a row when the row has
   // arrived and the unit has finished its previous row. Every job starts with the whole
   // pipeline idle (the Controller waits for the previous job's end).
   // `events` counts what the processes would have cost (their waits and FIFO writes, as
-  // pipeline_events counts them), for the skip savings.
-  const sc_core::sc_time now = sc_core::sc_time_stamp();
+  // pipeline_events counts them), for the skip savings (AT only).
   std::int64_t events = 1;  // the u_start write
   auto busy = [&](sim::Unit& unit, std::int64_t from, std::int64_t cycles) {
     if (cycles > 0) {
@@ -205,7 +206,7 @@ std::int64_t SubdivisionUnit::schedule_job() {
       events += 2;  // the box's and the ray-box test's FIFO writes
     }
   }
-  process_events_ += events;
+  if (mode_ == TimingMode::at) process_events_ += events;
   return end;
 }
 
@@ -237,8 +238,7 @@ void SubdivisionUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc
       u.stage_division = true;
       const sc_core::sc_time start = delay;
       sim::transport(to_bisect_u, u, delay);
-      if (mode_ == TimingMode::at)
-        bisect_u.trace_busy(sc_core::sc_time_stamp() + start, sc_core::sc_time_stamp() + delay);
+      bisect_u.trace_busy(sc_core::sc_time_stamp() + start, sc_core::sc_time_stamp() + delay);
       break;
     }
     case SubdivisionRequest::Kind::sort: sort(*r.sort, delay); break;
@@ -251,7 +251,12 @@ void SubdivisionUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc
 // time already).
 void SubdivisionUnit::sort(SortRequest& s, sc_core::sc_time& delay) {
   if (mode_ == TimingMode::lt) {
+    // LT: the lanes end at job_end_ (the schedule of the last subdivide).
+    const sc_core::sc_time now = sc_core::sc_time_stamp();
+    if (job_end_ > now + delay) delay = job_end_ - now;
+    const sc_core::sc_time start = delay;
     sim::transport(to_sorter, s, delay);
+    sorter.trace_busy(now + start, now + delay);
     return;
   }
   if (event_free_) {
@@ -269,23 +274,17 @@ void SubdivisionUnit::sort(SortRequest& s, sc_core::sc_time& delay) {
 
 void SubdivisionUnit::test_quad(SubdivisionRequest& r, sc_core::sc_time& delay) {
   SortRequest& s = *r.sort;
-  if (mode_ == TimingMode::lt) {
-    // The lanes start together; the sort starts when the slowest is done.
-    sc_core::sc_time end = delay;
-    for (std::size_t lane = 0; lane < 4; ++lane) {
-      sc_core::sc_time d = delay;
-      lane_test(lane, (*r.lanes)[lane], *r.tester, d, s.hits[lane]);
-      end = std::max(end, d);
-    }
-    delay = end + r.sort_state;
-    sort(s, delay);
-    return;
-  }
-  // AT: the arithmetic now, the lanes' time in the pipeline (box_process/ray_box_process
-  // or schedule_job); the request arrives at the caller's time plus the sort state.
+  // The arithmetic now, the lanes' time in the pipeline (schedule_job, or AT's
+  // box_process/ray_box_process); the sort state follows the caller's time, and the sort
+  // starts when both it and the last lane are done.
   for (std::size_t lane = 0; lane < 4; ++lane) {
     sc_core::sc_time unused = sc_core::SC_ZERO_TIME;
     lane_test(lane, (*r.lanes)[lane], *r.tester, unused, s.hits[lane]);
+  }
+  if (mode_ == TimingMode::lt) {
+    delay += r.sort_state;
+    sort(s, delay);
+    return;
   }
   sc_core::wait(delay + r.sort_state);
   delay = sc_core::SC_ZERO_TIME;
@@ -307,6 +306,7 @@ void SubdivisionUnit::lane_test(std::size_t lane, const RationalPatch& patch,
 // as subpatches_of lays them out.
 void SubdivisionUnit::subdivide(SubdivisionRequest& r, sc_core::sc_time& delay) {
   Quad& q = *r.quad;
+  const sc_core::sc_time start = delay;  // LT: the caller's local time
   BisectRequest u{r.patch, true, &low_u_, &high_u_};
   sim::transport(to_bisect_u, u, delay);
   // A Bézier patch's halves are Bézier with the same weights: decided once for the three
@@ -319,12 +319,9 @@ void SubdivisionUnit::subdivide(SubdivisionRequest& r, sc_core::sc_time& delay) 
   sc_core::sc_time d0 = delay, d1 = delay;
   sim::transport(to_bisect_v0, v0, d0);
   sim::transport(to_bisect_v1, v1, d1);
-  if (mode_ == TimingMode::lt) {
-    delay = std::max(d0, d1);
-    return;
-  }
-  // AT: the request returns at once; the pipeline's processes take the time.
-  delay = sc_core::SC_ZERO_TIME;
+  // The request returns at once; the pipeline takes the time (LT and event-free AT: its
+  // schedule, which the sort waits for; AT: the processes).
+  delay = start;
   job_.restore = false;
   job_.rows = {low_u_.count_u, high_u_.count_u};
   job_.u_cycles = u.cycles;
@@ -333,9 +330,15 @@ void SubdivisionUnit::subdivide(SubdivisionRequest& r, sc_core::sc_time& delay) 
     job_.row_points[i] = q[i].count_v;
     job_.divides[i] = box_units[i].divides(q[i]);
   }
+  if (mode_ == TimingMode::lt) {
+    const sc_core::sc_time origin = sc_core::sc_time_stamp() + start;
+    job_end_ = origin + clock_period_ * static_cast<double>(schedule_job(origin));
+    return;
+  }
   ++jobs_;
   if (event_free_) {
-    job_end_ = sc_core::sc_time_stamp() + clock_period_ * static_cast<double>(schedule_job());
+    const sc_core::sc_time now = sc_core::sc_time_stamp();
+    job_end_ = now + clock_period_ * static_cast<double>(schedule_job(now));
     return;
   }
   ++pipeline_events_;
@@ -347,14 +350,14 @@ void SubdivisionUnit::restore(SubdivisionRequest& r, sc_core::sc_time& delay) {
   const bool u_high = (r.digit & 2) != 0;
   const bool v_high = (r.digit & 1) != 0;
   RationalPatch& half = u_high ? high_u_ : low_u_;
+  const sc_core::sc_time start = delay;  // LT: the caller's local time
   BisectRequest u{r.patch, true, u_high ? nullptr : &half, u_high ? &half : nullptr};
   sim::transport(to_bisect_u, u, delay);
   r.path = KernelPath{u.work.bezier_path, u.work.polynomial_path};
   BisectRequest v{&half, false, v_high ? nullptr : r.out, v_high ? r.out : nullptr};
   sim::transport(u_high ? to_bisect_v1 : to_bisect_v0, v, delay);
-  if (mode_ == TimingMode::lt) return;
-  // AT: the v unit starts on the first row of the half; the request ends with its last.
-  delay = sc_core::SC_ZERO_TIME;
+  // The v unit starts on the first row of the half; the request ends with its last.
+  delay = mode_ == TimingMode::lt ? start : sc_core::SC_ZERO_TIME;
   const std::size_t h = u_high ? 1 : 0;
   job_.restore = true;
   job_.rows = {0, 0};
@@ -362,9 +365,13 @@ void SubdivisionUnit::restore(SubdivisionRequest& r, sc_core::sc_time& delay) {
   job_.u_cycles = u.cycles;
   job_.v_cycles = {0, 0};
   job_.v_cycles[h] = v.cycles;
+  if (mode_ == TimingMode::lt) {
+    delay += clock_period_ * static_cast<double>(schedule_job(sc_core::sc_time_stamp() + start));
+    return;
+  }
   ++jobs_;
   if (event_free_) {
-    const std::int64_t end = schedule_job();
+    const std::int64_t end = schedule_job(sc_core::sc_time_stamp());
     if (end > 0) {
       ++pipeline_events_;
       sc_core::wait(clock_period_ * static_cast<double>(end));
@@ -381,12 +388,11 @@ void SubdivisionUnit::box_test(SubdivisionRequest& r, sc_core::sc_time& delay) {
   const sc_core::sc_time start = delay;
   sc_core::sc_time boxed;
   lane_test(lane, *r.patch, *r.tester, delay, r.hit, &boxed);
-  if (mode_ == TimingMode::at) {
-    // AT root box test: the caller waits `delay`; the units are busy in that window.
-    const sc_core::sc_time now = sc_core::sc_time_stamp();
-    box_units[lane].trace_busy(now + start, now + boxed);
-    ray_box_units[lane].trace_busy(now + boxed, now + delay);
-  }
+  // The root box test: the caller waits `delay` (LT: its local time); the units are busy
+  // in that window.
+  const sc_core::sc_time now = sc_core::sc_time_stamp();
+  box_units[lane].trace_busy(now + start, now + boxed);
+  ray_box_units[lane].trace_busy(now + boxed, now + delay);
 }
 
 }  // namespace rbsim::tlm

@@ -1,15 +1,16 @@
 // SubdivisionUnit (Fig. 8 with the box and ray-box blocks of Fig. 7): three bisecting
 // units (bisect_u, then bisect_v0 and bisect_v1 on the two u halves, in parallel), four
 // box units and four ray-box units (one pair per quadrant, in parallel) and the sorter.
-// Every sub-unit sits behind its own socket, so its latency is visible at its port; in LT
-// parallel units start from the same local time and the request ends with the slowest.
+// Every sub-unit sits behind its own socket (the arithmetic of every request runs through
+// them, golden kernels), but the time of a subdivision or restore is its pipeline's:
 //
-// AT: the arithmetic still runs through the sockets when a request arrives (golden
-// kernels), but the time comes from concurrent processes linked by FIFOs of rows: bisect_u
+// AT: concurrent processes linked by FIFOs of rows: bisect_u
 // releases the rows of its halves one by one (low half first, row i at the fraction of the
 // bisection's scheduled cycles its rows represent), each v unit starts on the first row of
 // its half, each box unit accumulates min/max per row of its quadrant, each ray-box unit
 // tests as soon as its box is complete, and the sort request waits for the four lanes.
+// LT, and AT with skip.idle_units: the same rows replayed as a schedule (schedule_job)
+// from the caller's (local) time, so both modes count the same cycles.
 #pragma once
 
 #include <array>
@@ -108,10 +109,11 @@ class SubdivisionUnit : public sc_core::sc_module, public sim::DirectTarget {
     std::array<int, 4> row_points{};          // control points per row of each quadrant
     std::array<bool, 4> divides{};            // each quadrant's box passes the divider
   };
-  // skip.idle_units: the processes' schedule for job_ starting now, in cycles from now;
-  // traces every unit's busy intervals and returns when the job ends (restore: its last
-  // v row; subdivide: the last ray-box test).
-  std::int64_t schedule_job();
+  // LT, and AT with skip.idle_units: the processes' schedule for job_ starting at `now`
+  // (LT: the caller's local time), in cycles from then; traces every unit's busy intervals
+  // and returns when the job ends (restore: its last v row; subdivide: the last ray-box
+  // test).
+  std::int64_t schedule_job(const sc_core::sc_time& now);
   void u_process();
   void v_process(int half);
   void box_process(int quadrant);
@@ -127,7 +129,7 @@ class SubdivisionUnit : public sc_core::sc_module, public sim::DirectTarget {
   sc_core::sc_time clock_period_;
   Job job_;
   bool event_free_ = true;
-  sc_core::sc_time job_end_;  // event-free AT: when the last subdivide's lanes are done
+  sc_core::sc_time job_end_;  // LT, event-free AT: when the last subdivide's lanes are done
   std::array<std::array<std::int64_t, 64>, 2> u_row_end_{};  // schedule_job's scratch
   std::array<std::int64_t, 64> v_row_end_{};
   sc_core::sc_fifo<int> u_start_;

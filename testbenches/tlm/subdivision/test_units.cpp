@@ -132,6 +132,26 @@ std::int64_t bisection_cycles(const RationalPatch& in, bool along_u, bool low, b
       .cycles;
 }
 
+// After a subdivide of `patch` into `quad`: the four lanes and the sort in one test_quad
+// request (a ray at the patch's box), and the cycles until the sort is done.
+template <typename Socket>
+std::int64_t test_quad_cycles(Socket& socket, const RationalPatch& patch, const Quad& quad) {
+  const Box box = box_of(patch);
+  Ray ray;
+  ray.origin = 0.5 * (box.lo + box.hi) - Vec3(0.0, 0.0, 10.0);
+  ray.direction = Vec3(0.01, 0.02, 1.0);
+  const RayBoxTester tester(ray);
+  SortRequest sort;
+  SubdivisionRequest r;
+  r.kind = SubdivisionRequest::Kind::test_quad;
+  r.lanes = &quad;
+  r.tester = &tester;
+  r.sort = &sort;
+  sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
+  sim::transport(socket, r, delay);
+  return cycles_of(delay);
+}
+
 TEST(SubdivisionUnit, QuadrantsAreTheGoldenSubpatchesAndTimedByTheSchedule) {
   auto bench = elaborate();
   SubdivisionOptions options;
@@ -153,7 +173,8 @@ TEST(SubdivisionUnit, QuadrantsAreTheGoldenSubpatchesAndTimedByTheSchedule) {
     SCOPED_TRACE(d);
     expect_identical(quad[static_cast<std::size_t>(d)], golden[static_cast<std::size_t>(d)]);
   }
-  // u bisection, then the two v bisections in parallel.
+  // u bisection, then the two v bisections in parallel, each from the first row of its
+  // half; the request returns at once and the sort waits for the pipeline (LT as AT).
   RationalPatch low_u, high_u;
   bisect_u(patch, Half::low, low_u, options);
   bisect_u(patch, Half::high, high_u, options);
@@ -161,8 +182,18 @@ TEST(SubdivisionUnit, QuadrantsAreTheGoldenSubpatchesAndTimedByTheSchedule) {
   const std::int64_t v = std::max(bisection_cycles(low_u, false, true, true, options),
                                   bisection_cycles(high_u, false, true, true, options));
   EXPECT_GT(u, 0);
-  EXPECT_EQ(cycles_of(delay), u + v);
+  EXPECT_EQ(cycles_of(delay), 0);
   EXPECT_EQ(bench->unit.bisect_u.stats().scalar("busy_cycles"), u);
+  const std::int64_t sorted = test_quad_cycles(bench->socket, patch, quad);
+  std::int64_t lane = 0;
+  for (std::size_t l = 0; l < 4; ++l)
+    lane = std::max(lane, bench->unit.box_units[l].stats().scalar("busy_cycles") +
+                              bench->unit.ray_box_units[l].stats().scalar("busy_cycles"));
+  const std::int64_t sort = bench->unit.sorter.stats().scalar("busy_cycles");
+  // The last lane needs bisect_u's last row; the rows overlap, so the pipeline ends
+  // before the units' latencies one after the other.
+  EXPECT_GT(sorted - sort, u);
+  EXPECT_LT(sorted - sort, u + v + lane);
   EXPECT_EQ(bench->unit.bisect_u.stats().scalar("operations"), 1);
   EXPECT_EQ(bench->unit.bisect_v0.stats().scalar("operations"), 1);
   EXPECT_EQ(bench->unit.bisect_v1.stats().scalar("operations"), 1);
@@ -288,7 +319,8 @@ TEST(SubdivisionUnit, SerialComputationalUnitIsSlowerWithIdenticalResults) {
   sim::transport(bench.to_parallel, rp, dp);
   sim::transport(bench.to_serial, rs, ds);
   for (std::size_t d = 0; d < 4; ++d) expect_identical(qp[d], qs[d]);
-  EXPECT_GT(cycles_of(ds), cycles_of(dp));
+  // The subdivision's time shows when its lanes are sorted.
+  EXPECT_GT(test_quad_cycles(bench.to_serial, patch, qs), test_quad_cycles(bench.to_parallel, patch, qp));
   EXPECT_GT(bench.serial_cu.bisect_u.stats().scalar("busy_cycles"),
             bench.parallel_cu.bisect_u.stats().scalar("busy_cycles"));
 }
