@@ -85,7 +85,10 @@ void HostInterface::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_t
   }
   const std::int64_t cycles = access_cycles(static_cast<std::int64_t>(n));
   busy_cycles_ += cycles;
-  if (mode_ == TimingMode::at && banks() > 1) {
+  if (banks() > 1) {
+    // Several units share the bus in either mode: each access waits for its own time
+    // (LT too: the units' local times run apart within a quantum) and the bus serves
+    // them in time order, ties by bank.
     delay = arbitrate(bank, cycles, delay);
   } else if (mode_ == TimingMode::at) {
     // One bus for every unit's bank: an access starts when the previous one ends.

@@ -81,7 +81,8 @@ class HostInterface : public sc_core::sc_module, public ChipRegistersIf {
   void set_busy(bool busy, int bank = 0);
   std::int64_t access_cycles(std::int64_t bytes) const;
   int banks() const { return static_cast<int>(start_.size()); }
-  // AT: the units share one host bus, so accesses serialise (LT annotates them apart).
+  // The units share one host bus, so their accesses serialise (several banks: in LT too,
+  // at the cost of two kernel waits per access; one bank: LT annotates the access).
   void set_timing(TimingMode mode) { mode_ = mode; }
   const sim::stats::Group& stats() const { return stats_; }
 
@@ -99,7 +100,7 @@ class HostInterface : public sc_core::sc_module, public ChipRegistersIf {
   std::vector<char> cone_valid_;  // CONTROL bit 1 of each bank's last start
   TimingMode mode_ = TimingMode::lt;
   sc_core::sc_time bus_free_;  // AT: when the bus finishes its last access
-  // AT, several banks: the bus is granted to the requests of one evaluation phase in bank
+  // Several banks: the bus is granted to the requests of one evaluation phase in bank
   // order, not in the order SystemC happens to run the units' threads (which follows the
   // kernel's event-queue history, so a frame's cycles would depend on earlier batches and
   // --jobs N would differ from --jobs 1).

@@ -1,5 +1,5 @@
 # The rbsim executable end to end on temporary files (label cli): rays, run, datapath, the
-# CAD shapes, the chip models behind rays/run, and the AT event-free pipeline.
+# CAD shapes, the chip models behind rays/run, the AT event-free pipeline, lt against at.
 rbsim_add_gtest(test_rays_cli CLI SOURCES test_rays_cli.cpp LABEL cli)
 rbsim_add_gtest(test_run_cli CLI SOURCES test_run_cli.cpp
   LIBS OpenEXR::OpenEXR PNG::PNG nlohmann_json::nlohmann_json LABEL cli)
@@ -9,6 +9,9 @@ rbsim_add_gtest(test_cad_cli CLI SOURCES test_cad_cli.cpp LABEL cli)
 rbsim_add_gtest(test_chip_cli CLI SOURCES test_chip_cli.cpp
   LIBS OpenEXR::OpenEXR nlohmann_json::nlohmann_json LABEL cli)
 rbsim_add_gtest(test_idle_units_cli CLI SOURCES test_idle_units_cli.cpp
+  LIBS nlohmann_json::nlohmann_json LABEL cli)
+# lt against at: one unit within 1 % on every arch config, several on a shared host bus.
+rbsim_add_gtest(test_lt_at_cli CLI SOURCES test_lt_at_cli.cpp
   LIBS nlohmann_json::nlohmann_json LABEL cli)
 # Golden logs of three small frames (testbenches/cmd/golden): any change of a number is a
 # visible diff (RBSIM_UPDATE_GOLDEN=1 rewrites them).
