@@ -1,8 +1,9 @@
 // lt against at on the default scene: with one intersection unit lt times the subdivision
-// pipeline and the stacks' background bursts from the same schedule as at, so their cycles
-// agree within 1 % on every arch config; with several units lt serialises the shared host
-// bus (utilization <= 1, the frame finishes sooner with more units) and stays within a
-// stated bound of at, whose bus grants contend differently (docs/tlm.md).
+// pipeline from the same schedule as at (only at's background stack bursts differ), so
+// their cycles agree within 1 % on every arch config; with several units lt serialises the
+// shared host bus (utilization <= 1, the frame finishes sooner with more units) and stays
+// within a stated bound of at, which breaks ties on the bus in other delta cycles
+// (docs/tlm.md "LT vs AT").
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
