@@ -36,8 +36,8 @@ class Unit : public sc_core::sc_module {
     return clock_period_ * static_cast<double>(cycles);
   }
 
-  // AT: the SubdivisionUnit's processes time the operations and report busy intervals;
-  // account() then only counts.
+  // AT: the caller times the operations and reports busy intervals (the SubdivisionUnit's
+  // sub-units in either mode: it times them from its schedule); account() only counts.
   void set_timing(TimingMode mode) { mode_ = mode; }
   // Busy intervals go to `trace` while *gate (the owning Controller's "ray is traced").
   void attach_trace(BusyTrace* trace, int pid, const bool* gate);
