@@ -324,7 +324,9 @@ TEST_F(ChipCli, SharedUnitsAndPatchCacheKeepTheHitBuffersAndDoNotDependOnJobs) {
   EXPECT_FALSE(report("lt")["units"].contains("top.subdivision.ray_box_unit_2"));
   const std::string stats = slurp(dir_ / "lt" / "stats.txt");
   EXPECT_NE(stats.find("top.host_interface.patch_cache_hits"), std::string::npos);
-  EXPECT_EQ(slurp(dir_ / "lt0" / "stats.txt").find("patch_cache"), std::string::npos);
+  // No cache counters without entries (the area model still lists a 0-entry patch_cache).
+  EXPECT_EQ(slurp(dir_ / "lt0" / "stats.txt").find("top.host_interface.patch_cache"),
+            std::string::npos);
 }
 
 TEST_F(ChipCli, RunRejectsABadArchBeforeTheRunFolderExists) {
