@@ -333,9 +333,10 @@ CostModel cost_model(const ArchParams& arch, const TechParams& tech, const RunSh
            std::to_string(static_cast<long>(path_bits)) + " bits"},
       {"host_registers", n * host_bits * a.register_bit,
        std::to_string(static_cast<long>(host_bits)) + " register bits per intersection unit"},
-      {"patch_cache", patch_cache_entries(arch) * patch_bits * a.sram_bit,
+      // One cache per register bank (host_interface.h), so per intersection unit.
+      {"patch_cache", n * patch_cache_entries(arch) * patch_bits * a.sram_bit,
        std::to_string(patch_cache_entries(arch)) + " entries of " +
-           std::to_string(static_cast<long>(patch_bits)) + " bits"},
+           std::to_string(static_cast<long>(patch_bits)) + " bits per intersection unit"},
   };
   m.energy = {
       {"bisecting_units", "multiplies", mul_pj},

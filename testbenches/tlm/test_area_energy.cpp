@@ -61,14 +61,12 @@ TEST(AreaEnergy, AreaGrowsExactlyLinearlyWithIntersectionUnits) {
   ASSERT_GT(one.total_mm2, 0.0);
   for (int n = 1; n <= 16; ++n) {
     const AreaEnergy& a = by_units[static_cast<std::size_t>(n - 1)];
-    // Every per-unit component is n times one unit's (patch_cache is the shared host
-    // interface's: the same for every n).
+    // Every component is n times one unit's (the patch cache too: one per register bank,
+    // that is per intersection unit).
     for (const auto& [c, v] : one.area_mm2) {
-      const double expect = c == "patch_cache" ? v : n * v;
-      EXPECT_NEAR(component(a.area_mm2, c), expect, 1e-12 * expect) << c << " at " << n << " units";
+      EXPECT_NEAR(component(a.area_mm2, c), n * v, 1e-12 * n * v) << c << " at " << n << " units";
     }
-    const double shared = component(one.area_mm2, "patch_cache");
-    EXPECT_NEAR(a.total_mm2, shared + n * (one.total_mm2 - shared), 1e-12 * a.total_mm2) << n;
+    EXPECT_NEAR(a.total_mm2, n * one.total_mm2, 1e-12 * a.total_mm2) << n;
   }
 }
 
