@@ -218,6 +218,9 @@ nlohmann::json make_report(const RunConfig& config, const Frame& frame,
                 {"primary_hits", s.primary_hits},
                 {"shadow_rays_blocked", s.shadowed},
                 {"cycles", s.cycles},
+                // The chip's simulated time for the frame: with several intersection units
+                // less than `cycles` (the rays' latencies summed), the frame-time objective.
+                {"elapsed_cycles", engine.elapsed_cycles},
                 {"clock_hz", engine.clock_hz},
                 {"seconds_simulated", seconds_simulated(frame, engine)}};
   j["host"] = {{"wall_seconds", info.wall_seconds},
@@ -339,6 +342,7 @@ std::string make_stats_text(const RunConfig& config, const Frame& frame,
       {"early exits", c.early_exits},       {"early exit entries", c.early_exit_entries}};
   for (const auto& [name, value] : rows) o += fmt::format("{:<21}{}\n", name, value);
   o += fmt::format("cycles               {}\n", s.cycles);
+  o += fmt::format("elapsed cycles       {}\n", engine.elapsed_cycles);
   o += fmt::format("seconds simulated    {}\n", seconds_simulated(frame, engine));
   // Where the chip's work goes: skip.any_hit acts on shadow rays only, skip.adaptive_depth
   // on rays with a cone (all of a frame's), and a frame's cost splits very unevenly.

@@ -164,7 +164,7 @@ Table results_table(const Layout& layout, const SweepPlan& plan, Summary* summar
     t.header.push_back(fmt::format("stack.{}.fill_bytes", s));
   }
   for (const char* m : {"stall_cycles", "host_interface.bytes", "image_rmse", "image_max_abs",
-                        "patch_mismatch_pixels", "wall_s"}) {
+                        "patch_mismatch_pixels", "wall_s", "elapsed_cycles"}) {
     t.header.emplace_back(m);
   }
   if (!checked_by.empty()) {
@@ -247,6 +247,7 @@ Table results_table(const Layout& layout, const SweepPlan& plan, Summary* summar
       c += 3;
     }
     put(cell(r, "host.wall_seconds"));
+    put(cell(r, "frame.elapsed_cycles"));  // the frame's time on the chip (several units)
     const auto at = checked_by.find(p.id);
     if (!checked_by.empty() && at != checked_by.end()) {
       const auto at_report = reports.find(at->second);
