@@ -129,10 +129,21 @@ class Builder {
         }
       }
       if (best_cut > 0) {
-        // stable_partition keeps the scene order inside each side (determinism).
-        const auto mid = std::stable_partition(first, last,
-                                               [&](int item) { return bin_of(item) < best_cut; });
-        const int m = static_cast<int>(mid - out_.items.begin());
+        // A stable partition keeps the scene order inside each side (determinism). Written
+        // out with the builder's own buffer: std::stable_partition's temporary buffer
+        // (operator new(nothrow), released by free in libstdc++ 12) is an
+        // alloc-dealloc-mismatch under ASan.
+        right_.clear();
+        auto keep = first;
+        for (auto it = first; it != last; ++it) {
+          if (bin_of(*it) < best_cut) {
+            *keep++ = *it;
+          } else {
+            right_.push_back(*it);
+          }
+        }
+        std::copy(right_.begin(), right_.end(), keep);
+        const int m = static_cast<int>(keep - out_.items.begin());
         if (m > begin && m < end) return m;
       }
     }
@@ -143,6 +154,7 @@ class Builder {
 
   const std::vector<Box>& boxes_;
   std::vector<Vec3> centres_;  // half_centre of each box, by box index
+  std::vector<int> right_;     // split(): the items of the right side while partitioning
   int max_leaf_;
   Bvh& out_;
 };

@@ -32,6 +32,23 @@ inline std::vector<std::string> lines_of(const std::string& text) {
   return lines;
 }
 
+// The asan build's rbsim may print ASan's three-line warning that it ignores a
+// no-return on a stack it does not know (SystemC's coroutine stacks: the
+// interceptor_name:sigaltstack suppression of tools/sanitizers/asan.supp): the commands'
+// own stderr is what is left.
+inline std::string without_asan_no_return_warning(const std::string& text) {
+  std::string kept;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (line.find("WARNING: ASan is ignoring requested __asan_handle_no_return") != std::string::npos ||
+        line == "False positive error reports may follow" ||
+        line == "For details see https://github.com/google/sanitizers/issues/189")
+      continue;
+    kept += line + "\n";
+  }
+  return kept;
+}
+
 // Starts `rbsim ARGS` in `dir` (stdout and stderr to dir/stdout.txt and dir/stderr.txt)
 // and returns its pid at once: for tests that signal the command while it runs.
 inline pid_t start_rbsim(const fs::path& dir, const std::vector<std::string>& args) {
@@ -73,7 +90,7 @@ class CliTest : public TempFolderTest {
     CommandResult r;
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     r.out = slurp(out);
-    r.err = slurp(err);
+    r.err = without_asan_no_return_warning(slurp(err));
     fs::remove(out);
     fs::remove(err);
     return r;
