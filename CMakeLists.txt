@@ -22,6 +22,7 @@ endif()
 
 include(cmake/Warnings.cmake)
 include(cmake/Dependencies.cmake)
+include(cmake/TechConfigs.cmake)
 
 add_subdirectory(models)
 if(RBSIM_FUZZ)

@@ -12,21 +12,13 @@ foreach(yaml ${RBSIM_ARCH_YAMLS})
 endforeach()
 configure_file(arch_configs.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/arch_configs.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${RBSIM_ARCH_YAMLS})
-# configs/tech/*.yaml likewise (arch.tech names one; area_energy.h).
-file(GLOB RBSIM_TECH_YAMLS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/configs/tech/*.yaml)
-list(SORT RBSIM_TECH_YAMLS)
-set(RBSIM_TECH_ENTRIES "")
-foreach(yaml ${RBSIM_TECH_YAMLS})
-  get_filename_component(tech_name ${yaml} NAME_WE)
-  file(READ ${yaml} tech_text)
-  string(APPEND RBSIM_TECH_ENTRIES "      {\"${tech_name}\", R\"rbsim_tech(${tech_text})rbsim_tech\"},\n")
-endforeach()
-configure_file(tech_configs.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/tech_configs.cpp @ONLY)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${RBSIM_TECH_YAMLS})
+# configs/tech/*.yaml likewise (arch.tech names one; tech_params.h).
+rbsim_embed_tech_configs(${CMAKE_CURRENT_BINARY_DIR}/tech_configs.cpp)
 
 add_library(rbsim_tlm STATIC
   arch_params.cpp
   area_energy.cpp
+  tech_params.cpp
   stacks/offchip_memory.cpp
   stacks/swap_stack.cpp
   stacks/control_point_stack.cpp

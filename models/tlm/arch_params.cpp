@@ -16,7 +16,7 @@
 #include "golden/patch.h"
 #include "scene/input_error.h"
 #include "scene/yaml_input.h"
-#include "tlm/area_energy.h"
+#include "tlm/tech_params.h"
 
 namespace rbsim::tlm {
 

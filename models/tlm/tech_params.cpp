@@ -1,0 +1,124 @@
+#include "tlm/tech_params.h"
+
+#include <map>
+#include <set>
+#include <string>
+
+#include <yaml-cpp/yaml.h>
+
+#include "scene/input_error.h"
+#include "scene/settings.h"
+#include "scene/yaml_input.h"
+
+namespace rbsim::tlm {
+
+namespace {
+
+[[noreturn]] void fail_at(const std::string& file, const YAML::Node& at,
+                          const std::string& problem) {
+  throw TechError(file + ":" + std::to_string(at.Mark().line + 1) + ": " + problem);
+}
+
+double read_amount(const YAML::Node& v, const std::string& key, const std::string& file) {
+  if (!v.IsScalar()) fail_at(file, v, key + ": expected a number");
+  double x = 0;
+  try {
+    x = v.as<double>();
+  } catch (const YAML::Exception&) {
+    fail_at(file, v, key + ": '" + v.Scalar() + "' is not a valid number");
+  }
+  if (!std::isfinite(x)) fail_at(file, v, key + ": must be finite");
+  if (x < 0) fail_at(file, v, key + ": " + v.Scalar() + " is negative");
+  return x;
+}
+
+// Reads the mapping `node` whose keys must be exactly those of `fields` (each once).
+void read_section(const YAML::Node& key_node, const YAML::Node& node, const std::string& section,
+                  const std::string& file, const std::vector<std::pair<const char*, double*>>& fields) {
+  if (!node.IsMap()) fail_at(file, node, section + " must be a mapping");
+  std::set<std::string> seen;
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string name = it->first.Scalar();
+    const std::string key = section + "." + name;
+    if (!seen.insert(name).second) fail_at(file, it->first, "duplicate key '" + key + "'");
+    double* field = nullptr;
+    for (const auto& [n, f] : fields)
+      if (name == n) field = f;
+    if (field == nullptr) fail_at(file, it->first, "unknown key '" + key + "'");
+    *field = read_amount(it->second, key, file);
+  }
+  for (const auto& [n, f] : fields)
+    if (!seen.count(n)) fail_at(file, key_node, section + "." + n + ": missing (every number is required)");
+}
+
+const std::string* builtin_tech_text(const std::string& name) {
+  for (const auto& [n, text] : builtin_tech_configs())
+    if (n == name) return &text;
+  return nullptr;
+}
+
+}  // namespace
+
+TechParams parse_tech(const std::string& yaml_text, const std::string& source_name) {
+  YAML::Node root;
+  try {
+    root = load_yaml(yaml_text, source_name);
+  } catch (const InputError& e) {
+    throw TechError(e.what());
+  }
+  TechParams t;
+  t.source = source_name;
+  if (!root.IsMap()) fail_at(source_name, root, "a technology file must be a mapping");
+  std::set<std::string> seen;
+  for (auto it = root.begin(); it != root.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    const YAML::Node v = it->second;
+    if (!seen.insert(key).second) fail_at(source_name, it->first, "duplicate key '" + key + "'");
+    if (key == "name") {
+      if (!v.IsScalar()) fail_at(source_name, v, "name: expected a string");
+      t.name = v.Scalar();
+    } else if (key == "reference_bits") {
+      const double bits = read_amount(v, key, source_name);
+      if (bits < 1 || bits > 256 || bits != std::floor(bits))
+        fail_at(source_name, v, "reference_bits: '" + v.Scalar() + "' is not a whole number in 1..256");
+      t.reference_bits = static_cast<int>(bits);
+    } else if (key == "area_um2") {
+      auto& a = t.area_um2;
+      read_section(it->first, v, key, source_name,
+                   {{"adder", &a.adder}, {"multiplier", &a.multiplier}, {"divider", &a.divider},
+                    {"comparator", &a.comparator}, {"register_bit", &a.register_bit},
+                    {"sram_bit", &a.sram_bit}});
+    } else if (key == "energy_pj") {
+      auto& e = t.energy_pj;
+      read_section(it->first, v, key, source_name,
+                   {{"add", &e.add}, {"multiply", &e.multiply}, {"divide", &e.divide},
+                    {"compare", &e.compare}, {"register_bit", &e.register_bit},
+                    {"sram_bit", &e.sram_bit}, {"offchip_byte", &e.offchip_byte}});
+    } else {
+      fail_at(source_name, it->first, "unknown key '" + key + "'");
+    }
+  }
+  for (const char* required : {"name", "reference_bits", "area_um2", "energy_pj"})
+    if (!seen.count(required))
+      fail_at(source_name, root, std::string(required) + ": missing (every section is required)");
+  return t;
+}
+
+TechParams load_tech(const std::string& spec) {
+  if (!is_file_spec(spec)) {
+    if (const std::string* text = builtin_tech_text(spec))
+      return parse_tech(*text, "configs/tech/" + spec + ".yaml");
+    std::string names;
+    for (const auto& [n, text] : builtin_tech_configs()) names += (names.empty() ? "" : ", ") + n;
+    throw ArchError(spec + ": unknown technology (built in: " + names + "; or a tech YAML file)");
+  }
+  std::string text;
+  try {
+    text = read_text_file(spec);
+  } catch (const InputError& e) {
+    throw ArchError(e.what());
+  }
+  return parse_tech(text, spec);
+}
+
+}  // namespace rbsim::tlm
