@@ -22,7 +22,7 @@ endif()
 
 include(cmake/Warnings.cmake)
 include(cmake/Dependencies.cmake)
-include(cmake/TechConfigs.cmake)
+include(cmake/EmbedConfigs.cmake)
 
 add_subdirectory(models)
 if(RBSIM_FUZZ)

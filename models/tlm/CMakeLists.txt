@@ -1,18 +1,10 @@
 # SystemC TLM-2.0 model of the intersection processor (Fig. 7; the subdivision unit of
 # Fig. 8 in subdivision/, the stacks with their off-chip swap in stacks/), the session that
 # runs it, and its trace engine for the renderer (chip_engine).
-# configs/arch/*.yaml are compiled in, so a run finds its architecture from any cwd.
-file(GLOB RBSIM_ARCH_YAMLS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/configs/arch/*.yaml)
-list(SORT RBSIM_ARCH_YAMLS)
-set(RBSIM_ARCH_ENTRIES "")
-foreach(yaml ${RBSIM_ARCH_YAMLS})
-  get_filename_component(arch_name ${yaml} NAME_WE)
-  file(READ ${yaml} arch_text)
-  string(APPEND RBSIM_ARCH_ENTRIES "      {\"${arch_name}\", R\"rbsim_arch(${arch_text})rbsim_arch\"},\n")
-endforeach()
-configure_file(arch_configs.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/arch_configs.cpp @ONLY)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${RBSIM_ARCH_YAMLS})
-# configs/tech/*.yaml likewise (arch.tech names one; tech_params.h).
+# configs/arch/*.yaml and configs/tech/*.yaml are compiled in (cmake/EmbedConfigs.cmake), so
+# a run finds its architecture and technology from any cwd.
+rbsim_embed_configs(arch ${CMAKE_CURRENT_SOURCE_DIR}/arch_configs.cpp.in
+  ${CMAKE_CURRENT_BINARY_DIR}/arch_configs.cpp)
 rbsim_embed_tech_configs(${CMAKE_CURRENT_BINARY_DIR}/tech_configs.cpp)
 
 add_library(rbsim_tlm STATIC

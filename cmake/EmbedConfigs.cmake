@@ -1,0 +1,21 @@
+# configs/<kind>/*.yaml compiled into a .cpp (from TEMPLATE, whose @RBSIM_CONFIG_ENTRIES@
+# becomes {name, text} pairs), so a built-in architecture or technology file is found from
+# any working directory. Used by models/tlm (arch and tech) and by the arch fuzz target
+# (which compiles the arch and tech parsers without SystemC).
+function(rbsim_embed_configs kind template out)
+  file(GLOB yamls CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/configs/${kind}/*.yaml)
+  list(SORT yamls)
+  set(RBSIM_CONFIG_ENTRIES "")
+  foreach(yaml ${yamls})
+    get_filename_component(name ${yaml} NAME_WE)
+    file(READ ${yaml} text)
+    string(APPEND RBSIM_CONFIG_ENTRIES "      {\"${name}\", R\"rbsim_config(${text})rbsim_config\"},\n")
+  endforeach()
+  configure_file(${template} ${out} @ONLY)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${yamls})
+endfunction()
+
+# configs/tech/*.yaml as tech_configs.cpp (builtin_tech_configs(), tlm/tech_params.h).
+function(rbsim_embed_tech_configs out)
+  rbsim_embed_configs(tech ${PROJECT_SOURCE_DIR}/models/tlm/tech_configs.cpp.in ${out})
+endfunction()
