@@ -1,5 +1,6 @@
 #include "tlm/tech_params.h"
 
+#include <cmath>
 #include <map>
 #include <set>
 #include <string>

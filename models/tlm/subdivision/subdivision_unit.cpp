@@ -304,12 +304,10 @@ void SubdivisionUnit::test_quad(SubdivisionRequest& r, sc_core::sc_time& delay) 
 
 void SubdivisionUnit::lane_test(std::size_t lane, const RationalPatch& patch,
                                 const RayBoxTester& tester, sc_core::sc_time& delay,
-                                RayBoxHit& hit, sc_core::sc_time* boxed,
-                                const sc_core::sc_time* ray_box_free) {
+                                RayBoxHit& hit, sc_core::sc_time* boxed) {
   BoxRequest b{&patch};
   sim::transport(to_box[lane % to_box.size()], b, delay);
   if (boxed) *boxed = delay;
-  if (ray_box_free) delay = std::max(delay, *ray_box_free);
   RayBoxRequest rb{&b.box, &tester};
   sim::transport(to_ray_box[lane % to_ray_box.size()], rb, delay);
   assign_hit(hit, rb.hit);

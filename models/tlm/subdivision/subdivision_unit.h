@@ -89,11 +89,10 @@ class SubdivisionUnit : public sc_core::sc_module, public sim::DirectTarget {
   void test_quad(SubdivisionRequest& r, sc_core::sc_time& delay);
   void sort(SortRequest& s, sc_core::sc_time& delay);
   // Box unit then ray-box unit of `lane` (units lane mod N, lane mod M) on `patch` into
-  // `hit` (LT: their latency added to `delay`; `boxed`, when given, receives `delay`
-  // between the two; the ray-box test starts no earlier than `ray_box_free`, when given).
+  // `hit` (their latency added to `delay`; `boxed`, when given, receives `delay` between
+  // the two).
   void lane_test(std::size_t lane, const RationalPatch& patch, const RayBoxTester& tester,
-                 sc_core::sc_time& delay, RayBoxHit& hit, sc_core::sc_time* boxed = nullptr,
-                 const sc_core::sc_time* ray_box_free = nullptr);
+                 sc_core::sc_time& delay, RayBoxHit& hit, sc_core::sc_time* boxed = nullptr);
 
   InitiatorSocket to_bisect_u;
   InitiatorSocket to_bisect_v0;
