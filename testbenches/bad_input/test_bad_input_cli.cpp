@@ -526,10 +526,14 @@ TEST_F(Signals, KillLeavesARecognisableTemporaryTheNextRunRemoves) {
 
 TEST_F(Signals, WorkersDieWithTheirParentAndTheNextRunSweepsItsFolder) {
   // The test becomes the workers' parent once rbsim dies (a subreaper), so it can see how
-  // they ended: killed by the death signal, not by SIGPIPE or a normal exit tiles later.
+  // they ended: killed by the death signal, not by a normal exit tiles later. A worker
+  // writing its tile at that moment may die of SIGPIPE first: the kernel closes a dying
+  // process's files before it sends the children their death signal (do_exit:
+  // exit_files, then exit_notify), so that is dying with the parent too.
   ASSERT_EQ(::prctl(PR_SET_CHILD_SUBREAPER, 1), 0);
   std::string text = kTinyRun;
-  text.replace(text.find("width: 16, height: 16"), 21, "width: 256, height: 256");
+  // Seconds of work for two workers (256x256 took 0.6 s: it could end before the kill).
+  text.replace(text.find("width: 16, height: 16"), 21, "width: 1024, height: 1024");
   text.replace(text.find("model: golden"), 13, "model: lt, tile_size: 8");
   write("run.yaml", text);
   const pid_t pid = spawn("run run.yaml --jobs 2 --no-html --no-progress --out out");
@@ -541,7 +545,7 @@ TEST_F(Signals, WorkersDieWithTheirParentAndTheNextRunSweepsItsFolder) {
   int workers = 0;
   for (pid_t child; (child = ::waitpid(-1, &status, 0)) > 0;) {
     ++workers;
-    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)
+    EXPECT_TRUE(WIFSIGNALED(status) && (WTERMSIG(status) == SIGKILL || WTERMSIG(status) == SIGPIPE))
         << "worker " << child << " status " << status;
   }
   ::prctl(PR_SET_CHILD_SUBREAPER, 0);
