@@ -286,8 +286,7 @@ const std::string& default_run_config_text() {
   return text;
 }
 
-RunConfig parse_run_config(const std::string& text, const std::string& source,
-                           const std::vector<std::string>& sets) {
+RunConfig read_run_files(const std::string& text, const std::string& source) {
   RunConfig config;
   config.source = source;
   config.name = source == "<default>" ? "default" : fs::path(source).stem().string();
@@ -301,19 +300,23 @@ RunConfig parse_run_config(const std::string& text, const std::string& source,
   }
   loader.apply(text, source);
   // Camera problems name the last place that set a camera key: a --set, else the file.
-  std::string camera_where = loader.camera_where.empty() ? source : loader.camera_where;
+  config.camera_where = loader.camera_where.empty() ? source : loader.camera_where;
+  return config;
+}
+
+RunConfig with_run_sets(RunConfig config, const std::vector<std::string>& sets) {
   for (const std::string& s : sets) {
     settings_registry().apply_assignment(config.settings, s);
-    if (s.rfind("camera.", 0) == 0) camera_where = "--set " + s;
+    if (s.rfind("camera.", 0) == 0) config.camera_where = "--set " + s;
   }
   if (config.scene.patches.empty()) {
-    throw InputError(source, "no scene: give `scene: FILE` or `shapes: [...]`");
+    throw InputError(config.source, "no scene: give `scene: FILE` or `shapes: [...]`");
   }
   bind_materials(config);
   const CameraSettings& cam = config.settings.camera;
   const std::uint64_t pixels = static_cast<std::uint64_t>(cam.width) * cam.height;
   if (pixels > limit(LimitId::frame_pixels)) {
-    throw InputError(camera_where,
+    throw InputError(config.camera_where,
                      limit_problem(LimitId::frame_pixels,
                                    fmt::format("camera: a {} x {} frame", cam.width, cam.height),
                                    pixels));
@@ -321,9 +324,14 @@ RunConfig parse_run_config(const std::string& text, const std::string& source,
   try {
     Camera camera(cam);  // fail at load time, before any output exists
   } catch (const std::invalid_argument& e) {
-    throw InputError(camera_where, e.what());
+    throw InputError(config.camera_where, e.what());
   }
   return config;
+}
+
+RunConfig parse_run_config(const std::string& text, const std::string& source,
+                           const std::vector<std::string>& sets) {
+  return with_run_sets(read_run_files(text, source), sets);
 }
 
 void fit_run_to_chip(RunConfig& config, const ChipLimits& limits) {

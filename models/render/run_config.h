@@ -67,6 +67,8 @@ struct RunConfig {
   ChipLimits limits;
   // No `lights:` given: the renderer adds a headlight (a point light at the camera).
   bool headlight = false;
+  // Where a camera key was last set (a file line or "--set camera.…"): camera errors name it.
+  std::string camera_where;
 };
 
 // Splits the scene's patches to the chip's register limits (chip_fit.h) and rebinds the
@@ -83,6 +85,12 @@ const std::string& default_run_config_text();
 // `sets` are --set KEY=VALUE assignments applied last.
 RunConfig parse_run_config(const std::string& text, const std::string& source,
                            const std::vector<std::string>& sets = {});
+// parse_run_config in two steps, for a caller that applies many sets to one text (the
+// sweep planner): the files alone, then the sets and the checks of the whole (a scene, the
+// frame-pixel limit, the camera). parse_run_config(t, s, sets) ==
+// with_run_sets(read_run_files(t, s), sets).
+RunConfig read_run_files(const std::string& text, const std::string& source);
+RunConfig with_run_sets(RunConfig config, const std::vector<std::string>& sets);
 RunConfig load_run_config(const std::string& path, const std::vector<std::string>& sets = {});
 
 // The fully resolved config (every key with its value); parse_run_config accepts it back

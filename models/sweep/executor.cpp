@@ -1,6 +1,7 @@
 #include "sweep/executor.h"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -9,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -33,6 +35,56 @@ double seconds_since(Clock::time_point t) {
 std::atomic<int> g_signals{0};
 
 void on_stop_signal(int) { g_signals.fetch_add(1); }
+
+// SIGCHLD wakes the local runner at once when a point ends (points of 0.1 s are common:
+// a 10 ms polling sleep added 5 % to a sweep's wall time). The handler writes a byte to a
+// pipe the runner polls, so an exit between waitpid and poll is not missed.
+int g_child_pipe[2] = {-1, -1};
+
+void on_child_signal(int) {
+  const int saved = errno;
+  const char byte = 0;
+  [[maybe_unused]] const ssize_t n = ::write(g_child_pipe[1], &byte, 1);  // full: already awake
+  errno = saved;
+}
+
+class ChildWakeup {
+ public:
+  ChildWakeup() {
+    if (g_child_pipe[0] < 0 && ::pipe2(g_child_pipe, O_CLOEXEC | O_NONBLOCK) != 0) {
+      g_child_pipe[0] = g_child_pipe[1] = -1;
+      return;  // no pipe: wait() sleeps instead
+    }
+    struct sigaction sa;
+    std::memset(&sa, 0, sizeof(sa));
+    sa.sa_handler = on_child_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART | SA_NOCLDSTOP;
+    installed_ = ::sigaction(SIGCHLD, &sa, &old_) == 0;
+  }
+  ~ChildWakeup() {
+    if (installed_) ::sigaction(SIGCHLD, &old_, nullptr);
+  }
+  ChildWakeup(const ChildWakeup&) = delete;
+  ChildWakeup& operator=(const ChildWakeup&) = delete;
+
+  // Until a child may have ended, a signal arrived or `max_seconds` passed.
+  void wait(double max_seconds) const {
+    if (!installed_) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(std::min(max_seconds, 0.01)));
+      return;
+    }
+    pollfd fd{g_child_pipe[0], POLLIN, 0};
+    ::poll(&fd, 1, static_cast<int>(max_seconds * 1000));
+    char drain[64];
+    while (::read(g_child_pipe[0], drain, sizeof(drain)) > 0) {
+    }
+  }
+
+ private:
+  bool installed_ = false;
+  struct sigaction old_ {};
+};
 
 // A point waits this long after SIGTERM (finishing its tile, writing a partial frame)
 // before it is killed.
@@ -197,6 +249,7 @@ std::atomic<int>& sweep_stop_signals() { return g_signals; }
 bool run_local(const std::vector<Job>& jobs, const PointRunner& runner, int parallel,
                ProgressLine* progress) {
   parallel = std::max(1, parallel);
+  const ChildWakeup wakeup;
   std::vector<Child> running;
   std::size_t next = 0;
   Counts counts;
@@ -287,7 +340,8 @@ bool run_local(const std::vector<Job>& jobs, const PointRunner& runner, int para
     }
     counts.running = static_cast<int>(running.size());
     if (progress != nullptr) progress->update(counts, eta(), reaped && next >= jobs.size() && running.empty());
-    if (!reaped) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    // Bounded, for --point-timeout, the kill grace and the progress line.
+    if (!reaped) wakeup.wait(0.2);
   }
   if (progress != nullptr) progress->finish();
   return !stopping;

@@ -108,7 +108,7 @@ class Resolver {
     sets.insert(sets.end(), extra.begin(), extra.end());
     for (const std::string& e : extra) invalid += "\n" + e;
     try {
-      RunConfig config = parse_run_config(text, sweep_.base_source, sets);
+      RunConfig config = with_run_sets(run_files(text), sets);
       config.arch_sets.insert(config.arch_sets.end(), arch_sets.begin(), arch_sets.end());
       if (!arch.empty()) config.arch = arch;
       // As `rbsim run` does: the point's scene is split to its chip's registers first.
@@ -162,8 +162,17 @@ class Resolver {
     return scenes_[a.value] = std::string(out.c_str()) + "\n";
   }
 
+  // The run config files read once per text (the base's, or with a point's `scene`): a
+  // point applies its sets to a copy.
+  const RunConfig& run_files(const std::string& text) {
+    const auto it = files_.find(text);
+    if (it != files_.end()) return it->second;
+    return files_.emplace(text, read_run_files(text, sweep_.base_source)).first->second;
+  }
+
   const SweepFile& sweep_;
   std::vector<std::string> axes_;
+  std::map<std::string, RunConfig> files_;
   RunConfig base_;
   std::set<std::string> checked_;
   std::map<std::string, std::string> scenes_;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <map>
+#include <mutex>
 #include <set>
 #include <string>
 
@@ -105,10 +106,32 @@ TechParams parse_tech(const std::string& yaml_text, const std::string& source_na
   return t;
 }
 
+namespace {
+
+// Every arch parse loads its tech file (arch.tech): parsed once per (source, text) in a
+// process, as a sweep's planning parses the arch of each point.
+TechParams parse_tech_once(const std::string& text, const std::string& source_name) {
+  static std::mutex mutex;
+  static std::map<std::string, TechParams> kept;
+  const std::string key = source_name + '\0' + text;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    const auto it = kept.find(key);
+    if (it != kept.end()) return it->second;
+  }
+  TechParams t = parse_tech(text, source_name);  // errors are not kept
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (kept.size() >= 64) kept.clear();
+  kept.emplace(key, t);
+  return t;
+}
+
+}  // namespace
+
 TechParams load_tech(const std::string& spec) {
   if (!is_file_spec(spec)) {
     if (const std::string* text = builtin_tech_text(spec))
-      return parse_tech(*text, "configs/tech/" + spec + ".yaml");
+      return parse_tech_once(*text, "configs/tech/" + spec + ".yaml");
     std::string names;
     for (const auto& [n, text] : builtin_tech_configs()) names += (names.empty() ? "" : ", ") + n;
     throw ArchError(spec + ": unknown technology (built in: " + names + "; or a tech YAML file)");
@@ -119,7 +142,7 @@ TechParams load_tech(const std::string& spec) {
   } catch (const InputError& e) {
     throw ArchError(e.what());
   }
-  return parse_tech(text, spec);
+  return parse_tech_once(text, spec);
 }
 
 }  // namespace rbsim::tlm

@@ -2,6 +2,7 @@
 // the architecture resolution behind --arch / --set arch.KEY=VALUE. Each TEST that
 // elaborates builds one session (gtest_discover_tests runs each test in its own process).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
@@ -282,6 +283,27 @@ TEST(ArchResolve, EveryKeyHasAMeaningAndAcceptsItsDefault) {
     // The parser reads every key of the table (an override with its default changes nothing).
     EXPECT_EQ(to_json(resolve_arch("baseline", {k.key + "=" + k.default_value})), baseline) << k.key;
   }
+}
+
+TEST(ArchResolve, KeptResultsFollowTheFileTextAndErrorsRepeat) {
+  // resolve_arch keeps its results (the sweep planner resolves every point): a file edited
+  // between two calls resolves to its new text, and a bad override fails every time.
+  const fs::path dir = fs::temp_directory_path() / ("rbsim-arch-memo-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string file = (dir / "a.yaml").string();
+  const auto write = [&](const std::string& text) {
+    std::ofstream out(file, std::ios::trunc);
+    out << text;
+  };
+  write("name: first\nclock_mhz: 20\n");
+  EXPECT_DOUBLE_EQ(resolve_arch(file).clock_mhz, 20);
+  EXPECT_DOUBLE_EQ(resolve_arch(file, {"clock_mhz=30"}).clock_mhz, 30);
+  write("name: second\nclock_mhz: 25\n");
+  EXPECT_EQ(resolve_arch(file).name, "second");
+  EXPECT_DOUBLE_EQ(resolve_arch(file).clock_mhz, 25);
+  EXPECT_DOUBLE_EQ(resolve_arch(file, {"clock_mhz=30"}).clock_mhz, 30);
+  for (int i = 0; i < 2; ++i) EXPECT_THROW(resolve_arch(file, {"clock_mhz=-1"}), ArchError) << i;
+  fs::remove_all(dir);
 }
 
 TEST(ArchResolve, ReadmeDocumentsEveryKey) {
