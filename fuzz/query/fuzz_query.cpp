@@ -68,7 +68,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   rbsim::Scene scene;
   scene.add_shape(rbsim::ShapeKind::patch, {patch});
   rbsim::IntersectParams params;
-  params.max_depth = 8 + in.u8() % 5;
+  // Depth 3..8: a ray through a degenerate patch visits up to 4^depth boxes, and at depth
+  // 12 that held the target below 60 exec/s (the stress suite goes deeper on real patches).
+  params.max_depth = 3 + in.u8() % 6;
   rbsim::RayCounters counters;
   const rbsim::SceneHit hit = rbsim::intersect_scene(scene, ray, params, counters);
   if (hit.hit && !(std::isfinite(hit.t) && std::isfinite(hit.u) && std::isfinite(hit.v)))
