@@ -7,15 +7,6 @@
 
 namespace rbsim {
 
-const char* to_string(RayKind kind) {
-  switch (kind) {
-    case RayKind::primary: return "primary";
-    case RayKind::shadow: return "shadow";
-    case RayKind::reflection: return "reflection";
-  }
-  return "?";
-}
-
 GoldenEngine::GoldenEngine(const Scene& scene, const IntersectParams& params,
                            const QueryOptions& options)
     : scene_(scene), params_(params), options_(options) {}

@@ -16,6 +16,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "golden/enum_names.h"
 #include "golden/intersect.h"
 #include "scene/query.h"
 #include "golden/ray.h"
@@ -24,7 +25,9 @@
 namespace rbsim {
 
 enum class RayKind { primary, shadow, reflection };
-const char* to_string(RayKind kind);
+inline constexpr EnumName<RayKind> kRayKindNames[] = {
+    {"primary", RayKind::primary}, {"shadow", RayKind::shadow}, {"reflection", RayKind::reflection}};
+inline const char* to_string(RayKind kind) { return name_of(kRayKindNames, kind); }
 
 struct RayQuery {
   Ray ray;

@@ -61,25 +61,6 @@ std::int64_t saturate128(i128 r) {
 
 }  // namespace
 
-const char* to_string(NumberFormat format) {
-  switch (format) {
-    case NumberFormat::fp64: return "fp64";
-    case NumberFormat::fp32: return "fp32";
-    case NumberFormat::fixed: return "fixed";
-  }
-  return "?";
-}
-
-const char* to_string(FactorRemedy remedy) {
-  switch (remedy) {
-    case FactorRemedy::none: return "none";
-    case FactorRemedy::stage_division: return "stage_division";
-    case FactorRemedy::unit_knots: return "unit_knots";
-    case FactorRemedy::both: return "both";
-  }
-  return "?";
-}
-
 void validate(const ArithFormat& format) {
   if (format.int_bits < 1) {
     throw std::invalid_argument("arith.int_bits: " + std::to_string(format.int_bits) +

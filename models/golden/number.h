@@ -14,6 +14,8 @@
 #include <limits>
 #include <string>
 
+#include "golden/enum_names.h"
+
 namespace rbsim {
 
 enum class NumberFormat { fp64, fp32, fixed };
@@ -40,8 +42,15 @@ struct ArithFormat {
   FactorRemedy remedy = FactorRemedy::none;
 };
 
-const char* to_string(NumberFormat format);
-const char* to_string(FactorRemedy remedy);
+inline constexpr EnumName<NumberFormat> kNumberFormatNames[] = {
+    {"fp64", NumberFormat::fp64}, {"fp32", NumberFormat::fp32}, {"fixed", NumberFormat::fixed}};
+inline constexpr EnumName<FactorRemedy> kFactorRemedyNames[] = {
+    {"none", FactorRemedy::none},
+    {"stage_division", FactorRemedy::stage_division},
+    {"unit_knots", FactorRemedy::unit_knots},
+    {"both", FactorRemedy::both}};
+inline const char* to_string(NumberFormat format) { return name_of(kNumberFormatNames, format); }
+inline const char* to_string(FactorRemedy remedy) { return name_of(kFactorRemedyNames, remedy); }
 
 // Checks int_bits >= 1, frac_bits >= 1, int_bits + frac_bits <= 52 (exact in a double);
 // throws std::invalid_argument naming the field.

@@ -269,7 +269,7 @@ SettingRegistry make_registry() {
   // Number formats of the bisecting, box and ray-box units (docs/numerics.md).
   r.add(choice_setting<NumberFormat>(
       "arith.format", "datapath number format: fp64 (reference), fp32 or fixed point",
-      {{"fp64", NumberFormat::fp64}, {"fp32", NumberFormat::fp32}, {"fixed", NumberFormat::fixed}},
+      choices_of(kNumberFormatNames),
       [](Settings& s) -> NumberFormat& { return s.intersect.subdivision.arith.format; }));
   r.add(int_setting("arith.int_bits", "fixed point: integer bits (int_bits + frac_bits <= 52)",
                     1, 51, [](Settings& s) -> int& { return s.intersect.subdivision.arith.int_bits; }));
@@ -278,10 +278,7 @@ SettingRegistry make_registry() {
   r.add(choice_setting<FactorRemedy>(
       "arith.remedy",
       "range of the Fig. 6 factors: none (paper), stage_division, unit_knots or both",
-      {{"none", FactorRemedy::none},
-       {"stage_division", FactorRemedy::stage_division},
-       {"unit_knots", FactorRemedy::unit_knots},
-       {"both", FactorRemedy::both}},
+      choices_of(kFactorRemedyNames),
       [](Settings& s) -> FactorRemedy& { return s.intersect.subdivision.arith.remedy; }));
   // Arithmetic skips of the bisecting and box units (subdivide.h).
   r.add(bool_setting("skip.polynomial",

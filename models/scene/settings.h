@@ -10,6 +10,7 @@
 // choice_setting). Listing, YAML output and the scene parser pick it up from there.
 #pragma once
 
+#include <cstddef>
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -17,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "golden/enum_names.h"
 #include "golden/intersect.h"
 #include "golden/patch.h"
 #include "scene/query.h"
@@ -101,6 +103,14 @@ Setting bool_setting(std::string key, std::string description, SettingField<bool
 // the zero vector (directions).
 Setting vec3_setting(std::string key, std::string description, bool nonzero,
                      SettingField<Vec3> field);
+
+// The choices of an enumeration that has a name table (golden/enum_names.h).
+template <class E, std::size_t N>
+std::vector<std::pair<std::string, E>> choices_of(const EnumName<E> (&names)[N]) {
+  std::vector<std::pair<std::string, E>> choices;
+  for (const EnumName<E>& n : names) choices.emplace_back(n.name, n.value);
+  return choices;
+}
 
 // Enumerations: choices map names to values; format writes the name.
 template <class E>

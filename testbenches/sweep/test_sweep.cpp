@@ -7,7 +7,12 @@
 #include <string>
 #include <vector>
 
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
 #include "scene/input_error.h"
+#include "sweep/layout.h"
 #include "sweep/plan.h"
 #include "sweep/results.h"
 #include "sweep/sweep_file.h"
@@ -133,6 +138,32 @@ TEST(SweepPlan, InlineRunConfigErrorsNameTheSweepFilesLines) {
   EXPECT_EQ(error_of("run:\n  shapes: [{sphere: {center: [0, 0, 0], radius: 1}}]\n"
                      "  camera: {width: 8, height: 6}\ngrid: {intersect.max_depth: [4]}\n"),
             "");
+}
+
+// A manifest names each point's kind by the same table as to_string(PointKind), and reads
+// every kind back.
+TEST(SweepLayout, ManifestKeepsEveryPointKind) {
+  SweepFile s;
+  s.path = kHere;
+  SweepPlan plan;
+  for (const auto& n : kPointKindNames) {
+    PlannedPoint p;
+    p.id = std::string("id_") + n.name;
+    p.kind = n.value;
+    plan.points.push_back(p);
+  }
+  plan.reference = plan.points[1];
+  plan.reference_id = plan.reference.id;
+  const nlohmann::json j = manifest_json(plan, s);
+  EXPECT_EQ(j.at("points").at(2).at("kind"), "check_at");
+  const std::string path = std::string(RBSIM_BINARY_DIR) + "/kinds_sweep.json";
+  std::ofstream(path) << j.dump(1);
+  const SweepPlan back = read_manifest(path);
+  ASSERT_EQ(back.points.size(), plan.points.size());
+  for (std::size_t i = 0; i < plan.points.size(); ++i) {
+    EXPECT_EQ(back.points[i].kind, plan.points[i].kind) << plan.points[i].id;
+  }
+  EXPECT_EQ(back.reference.kind, PointKind::reference);
 }
 
 TEST(SweepResults, ParetoFrontKeepsTheNonDominatedAndTies) {

@@ -124,5 +124,33 @@ TEST(ArithKeys, MapToSubdivisionOptions) {
   EXPECT_THROW(r.set(s, "arith.frac_bits", "0"), SettingError);
 }
 
+// One name table per enum serves to_string, the arith.* parser and the YAML writer: every
+// name parses to its value and is written back as that name.
+TEST(ArithKeys, NameTablesServeBothDirections) {
+  const SettingRegistry& r = settings_registry();
+  const Setting* format_key = r.find("arith.format");
+  const Setting* remedy_key = r.find("arith.remedy");
+  ASSERT_NE(format_key, nullptr);
+  ASSERT_NE(remedy_key, nullptr);
+  EXPECT_EQ(format_key->domain, "fp64|fp32|fixed");
+  EXPECT_EQ(remedy_key->domain, "none|stage_division|unit_knots|both");
+  Settings s;
+  for (const auto& n : kNumberFormatNames) {
+    r.set(s, "arith.format", n.name);
+    EXPECT_EQ(s.intersect.subdivision.arith.format, n.value);
+    EXPECT_STREQ(to_string(n.value), n.name);
+    EXPECT_EQ(format_key->format(s), n.name);
+  }
+  for (const auto& n : kFactorRemedyNames) {
+    r.set(s, "arith.remedy", n.name);
+    EXPECT_EQ(s.intersect.subdivision.arith.remedy, n.value);
+    EXPECT_STREQ(to_string(n.value), n.name);
+    EXPECT_EQ(remedy_key->format(s), n.name);
+  }
+  EXPECT_EQ(value_of(kNumberFormatNames, "fp32"), NumberFormat::fp32);
+  EXPECT_FALSE(value_of(kNumberFormatNames, "fp16").has_value());
+  EXPECT_STREQ(to_string(static_cast<NumberFormat>(7)), "?");
+}
+
 }  // namespace
 }  // namespace rbsim
