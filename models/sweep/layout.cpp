@@ -43,9 +43,7 @@ PlannedPoint point_from(const nlohmann::json& j) {
   PlannedPoint p;
   p.id = j.at("id").get<std::string>();
   const std::string kind = j.at("kind").get<std::string>();
-  p.kind = kind == "reference" ? PointKind::reference
-           : kind == "check_at" ? PointKind::check_at
-                                : PointKind::point;
+  p.kind = value_of(kPointKindNames, kind).value_or(PointKind::point);
   p.line = j.at("line").get<int>();
   p.axis_values = j.at("values").get<std::vector<std::string>>();
   p.error = j.at("error").get<std::string>();

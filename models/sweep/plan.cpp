@@ -180,15 +180,6 @@ class Resolver {
 
 }  // namespace
 
-const char* to_string(PointKind kind) {
-  switch (kind) {
-    case PointKind::point: return "point";
-    case PointKind::reference: return "reference";
-    case PointKind::check_at: return "check_at";
-  }
-  return "?";
-}
-
 std::string point_id(const std::string& text) {
   std::uint64_t h = 0xcbf29ce484222325ull;
   for (const unsigned char c : text) {

@@ -8,12 +8,15 @@
 #include <string>
 #include <vector>
 
+#include "golden/enum_names.h"
 #include "sweep/sweep_file.h"
 
 namespace rbsim::sweep {
 
 enum class PointKind { point, reference, check_at };
-const char* to_string(PointKind kind);
+inline constexpr EnumName<PointKind> kPointKindNames[] = {
+    {"point", PointKind::point}, {"reference", PointKind::reference}, {"check_at", PointKind::check_at}};
+inline const char* to_string(PointKind kind) { return name_of(kPointKindNames, kind); }
 
 struct PlannedPoint {
   std::string id;
