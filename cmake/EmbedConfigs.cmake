@@ -19,3 +19,17 @@ endfunction()
 function(rbsim_embed_tech_configs out)
   rbsim_embed_configs(tech ${PROJECT_SOURCE_DIR}/models/tlm/tech_configs.cpp.in ${out})
 endfunction()
+
+# Text files compiled into a .cpp: TEMPLATE configured to OUT with each @VAR@ the text of
+# its FILE (VAR FILE pairs); a changed file reconfigures.
+function(rbsim_embed_files template out)
+  set(pairs ${ARGN})
+  set(files "")
+  while(pairs)
+    list(POP_FRONT pairs var path)
+    file(READ ${path} ${var})
+    list(APPEND files ${path})
+  endwhile()
+  configure_file(${template} ${out} @ONLY)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${files})
+endfunction()

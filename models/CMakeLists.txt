@@ -11,6 +11,17 @@
 #   sweep              design-space sweeps: points as run configs checked by the chip's
 #                      engine (render + tlm), executors, result tables
 #   (cmd/rbsim on top: the executable)
+
+# One library a layer: rbsim_<layer> (alias rbsim::<layer>), included from models/, the
+# house warnings private. SOURCES, then PUBLIC and PRIVATE link libraries.
+function(rbsim_model_library layer)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(rbsim_${layer} STATIC ${ARG_SOURCES})
+  add_library(rbsim::${layer} ALIAS rbsim_${layer})
+  target_include_directories(rbsim_${layer} PUBLIC ${PROJECT_SOURCE_DIR}/models)
+  target_link_libraries(rbsim_${layer} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE} rbsim::warnings)
+endfunction()
+
 add_subdirectory(golden)
 add_subdirectory(datapath)
 add_subdirectory(scene)

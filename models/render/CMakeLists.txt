@@ -2,24 +2,21 @@
 # frame runs (tiles, --jobs workers) and their outputs and reports. Never links SystemC:
 # the chip's engines are registered by the executable (tlm::register_chip_engines).
 # The default run is configs/run/default.yaml, compiled in (rbsim run with no config).
-set(RBSIM_DEFAULT_RUN_YAML ${PROJECT_SOURCE_DIR}/configs/run/default.yaml)
-file(READ ${RBSIM_DEFAULT_RUN_YAML} RBSIM_DEFAULT_RUN_CONFIG)
-configure_file(default_run_config.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_run_config.cpp @ONLY)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${RBSIM_DEFAULT_RUN_YAML})
+rbsim_embed_files(default_run_config.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_run_config.cpp
+  RBSIM_DEFAULT_RUN_CONFIG ${PROJECT_SOURCE_DIR}/configs/run/default.yaml)
 
-add_library(rbsim_render STATIC
-  camera.cpp
-  run_config.cpp
-  renderer.cpp
-  image_io.cpp
-  report.cpp
-  progress.cpp
-  frame_run.cpp
-  ${CMAKE_CURRENT_BINARY_DIR}/default_run_config.cpp)
-add_library(rbsim::render ALIAS rbsim_render)
-target_include_directories(rbsim_render PUBLIC ${PROJECT_SOURCE_DIR}/models)
-target_link_libraries(rbsim_render PUBLIC rbsim::engine rbsim::scene nlohmann_json::nlohmann_json
-  PRIVATE OpenEXR::OpenEXR PNG::PNG yaml-cpp fmt::fmt rbsim::warnings)
+rbsim_model_library(render
+  SOURCES
+    camera.cpp
+    run_config.cpp
+    renderer.cpp
+    image_io.cpp
+    report.cpp
+    progress.cpp
+    frame_run.cpp
+    ${CMAKE_CURRENT_BINARY_DIR}/default_run_config.cpp
+  PUBLIC rbsim::engine rbsim::scene nlohmann_json::nlohmann_json
+  PRIVATE OpenEXR::OpenEXR PNG::PNG yaml-cpp fmt::fmt)
 # report.html is made by the script in the source tree (rbsim run finds python3 at run
 # time; RBSIM_REPORT_SCRIPT overrides the path).
 target_compile_definitions(rbsim_render PRIVATE

@@ -1,23 +1,22 @@
 # Scene description, settings, ray files, CAD readers and the host BVH with the scene
 # query: the input side of every command, and the host software in front of the chip.
-add_library(rbsim_scene STATIC
-  input_error.cpp
-  resource_limits.cpp
-  yaml_input.cpp
-  settings.cpp
-  bvh.cpp
-  scene.cpp
-  query.cpp
-  trim.cpp
-  chip_fit.cpp
-  rays_csv.cpp
-  output_file.cpp
-  obj_reader.cpp
-  iges_reader.cpp
-  cad_reader.cpp)
-add_library(rbsim::scene ALIAS rbsim_scene)
-target_include_directories(rbsim_scene PUBLIC ${PROJECT_SOURCE_DIR}/models)
-target_link_libraries(rbsim_scene PUBLIC rbsim::golden yaml-cpp fmt::fmt PRIVATE rbsim::warnings)
+rbsim_model_library(scene
+  SOURCES
+    input_error.cpp
+    resource_limits.cpp
+    yaml_input.cpp
+    settings.cpp
+    bvh.cpp
+    scene.cpp
+    query.cpp
+    trim.cpp
+    chip_fit.cpp
+    rays_csv.cpp
+    output_file.cpp
+    obj_reader.cpp
+    iges_reader.cpp
+    cad_reader.cpp
+  PUBLIC rbsim::golden yaml-cpp fmt::fmt)
 if(RBSIM_OCCT)
   # The toolkits of cmake/Dependencies.cmake: STEP/IGES translation, B-rep topology, NURBS
   # conversion and curve sampling (TKPrim, TKBO, TKBool: the tests build small solids).
