@@ -26,23 +26,10 @@ const sc_core::sc_time kPeriod(50.0, sc_core::SC_NS);
 
 // Off-chip memory with latency 10 cycles and 4 bytes per cycle: a burst of B bytes costs
 // 10 + ceil(B / 4) cycles.
-OffchipMemoryParams memory_params() {
-  OffchipMemoryParams m;
-  m.size_bytes = 1 << 16;
-  m.latency_cycles = 10;
-  m.bytes_per_cycle = 4;
-  return m;
-}
+const OffchipMemoryParams kMemory{1 << 16, 10, 4};
 
-StackParams stack_params(int onchip, int block, int high, int low, std::int64_t base) {
-  StackParams s;
-  s.onchip_entries = onchip;
-  s.block_entries = block;
-  s.high_watermark = high;
-  s.low_watermark = low;
-  s.offchip_base = base;
-  return s;
-}
+// The stacks below are StackParams{onchip_entries, block_entries, high_watermark,
+// low_watermark, offchip_base}.
 
 struct StackBench : sc_core::sc_module {
   OffchipMemory memory;
@@ -51,7 +38,7 @@ struct StackBench : sc_core::sc_module {
   StackBench(sc_core::sc_module_name name, const StackParams& cp_params,
              const StackParams& path_params)
       : sc_core::sc_module(name),
-        memory("memory", memory_params(), kPeriod),
+        memory("memory", kMemory, kPeriod),
         cp("cp", cp_params, kPeriod),
         path("path", path_params, kPeriod) {
     cp.memory.bind(memory.socket);
@@ -214,7 +201,7 @@ void expect_same_bits(const RationalPatch& a, const RationalPatch& b) {
 // pushes 5, 7 and 9 each find 4 entries on chip and spill the bottom 2 (24 bytes,
 // 10 + 6 = 16 cycles); popping all 10 misses at 6, 4 and 2 and fills 2 each time.
 TEST(PathStack, DemandSpillAndFillCountsBytesAndStalls) {
-  auto bench = elaborate(stack_params(2, 1, 2, 0, 0), stack_params(4, 2, 4, 0, 4096));
+  auto bench = elaborate(StackParams{2, 1, 2, 0, 0}, StackParams{4, 2, 4, 0, 4096});
   PathStack& s = bench->path;
   s.configure(4, 12, kFp64);
   ASSERT_EQ(s.entry_bytes(), 12u);
@@ -259,7 +246,7 @@ TEST(PathStack, DemandSpillAndFillCountsBytesAndStalls) {
 // onchip 4, block 2, high 4, low 2: push 6 spills (1, 2) once; popping 4 leaves one entry
 // on chip, below the low watermark, so the block (1, 2) is prefetched and no pop misses.
 TEST(PathStack, LowWatermarkPrefetchAvoidsMisses) {
-  auto bench = elaborate(stack_params(2, 1, 2, 0, 0), stack_params(4, 2, 4, 2, 4096));
+  auto bench = elaborate(StackParams{2, 1, 2, 0, 0}, StackParams{4, 2, 4, 2, 4096});
   PathStack& s = bench->path;
   s.configure(4, 12, kFp64);
   sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
@@ -283,7 +270,7 @@ TEST(PathStack, LowWatermarkPrefetchAvoidsMisses) {
 // AT: popping 4 prefetches the block (1, 2) in the background; once it has landed, reading
 // its entries costs no stall (it once cost a wrapped sc_time difference, ~1e17 cycles).
 TEST(PathStack, AtPrefetchThatHasLandedCostsNoStall) {
-  auto bench = elaborate(stack_params(2, 1, 2, 0, 0), stack_params(4, 2, 4, 2, 4096));
+  auto bench = elaborate(StackParams{2, 1, 2, 0, 0}, StackParams{4, 2, 4, 2, 4096});
   PathStack& s = bench->path;
   s.set_timing(TimingMode::at);
   s.configure(4, 12, kFp64);
@@ -303,7 +290,7 @@ TEST(PathStack, AtPrefetchThatHasLandedCostsNoStall) {
 // onchip 2, block 1, high 2: pushes 3, 4 and 5 spill one 778-byte bicubic entry with
 // factors each (10 + ceil(778 / 4) = 205 cycles); the patches come back bit for bit.
 TEST(ControlPointStack, PatchesRoundTripBitExactThroughOffchipMemory) {
-  auto bench = elaborate(stack_params(2, 1, 2, 0, 0), stack_params(4, 2, 4, 0, 32768));
+  auto bench = elaborate(StackParams{2, 1, 2, 0, 0}, StackParams{4, 2, 4, 0, 32768});
   ControlPointStack& s = bench->cp;
   const RationalPatch root = numbered_patch(0, 4, 4, true);
   s.configure(root, true, kFp64);
@@ -339,7 +326,7 @@ TEST(ControlPointStack, PatchesRoundTripBitExactThroughOffchipMemory) {
 // the slots of popped entries reused (a path entry writes all its bytes; the cp test below
 // covers an entry with an unused tail).
 TEST(PathStack, InPlaceSlotsAreThePushAndTopOfTheSameEntries) {
-  auto bench = elaborate(stack_params(2, 1, 2, 0, 0), stack_params(4, 2, 4, 0, 4096));
+  auto bench = elaborate(StackParams{2, 1, 2, 0, 0}, StackParams{4, 2, 4, 0, 4096});
   PathStack& s = bench->path;
   s.configure(4, 12, kFp64);
   sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
@@ -367,7 +354,7 @@ TEST(PathStack, InPlaceSlotsAreThePushAndTopOfTheSameEntries) {
 // The on-chip buffer only grows: a reset keeps its bytes, and entries of a new, larger size
 // still go off chip and come back whole.
 TEST(PathStack, ResetAndLargerEntriesReuseTheBuffer) {
-  auto bench = elaborate(stack_params(2, 1, 2, 0, 0), stack_params(4, 2, 4, 0, 4096));
+  auto bench = elaborate(StackParams{2, 1, 2, 0, 0}, StackParams{4, 2, 4, 0, 4096});
   PathStack& s = bench->path;
   s.configure(4, 12, kFp64);
   sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
@@ -387,7 +374,7 @@ TEST(PathStack, ResetAndLargerEntriesReuseTheBuffer) {
 }
 
 TEST(ControlPointStack, InPlaceEncodingIsTheEncodingWithItsZeroTail) {
-  auto bench = elaborate(stack_params(2, 1, 2, 0, 0), stack_params(4, 2, 4, 0, 32768));
+  auto bench = elaborate(StackParams{2, 1, 2, 0, 0}, StackParams{4, 2, 4, 0, 32768});
   ControlPointStack& s = bench->cp;
   s.configure(numbered_patch(0, 3, 5, false), false, kFp64);
   sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
@@ -408,7 +395,7 @@ TEST(ControlPointStack, InPlaceEncodingIsTheEncodingWithItsZeroTail) {
 }
 
 TEST(ControlPointStack, SmallerSubpatchFitsAndLargerIsRejected) {
-  auto bench = elaborate(stack_params(2, 1, 2, 0, 0), stack_params(4, 2, 4, 0, 32768));
+  auto bench = elaborate(StackParams{2, 1, 2, 0, 0}, StackParams{4, 2, 4, 0, 32768});
   ControlPointStack& s = bench->cp;
   s.configure(numbered_patch(0, 3, 5, false), false, kFp64);
   sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
@@ -433,8 +420,8 @@ TEST(ControlPointStack, SmallerSubpatchFitsAndLargerIsRejected) {
 
 TEST(OffchipMemory, BurstOutsideTheMemoryIsAnError) {
   // The path stack's region starts 12 bytes before the end: its first spill overflows.
-  auto bench = elaborate(stack_params(2, 1, 2, 0, 0),
-                         stack_params(1, 1, 1, 0, (1 << 16) - 12));
+  auto bench = elaborate(StackParams{2, 1, 2, 0, 0},
+                         StackParams{1, 1, 1, 0, (1 << 16) - 12});
   PathStack& s = bench->path;
   s.configure(4, 12, kFp64);
   sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
