@@ -361,6 +361,13 @@ void Group::reset() {
   for (Stat* s : stats_) s->reset();
 }
 
+TransferCounts::TransferCounts(Group& group, const TransferText& text)
+    : reads_(group, "reads", "count", text.reads),
+      writes_(group, "writes", "count", text.writes),
+      bytes_read_(group, "bytes_read", "byte", text.bytes_read),
+      bytes_written_(group, "bytes_written", "byte", text.bytes_written),
+      busy_cycles_(group, "busy_cycles", "cycle", text.busy_cycles) {}
+
 ArithCounts::ArithCounts(Group& group)
     : overflows_(group, "arith_overflows", "count",
                  "number-format overflows (fp32 inf, fixed saturation) in this unit's kernels"),

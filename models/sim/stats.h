@@ -254,4 +254,34 @@ class ArithCounts {
   bool on_ = true;
 };
 
+// The transfers of a bus or memory port as five counts of its group (reads, writes,
+// bytes_read, bytes_written, busy_cycles, in that order), each with its description.
+struct TransferText {
+  const char* reads;
+  const char* writes;
+  const char* bytes_read;
+  const char* bytes_written;
+  const char* busy_cycles;
+};
+class TransferCounts {
+ public:
+  TransferCounts(Group& group, const TransferText& text);
+  void read(std::int64_t bytes) {
+    ++reads_;
+    bytes_read_ += bytes;
+  }
+  void write(std::int64_t bytes) {
+    ++writes_;
+    bytes_written_ += bytes;
+  }
+  void busy(std::int64_t cycles) { busy_cycles_ += cycles; }
+
+ private:
+  Scalar reads_;
+  Scalar writes_;
+  Scalar bytes_read_;
+  Scalar bytes_written_;
+  Scalar busy_cycles_;
+};
+
 }  // namespace rbsim::sim::stats

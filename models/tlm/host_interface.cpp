@@ -86,31 +86,23 @@ void HostInterface::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_t
     } else {
       std::memcpy(regs_.data() + address, trans.get_data_ptr(), n);
     }
-    ++writes_;
-    bytes_written_ += static_cast<std::int64_t>(n);
+    transfers_.write(static_cast<std::int64_t>(n));
   } else if (trans.is_read()) {
     std::memcpy(trans.get_data_ptr(), regs_.data() + address, n);
-    ++reads_;
-    bytes_read_ += static_cast<std::int64_t>(n);
+    transfers_.read(static_cast<std::int64_t>(n));
   } else {
     trans.set_response_status(::tlm::TLM_COMMAND_ERROR_RESPONSE);
     return;
   }
   const std::int64_t cycles = access_cycles(static_cast<std::int64_t>(n));
-  busy_cycles_ += cycles;
+  transfers_.busy(cycles);
   if (banks() > 1) {
     // Several units share the bus in either mode: each access waits for its own time
     // (LT too: the units' local times run apart within a quantum) and the bus serves
     // them in time order, ties by bank.
     delay = arbitrate(bank, cycles, delay);
-  } else if (mode_ == TimingMode::at) {
-    // One bus for every unit's bank: an access starts when the previous one ends.
-    const sc_core::sc_time now = sc_core::sc_time_stamp();
-    const sc_core::sc_time start = std::max(now + delay, bus_free_);
-    bus_free_ = start + clock_period_ * static_cast<double>(cycles);
-    delay = bus_free_ - now;
   } else {
-    delay += clock_period_ * static_cast<double>(cycles);
+    bus_.serve(clock_period_ * static_cast<double>(cycles), delay);
   }
   trans.set_response_status(::tlm::TLM_OK_RESPONSE);
 }
@@ -131,10 +123,8 @@ sc_core::sc_time HostInterface::arbitrate(std::uint64_t bank, std::int64_t cycle
     for (BusRequest* r : pending_) (r->delta < now_delta ? round : later).push_back(r);
     std::stable_sort(round.begin(), round.end(),
                      [](const BusRequest* a, const BusRequest* b) { return a->bank < b->bank; });
-    const sc_core::sc_time now = sc_core::sc_time_stamp();
     for (BusRequest* r : round) {
-      bus_free_ = std::max(now, bus_free_) + clock_period_ * static_cast<double>(r->cycles);
-      r->end = bus_free_;
+      r->end = bus_.grant(clock_period_ * static_cast<double>(r->cycles));
       r->granted = true;
     }
     pending_ = std::move(later);

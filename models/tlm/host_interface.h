@@ -18,6 +18,7 @@
 #include "tlm/arch_params.h"
 #include "golden/patch.h"
 #include "golden/ray.h"
+#include "sim/serial_port.h"
 #include "sim/stats.h"
 
 namespace rbsim::tlm {
@@ -93,7 +94,7 @@ class HostInterface : public sc_core::sc_module, public ChipRegistersIf {
   int banks() const { return static_cast<int>(start_.size()); }
   // The units share one host bus, so their accesses serialise (several banks: in LT too,
   // at the cost of two kernel waits per access; one bank: LT annotates the access).
-  void set_timing(TimingMode mode) { mode_ = mode; }
+  void set_timing(TimingMode mode) { bus_.set_timing(mode); }
   const sim::stats::Group& stats() const { return stats_; }
 
  private:
@@ -112,8 +113,7 @@ class HostInterface : public sc_core::sc_module, public ChipRegistersIf {
   std::vector<std::uint8_t> regs_;
   std::vector<char> start_;
   std::vector<char> cone_valid_;  // CONTROL bit 1 of each bank's last start
-  TimingMode mode_ = TimingMode::lt;
-  sc_core::sc_time bus_free_;  // AT: when the bus finishes its last access
+  sim::SerialPort bus_;  // one bus for every unit's bank
   // Several banks: the bus is granted to the requests of one evaluation phase in bank
   // order, not in the order SystemC happens to run the units' threads (which follows the
   // kernel's event-queue history, so a frame's cycles would depend on earlier batches and
@@ -132,11 +132,10 @@ class HostInterface : public sc_core::sc_module, public ChipRegistersIf {
   std::vector<std::vector<std::vector<std::uint8_t>>> cache_;
 
   sim::stats::Group stats_;
-  sim::stats::Scalar reads_{stats_, "reads", "count", "host read transactions"};
-  sim::stats::Scalar writes_{stats_, "writes", "count", "host write transactions"};
-  sim::stats::Scalar bytes_read_{stats_, "bytes_read", "byte", "bytes the host read"};
-  sim::stats::Scalar bytes_written_{stats_, "bytes_written", "byte", "bytes the host wrote"};
-  sim::stats::Scalar busy_cycles_{stats_, "busy_cycles", "cycle", "bus cycles of host accesses"};
+  sim::stats::TransferCounts transfers_{
+      stats_,
+      {"host read transactions", "host write transactions", "bytes the host read",
+       "bytes the host wrote", "bus cycles of host accesses"}};
   sim::stats::Scalar errors_{stats_, "errors", "count", "accesses outside the map or read-only"};
   // Only with a patch cache (the default's statistics stay as they were).
   std::optional<sim::stats::Scalar> cache_hits_, cache_misses_;

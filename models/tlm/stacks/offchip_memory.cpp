@@ -54,22 +54,13 @@ void OffchipMemory::b_transport(int /*initiator*/, ::tlm::tlm_generic_payload& t
     at += n;
   }
   if (trans.is_read()) {
-    ++reads_;
-    bytes_read_ += static_cast<std::int64_t>(length);
+    transfers_.read(static_cast<std::int64_t>(length));
   } else {
-    ++writes_;
-    bytes_written_ += static_cast<std::int64_t>(length);
+    transfers_.write(static_cast<std::int64_t>(length));
   }
   const std::int64_t cycles = burst_cycles(static_cast<std::int64_t>(length));
-  busy_cycles_ += cycles;
-  if (mode_ == TimingMode::at) {
-    const sc_core::sc_time now = sc_core::sc_time_stamp();
-    const sc_core::sc_time start = std::max(now + delay, port_free_);
-    port_free_ = start + clock_period_ * static_cast<double>(cycles);
-    delay = port_free_ - now;
-  } else {
-    delay += clock_period_ * static_cast<double>(cycles);
-  }
+  transfers_.busy(cycles);
+  port_.serve(clock_period_ * static_cast<double>(cycles), delay);
   trans.set_response_status(::tlm::TLM_OK_RESPONSE);
 }
 

@@ -14,6 +14,7 @@
 #include <tlm_utils/multi_passthrough_target_socket.h>
 
 #include "tlm/arch_params.h"
+#include "sim/serial_port.h"
 #include "sim/stats.h"
 
 namespace rbsim::tlm {
@@ -31,7 +32,7 @@ class OffchipMemory : public sc_core::sc_module {
   const sim::stats::Group& stats() const { return stats_; }
   // AT: one memory port, so bursts of both stacks serialise and a background spill delays
   // the next fill; `delay` comes back as the burst's completion relative to now.
-  void set_timing(TimingMode mode) { mode_ = mode; }
+  void set_timing(TimingMode mode) { port_.set_timing(mode); }
 
  private:
   void b_transport(int initiator, ::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
@@ -42,15 +43,12 @@ class OffchipMemory : public sc_core::sc_module {
   // first write; bytes never written read as zeros (timing does not depend on either).
   static constexpr std::uint64_t kPageBytes = 4096;
   std::unordered_map<std::uint64_t, std::unique_ptr<std::uint8_t[]>> pages_;
-  TimingMode mode_ = TimingMode::lt;
-  sc_core::sc_time port_free_;  // AT: end of the last burst
+  sim::SerialPort port_;  // one port: the bursts of both stacks serialise (AT)
 
   sim::stats::Group stats_;
-  sim::stats::Scalar reads_{stats_, "reads", "count", "read bursts"};
-  sim::stats::Scalar writes_{stats_, "writes", "count", "write bursts"};
-  sim::stats::Scalar bytes_read_{stats_, "bytes_read", "byte", "bytes read"};
-  sim::stats::Scalar bytes_written_{stats_, "bytes_written", "byte", "bytes written"};
-  sim::stats::Scalar busy_cycles_{stats_, "busy_cycles", "cycle", "cycles spent in bursts"};
+  sim::stats::TransferCounts transfers_{
+      stats_,
+      {"read bursts", "write bursts", "bytes read", "bytes written", "cycles spent in bursts"}};
 };
 
 }  // namespace rbsim::tlm
