@@ -1,5 +1,5 @@
-// Shared by the whole-chip testbenches (test_chip.cpp, test_at.cpp): the source dir, a
-// pinhole ray grid and the bit-for-bit comparison with the golden scene query.
+// Shared by the whole-chip testbenches (test_chip.cpp, test_at.cpp, test_sharing.cpp):
+// the source dir, temp output folders, a pinhole ray grid and the bit-for-bit comparison with the golden scene query.
 #pragma once
 
 #include <sys/wait.h>
@@ -7,11 +7,14 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "scene/chip_fit.h"
 #include "tlm/chip_session.h"
@@ -24,6 +27,17 @@ inline std::string source_dir() { return RBSIM_SOURCE_DIR; }
 
 inline ArchParams arch(const std::string& name) {
   return load_arch_params(source_dir() + "/configs/arch/" + name + ".yaml");
+}
+
+// A run's output folder in the temp dir, one per test process.
+inline std::filesystem::path temp_dir(const std::string& tag) {
+  return std::filesystem::temp_directory_path() /
+         ("rbsim_chip_" + tag + "_" + std::to_string(::getpid()));
+}
+
+inline nlohmann::json read_json(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  return nlohmann::json::parse(in);
 }
 
 using rbsim::tlm::grid_rays;  // ray_grid.h, shared with bench/bench_chip

@@ -1,7 +1,8 @@
 // AT mode and several intersection units against the golden model: every ray's hit
 // bit-identical in both timing modes with N = 1, 2, 4 units, LT timed as AT on the same
 // rays (each TEST elaborates once; the LT reference runs in a forked child), and the busy
-// traces (JSON with one track per unit, VCD with one var per unit).
+// traces (JSON with one track per unit, VCD with one var per unit). The plain
+// several-unit runs are rows of test_chip.cpp's Architectures.
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -27,7 +28,9 @@ namespace {
 
 using testing::expect_golden;
 using testing::grid_rays;
+using testing::read_json;
 using testing::source_dir;
+using testing::temp_dir;
 using testing::text_from_child;
 
 
@@ -91,8 +94,7 @@ TEST(AtChip, SphereSmallStackSpillsBitIdenticalAndLtWithinOnePercent) {
   params.path_length = 2;
   const ArchParams a = arch("small_stack", 1);
   const auto lt = cycles_in_child(patches, rays, params, a, TimingMode::lt);
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("rbsim_at_sphere_" + std::to_string(::getpid()));
+  const auto dir = temp_dir("at_sphere");
   const auto at = run_chip(patches, rays, params, a, TimingMode::at, dir.string());
   EXPECT_GT(expect_golden(patches, rays, params, at), 30);
   // AT's background bursts only start work earlier; LT waits for every burst.
@@ -101,37 +103,9 @@ TEST(AtChip, SphereSmallStackSpillsBitIdenticalAndLtWithinOnePercent) {
   std::int64_t sum_at = 0;
   for (const ChipRayResult& r : at) sum_at += static_cast<std::int64_t>(r.cycles);
   EXPECT_LT(static_cast<double>(lt_more), 0.01 * static_cast<double>(sum_at));
-  std::ifstream in(dir / "stats.json");
-  const auto stats = nlohmann::json::parse(in);
+  const auto stats = read_json(dir / "stats.json");
   EXPECT_GT(stats["top.control_point_stack"]["spilled_entries"]["value"].get<std::int64_t>(), 0);
   std::filesystem::remove_all(dir);
-}
-
-TEST(AtChip, TwoUnitsSmallStackBitIdentical) {
-  const std::vector<RationalPatch> patches = make_sphere(Vec3(0.5, -0.25, 1.0), 1.5);
-  const std::vector<Ray> rays = grid_rays(patches, 9, 7);  // odd: units get unequal shares
-  IntersectParams params;
-  params.path_length = 2;
-  const auto chip = run_chip(patches, rays, params, arch("small_stack", 2), TimingMode::at, "");
-  EXPECT_GT(expect_golden(patches, rays, params, chip), 20);
-}
-
-TEST(LtChip, TwoUnitsSmallStackBitIdentical) {
-  const std::vector<RationalPatch> patches = make_sphere(Vec3(0.5, -0.25, 1.0), 1.5);
-  const std::vector<Ray> rays = grid_rays(patches, 9, 7);
-  IntersectParams params;
-  params.path_length = 2;
-  const auto chip = run_chip(patches, rays, params, arch("small_stack", 2), TimingMode::lt, "");
-  EXPECT_GT(expect_golden(patches, rays, params, chip), 20);
-}
-
-TEST(LtChip, FourUnitsTeapotBitIdentical) {
-  const std::vector<RationalPatch> patches = teapot();
-  const std::vector<Ray> rays = grid_rays(patches, 12, 9);
-  IntersectParams params;
-  params.max_depth = 9;
-  const auto chip = run_chip(patches, rays, params, arch("baseline", 4), TimingMode::lt, "");
-  EXPECT_GT(expect_golden(patches, rays, params, chip), 15);
 }
 
 TEST(AtChip, FourUnitsTeapotBitIdenticalWithTraces) {
@@ -139,8 +113,7 @@ TEST(AtChip, FourUnitsTeapotBitIdenticalWithTraces) {
   const std::vector<Ray> rays = grid_rays(patches, 12, 9);
   IntersectParams params;
   params.max_depth = 9;
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("rbsim_at_trace_" + std::to_string(::getpid()));
+  const auto dir = temp_dir("at_trace");
   std::filesystem::create_directories(dir);
   ArchParams a = arch("baseline", 4);
   a.trace.json_path = (dir / "trace.json").string();
@@ -151,8 +124,7 @@ TEST(AtChip, FourUnitsTeapotBitIdenticalWithTraces) {
 
   // Per intersection unit: 3 bisecting units, 4 box units, 4 ray-box units, the sorter.
   constexpr int kUnitsPerIntersectionUnit = 12;
-  std::ifstream in(dir / "trace.json");
-  const auto trace = nlohmann::json::parse(in);
+  const auto trace = read_json(dir / "trace.json");
   std::set<std::string> named, busy;
   std::set<int> pids;
   for (const auto& e : trace["traceEvents"]) {

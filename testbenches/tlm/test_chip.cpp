@@ -1,11 +1,14 @@
-// The whole chip in LT mode against the golden model: every ray's hit (t, u, v, patch,
-// normal) bit-identical to the golden scene query, and the counters equal. Each TEST
-// calls run_chip once (one elaboration per process).
+// The whole chip against the golden model: every ray's hit (t, u, v, patch, normal)
+// bit-identical to the golden scene query, and the counters equal; LT, but for the
+// Architectures rows of several units, run in both modes. Each TEST calls run_chip once
+// (one elaboration per process).
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -25,18 +28,10 @@ namespace {
 using testing::arch;
 using testing::expect_golden;
 using testing::grid_rays;
+using testing::read_json;
 using testing::source_dir;
+using testing::temp_dir;
 
-
-nlohmann::json read_json(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  return nlohmann::json::parse(in);
-}
-
-std::filesystem::path temp_dir(const std::string& tag) {
-  return std::filesystem::temp_directory_path() /
-         ("rbsim_chip_" + tag + "_" + std::to_string(::getpid()));
-}
 
 TEST(Chip, TeapotBaselineIsBitIdenticalToGolden) {
   const std::vector<RationalPatch> patches = teapot();
@@ -131,28 +126,76 @@ TEST(Chip, PostponedDivisionFactorsSpillAndStayBitIdentical) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(Chip, ClassicOsloArchitectureWithClassicArithmetic) {
-  const std::vector<RationalPatch> patches = make_sphere(Vec3(0.0), 1.0);
-  const std::vector<Ray> rays = grid_rays(patches, 6, 6);
-  IntersectParams params;
-  params.subdivision.oslo = OsloVariant::classic;
-  const auto chip = run_chip(patches, rays, params, arch("classic_oslo"), TimingMode::lt, "");
-  EXPECT_GT(expect_golden(patches, rays, params, chip), 10);
+// A whole-chip run compared bit for bit with the golden query, as one row of a
+// parameterised test (each test process elaborates once).
+struct GoldenCase {
+  const char* name;  // the test's name suffix
+  std::vector<RationalPatch> (*patches)();
+  int grid_width, grid_height;  // rays (grid_rays)
+  IntersectParams (*params)();
+  const char* arch;  // configs/arch/<arch>.yaml
+  int units;
+  TimingMode mode;
+  int min_hits;  // the rays hit more often than this
+};
+
+// gtest prints a parameter in the ctest name: the row's name, not its bytes.
+void PrintTo(const GoldenCase& c, std::ostream* os) { *os << c.name; }
+
+std::string golden_case_name(const ::testing::TestParamInfo<GoldenCase>& info) {
+  return info.param.name;
 }
 
-TEST(Chip, ParallelAlgorithmArchitectureIsBitIdentical) {
-  // Table 1's parallel algorithm (k parallel CUs): different timing, the same arithmetic.
-  const std::vector<RationalPatch> patches = teapot();
-  const std::vector<Ray> rays = grid_rays(patches, 4, 3);
-  IntersectParams params;
-  params.max_depth = 8;
-  const auto chip =
-      run_chip(patches, rays, params, arch("parallel_parallel"), TimingMode::lt, "");
-  expect_golden(patches, rays, params, chip);
-  std::uint64_t total = 0;
-  for (const auto& r : chip) total += r.cycles;
-  EXPECT_GT(total, 0u);
+void expect_golden_case(const GoldenCase& c) {
+  const std::vector<RationalPatch> patches = c.patches();
+  const std::vector<Ray> rays = grid_rays(patches, c.grid_width, c.grid_height);
+  const IntersectParams params = c.params();
+  ArchParams a = arch(c.arch);
+  a.intersection_units = c.units;
+  const std::vector<ChipRayResult> chip = run_chip(patches, rays, params, a, c.mode, "");
+  EXPECT_GT(expect_golden(patches, rays, params, chip), c.min_hits);
+  std::uint64_t cycles = 0;
+  for (const ChipRayResult& r : chip) cycles += r.cycles;
+  EXPECT_GT(cycles, 0u);
 }
+
+std::vector<RationalPatch> unit_sphere() { return make_sphere(Vec3(0.0), 1.0); }
+std::vector<RationalPatch> offset_sphere() { return make_sphere(Vec3(0.5, -0.25, 1.0), 1.5); }
+IntersectParams classic_arithmetic() {
+  IntersectParams p;
+  p.subdivision.oslo = OsloVariant::classic;
+  return p;
+}
+IntersectParams short_paths() {  // more control-point pushes: a small stack spills
+  IntersectParams p;
+  p.path_length = 2;
+  return p;
+}
+IntersectParams max_depth(int depth) {
+  IntersectParams p;
+  p.max_depth = depth;
+  return p;
+}
+
+// Other architectures time differently (Table 1's parallel algorithm: k parallel CUs),
+// several units share the host bus and the off-chip memory (the 9 x 7 grid is odd, so they
+// get unequal shares), in either timing mode: the same hits.
+class Architectures : public ::testing::TestWithParam<GoldenCase> {};
+TEST_P(Architectures, BitIdentical) { expect_golden_case(GetParam()); }
+INSTANTIATE_TEST_SUITE_P(
+    Chip, Architectures,
+    ::testing::Values(
+        GoldenCase{"ClassicOsloWithClassicArithmetic", unit_sphere, 6, 6, classic_arithmetic,
+                   "classic_oslo", 1, TimingMode::lt, 10},
+        GoldenCase{"ParallelAlgorithm", teapot, 4, 3, [] { return max_depth(8); },
+                   "parallel_parallel", 1, TimingMode::lt, 0},
+        GoldenCase{"TwoUnitsSmallStackAt", offset_sphere, 9, 7, short_paths, "small_stack", 2,
+                   TimingMode::at, 20},
+        GoldenCase{"TwoUnitsSmallStackLt", offset_sphere, 9, 7, short_paths, "small_stack", 2,
+                   TimingMode::lt, 20},
+        GoldenCase{"FourUnitsTeapotLt", teapot, 12, 9, [] { return max_depth(9); }, "baseline",
+                   4, TimingMode::lt, 15}),
+    golden_case_name);
 
 TEST(Chip, UnsupportedRunsAreRefusedBeforeElaboration) {
   IntersectParams recursive;

@@ -37,8 +37,7 @@ struct ChipRun {
 ChipRun run_in_child(const std::vector<RationalPatch>& patches, const std::vector<Ray>& rays,
                  const IntersectParams& params, const ArchParams& a, TimingMode mode) {
   const std::string text = text_from_child([&] {
-    const auto dir = std::filesystem::temp_directory_path() /
-                     ("rbsim_sharing_" + std::to_string(::getpid()));
+    const auto dir = testing::temp_dir("sharing");
     const auto chip = run_chip(patches, rays, params, a, mode, dir.string());
     nlohmann::json j;
     j["hits"] = expect_golden(patches, rays, params, chip);
@@ -46,8 +45,7 @@ ChipRun run_in_child(const std::vector<RationalPatch>& patches, const std::vecto
     std::uint64_t cycles = 0;
     for (const ChipRayResult& r : chip) cycles += r.cycles;
     j["cycles"] = cycles;
-    std::ifstream in(dir / "stats.json");
-    j["stats"] = nlohmann::json::parse(in);
+    j["stats"] = testing::read_json(dir / "stats.json");
     std::filesystem::remove_all(dir);
     return j.dump();
   });
