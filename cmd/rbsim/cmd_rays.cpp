@@ -236,14 +236,12 @@ void add_rays_command(CLI::App& app, std::function<int()>& run) {
   sub->add_option("--model", options->model,
                   "golden (untimed), lt or at (the SystemC chip; adds cycles and stack columns)")
       ->check(CLI::IsMember({"golden", "lt", "at"}));
-  sub->add_option("--arch", options->arch,
-                  "architecture: a built-in name (baseline, small_stack, ...) or an arch YAML "
-                  "file (default baseline)");
+  add_arch_options(*sub, options->arch,
+                   "architecture: a built-in name (baseline, small_stack, ...) or an arch YAML "
+                   "file (default baseline)",
+                   options->sets);
   sub->add_option("--stats", options->stats,
                   "write stats.json, stats.txt and config.resolved.yaml to DIR");
-  sub->add_option("--set", options->sets,
-                  "override a setting KEY=VALUE or an architecture key arch.KEY=VALUE "
-                  "(repeatable)");
   sub->add_flag("--force", options->force, "replace --out even if it is not an rbsim output");
   sub->add_flag("--list-keys", options->list_keys, "list every setting with its default");
   sub->add_flag("--list-arch-keys", options->list_arch_keys,

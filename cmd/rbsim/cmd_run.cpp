@@ -158,16 +158,12 @@ void add_run_command(CLI::App& app, std::function<int()>& run) {
   auto options = std::make_shared<RunOptions>();
   CLI::App* sub = app.add_subcommand("run", "Render a frame and write the run folder");
   sub->add_option("config", options->config, "run config YAML (default: the embedded scene)");
-  sub->add_option("--arch", options->arch, "architecture: a name or an arch YAML file");
-  sub->add_option("--set", options->sets,
-                  "override a setting KEY=VALUE or an architecture key arch.KEY=VALUE "
-                  "(repeatable)");
+  add_arch_options(*sub, options->arch, "architecture: a name or an arch YAML file", options->sets);
   sub->add_option("--out", options->out, "run folder (default out/<config name>/)");
   sub->add_option("--jobs", options->jobs,
                   "worker processes taking tiles as they finish, and threads for the EXR (default 1)")
       ->check(CLI::Range(1, 256));
-  sub->add_flag("--no-html", options->no_html, "do not make report.html");
-  sub->add_flag("--no-progress", options->no_progress, "no progress output on stderr");
+  add_report_flags(*sub, options->no_html, options->no_progress);
   sub->add_flag("--force", options->force, "overwrite an existing run folder");
   sub->add_flag("--list-keys", options->list_keys,
                 "list every setting (key, type, default, range, meaning) and exit");

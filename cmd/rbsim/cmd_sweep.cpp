@@ -213,8 +213,7 @@ void add_sweep_command(CLI::App& app, std::function<int()>& run) {
   sub->add_option("--max-array", o->max_array,
                   "slurm: at most N array tasks, points dealt round robin (default: MaxArraySize)")
       ->check(CLI::Range(1, 1000000));
-  sub->add_flag("--no-progress", o->no_progress, "no progress output on stderr");
-  sub->add_flag("--no-html", o->no_html, "do not make report.html");
+  add_report_flags(*sub, o->no_html, o->no_progress);
   sub->add_option("--run-task", o->run_task, "(internal) run one Slurm array task of submission folder SWEEP")
       ->group("");
   sub->callback([o, &run] {

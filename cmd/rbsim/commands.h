@@ -3,6 +3,8 @@
 #pragma once
 
 #include <functional>
+#include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -12,6 +14,20 @@ namespace rbsim::cmd {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitBadInput = 2;
+
+// --arch ARCH and --set KEY=VALUE of the commands that configure the chip (run, rays).
+inline void add_arch_options(CLI::App& sub, std::string& arch, const std::string& arch_help,
+                             std::vector<std::string>& sets) {
+  sub.add_option("--arch", arch, arch_help);
+  sub.add_option("--set", sets,
+                 "override a setting KEY=VALUE or an architecture key arch.KEY=VALUE "
+                 "(repeatable)");
+}
+// The report page and progress switches of the commands that write a folder (run, sweep).
+inline void add_report_flags(CLI::App& sub, bool& no_html, bool& no_progress) {
+  sub.add_flag("--no-html", no_html, "do not make report.html");
+  sub.add_flag("--no-progress", no_progress, "no progress output on stderr");
+}
 
 // Registers `rays`: batch ray queries against a scene (see README).
 void add_rays_command(CLI::App& app, std::function<int()>& run);
