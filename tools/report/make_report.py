@@ -331,11 +331,16 @@ def main():
     if len(sys.argv) == 4 and sys.argv[2] == "--summary-png":
         summary_png(sys.argv[1], sys.argv[3])
         return 0
-    if len(sys.argv) != 2:
-        print("usage: make_report.py RUN_DIR [--summary-png OUT.png]", file=sys.stderr)
+    return page_main(sys.argv, "make_report.py RUN_DIR [--summary-png OUT.png]", build)
+
+
+def page_main(argv, usage, build_page):
+    """The scripts' command line: FOLDER, whose report.html build_page(FOLDER) makes; exit
+    2 with the usage line otherwise."""
+    if len(argv) != 2:
+        print(f"usage: {usage}", file=sys.stderr)
         return 2
-    run_dir = sys.argv[1]
-    write_page(run_dir, build(run_dir))
+    write_page(argv[1], build_page(argv[1]))
     return 0
 
 

@@ -19,7 +19,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from make_report import html_page, img, note, np, plt, png_of, write_page  # noqa: E402  (exits 3 without matplotlib)
+from make_report import html_page, img, note, np, page_main, plt, png_of  # noqa: E402  (exits 3 without matplotlib)
 
 METRICS_SHOWN = ["cycles", "cycles_per_ray", "area_mm2", "energy_uj", "image_rmse", "wall_s"]
 
@@ -195,12 +195,8 @@ def build(sweep_dir):
 
 
 def main():
-    if len(sys.argv) != 2:
-        print("usage: make_sweep_report.py SWEEP_DIR", file=sys.stderr)
-        return 2
-    sweep_dir = sys.argv[1]
-    write_page(sweep_dir, build(sweep_dir))
-    return 0
+    return page_main(sys.argv, "make_sweep_report.py SWEEP_DIR", build)
+
 
 if __name__ == "__main__":
     sys.exit(main())
