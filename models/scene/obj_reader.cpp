@@ -66,11 +66,16 @@ struct ParmVector {
 };
 
 // One `surf ... end` block with the attribute state in force at its `surf`.
-struct SurfBlock {
-  int line = 0;
+// The free-form state that `cstype` and `deg` set for the surf and curv2 blocks after them.
+struct FreeForm {
   Basis basis = Basis::none;
   bool rational = false;
   int deg_u = -1, deg_v = -1;
+};
+
+struct SurfBlock {
+  int line = 0;
+  FreeForm form;  // in force at the block
   double s0 = 0, s1 = 0, t0 = 0, t1 = 0;
   std::vector<Token> vertices;       // control vertex references as written
   std::vector<long long> indices;    // 1-based absolute (negatives already resolved)
@@ -192,9 +197,9 @@ class ObjReader {
       if (st.size() != i + 1) fail(line, "cstype: expected [rat] bezier|bspline");
       const std::string& type = st[i].text;
       if (type == "bezier") {
-        basis_ = Basis::bezier;
+        form_.basis = Basis::bezier;
       } else if (type == "bspline") {
-        basis_ = Basis::bspline;
+        form_.basis = Basis::bspline;
       } else if (type == "bmatrix" || type == "cardinal" || type == "taylor") {
         fail(st[i].line, fmt::format("cstype {}: unsupported (only bezier and bspline convert "
                                      "to rational B-spline patches)",
@@ -202,11 +207,11 @@ class ObjReader {
       } else {
         fail(st[i].line, fmt::format("cstype: unknown type '{}'", type));
       }
-      rational_ = rational;
+      form_.rational = rational;
     } else if (key == "deg") {
       if (st.size() != 2 && st.size() != 3) fail(line, "deg: expected du [dv]");
-      deg_u_ = small_int(st[1], "deg");
-      deg_v_ = st.size() == 3 ? small_int(st[2], "deg") : -1;
+      form_.deg_u = small_int(st[1], "deg");
+      form_.deg_v = st.size() == 3 ? small_int(st[2], "deg") : -1;
     } else if (key == "surf") {
       surf(st);
     } else if (key == "curv2") {
@@ -232,10 +237,7 @@ class ObjReader {
     }
     SurfBlock s;
     s.line = line;
-    s.basis = basis_;
-    s.rational = rational_;
-    s.deg_u = deg_u_;
-    s.deg_v = deg_v_;
+    s.form = form_;
     s.s0 = number(st[1], "surf s0");
     s.s1 = number(st[2], "surf s1");
     s.t0 = number(st[3], "surf t0");
@@ -275,9 +277,9 @@ class ObjReader {
     if (st.size() < 3) fail(line, "curv2: expected at least 2 parameter vertices");
     Curve2Block c;
     c.line = line;
-    c.basis = basis_;
-    c.rational = rational_;
-    c.deg = deg_u_;
+    c.basis = form_.basis;
+    c.rational = form_.rational;
+    c.deg = form_.deg_u;
     for (std::size_t k = 1; k < st.size(); ++k) {
       long long index = 0;
       if (!parse_integer(st[k].text, index) || index == 0) {
@@ -365,12 +367,13 @@ class ObjReader {
     }
   }
 
-  // Knot vector of one direction; sets `count` (control points along it).
-  std::vector<double> knots(const SurfBlock& s, const std::optional<ParmVector>& parm, int deg,
-                            char dir, int& count) const {
+  // Knot vector of one direction of a surf or curv2 block (errors without a parm line name
+  // `block_line`); sets `count` (control points along it).
+  std::vector<double> knots(Basis basis, int block_line, const std::optional<ParmVector>& parm,
+                            int deg, char dir, int& count) const {
     const int order = deg + 1;
-    if (s.basis == Basis::bspline) {
-      if (!parm) fail(s.line, fmt::format("surf: bspline needs 'parm {}' (the knot vector)", dir));
+    if (basis == Basis::bspline) {
+      if (!parm) fail(block_line, fmt::format("surf: bspline needs 'parm {}' (the knot vector)", dir));
       count = static_cast<int>(parm->values.size()) - order;
       if (count < order) {
         fail(parm->line, fmt::format("parm {}: {} knots, a degree {} B-spline needs at least {}",
@@ -380,7 +383,7 @@ class ObjReader {
     }
     // Bézier: breakpoints t_1 < ... < t_p of p-1 segments sharing end points.
     const std::vector<double> breaks = parm ? parm->values : std::vector<double>{0.0, 1.0};
-    const int line = parm ? parm->line : s.line;
+    const int line = parm ? parm->line : block_line;
     if (breaks.size() < 2) {
       fail(line, fmt::format("parm {}: a Bezier surface needs at least 2 values", dir));
     }
@@ -416,16 +419,17 @@ class ObjReader {
   }
 
   RationalPatch build(const SurfBlock& s) const {
-    if (s.basis == Basis::none) fail(s.line, "surf: missing cstype (bezier or bspline) before it");
-    if (s.deg_u < 0 || s.deg_v < 0) fail(s.line, "surf: missing 'deg du dv' before it");
-    if (s.deg_u < 1 || s.deg_v < 1) fail(s.line, "surf: degree 0 is not supported (min 1)");
-    if (s.deg_u >= kMaxOrder || s.deg_v >= kMaxOrder) {
-      fail(s.line, fmt::format("surf: degree {} x {} above the maximum {} (order {})", s.deg_u,
-                               s.deg_v, kMaxOrder - 1, kMaxOrder));
+    const FreeForm& form = s.form;
+    if (form.basis == Basis::none) fail(s.line, "surf: missing cstype (bezier or bspline) before it");
+    if (form.deg_u < 0 || form.deg_v < 0) fail(s.line, "surf: missing 'deg du dv' before it");
+    if (form.deg_u < 1 || form.deg_v < 1) fail(s.line, "surf: degree 0 is not supported (min 1)");
+    if (form.deg_u >= kMaxOrder || form.deg_v >= kMaxOrder) {
+      fail(s.line, fmt::format("surf: degree {} x {} above the maximum {} (order {})", form.deg_u,
+                               form.deg_v, kMaxOrder - 1, kMaxOrder));
     }
     int count_u = 0, count_v = 0;
-    std::vector<double> ku = knots(s, s.parm_u, s.deg_u, 'u', count_u);
-    std::vector<double> kv = knots(s, s.parm_v, s.deg_v, 'v', count_v);
+    std::vector<double> ku = knots(form.basis, s.line, s.parm_u, form.deg_u, 'u', count_u);
+    std::vector<double> kv = knots(form.basis, s.line, s.parm_v, form.deg_v, 'v', count_v);
     const std::size_t needed = static_cast<std::size_t>(count_u) * count_v;
     if (needed > limit(LimitId::patch_points)) {
       fail(s.line, limit_problem(LimitId::patch_points,
@@ -434,7 +438,7 @@ class ObjReader {
     if (s.indices.size() != needed) {
       fail(s.line, fmt::format("surf: {} control vertices, degrees {}x{} and the parm vectors "
                                "need {} x {} = {}",
-                               s.indices.size(), s.deg_u, s.deg_v, count_u, count_v, needed));
+                               s.indices.size(), form.deg_u, form.deg_v, count_u, count_v, needed));
     }
     for (std::size_t k = 0; k < s.indices.size(); ++k) {
       if (s.indices[k] > static_cast<long long>(vertices_.size())) {
@@ -449,16 +453,16 @@ class ObjReader {
       for (int i = 0; i < count_u; ++i) {
         const std::size_t k = static_cast<std::size_t>(j) * count_u + i;  // u fastest
         glm::dvec4 p = vertices_[static_cast<std::size_t>(s.indices[k] - 1)];
-        if (!s.rational) p.w = 1.0;  // spec: w is used by rational types only
+        if (!form.rational) p.w = 1.0;  // spec: w is used by rational types only
         net[i][j] = p;
       }
     }
-    const int order_u = s.deg_u + 1, order_v = s.deg_v + 1;
+    const int order_u = form.deg_u + 1, order_v = form.deg_v + 1;
     // Domain check before make_patch: knot vectors are long enough here.
     if (ku.size() == static_cast<std::size_t>(count_u + order_u) &&
         kv.size() == static_cast<std::size_t>(count_v + order_v)) {
-      check_range(s, 'u', s.s0, s.s1, ku[s.deg_u], ku[count_u]);
-      check_range(s, 'v', s.t0, s.t1, kv[s.deg_v], kv[count_v]);
+      check_range(s, 'u', s.s0, s.s1, ku[form.deg_u], ku[count_u]);
+      check_range(s, 'v', s.t0, s.t1, kv[form.deg_v], kv[count_v]);
     }
     try {
       return make_patch(order_u, order_v, std::move(ku), std::move(kv), net);
@@ -510,11 +514,8 @@ class ObjReader {
         if (c.basis == Basis::none || c.deg < 1) {
           fail(c.line, "curv2: needs cstype and deg (degree >= 1) before it");
         }
-        SurfBlock as_surf;  // knots() reads the basis and line only
-        as_surf.basis = c.basis;
-        as_surf.line = c.line;
         int count = 0;
-        const std::vector<double> knots = this->knots(as_surf, c.parm, c.deg, 'u', count);
+        const std::vector<double> knots = this->knots(c.basis, c.line, c.parm, c.deg, 'u', count);
         if (static_cast<int>(c.indices.size()) != count) {
           fail(c.line, fmt::format("curv2: {} vertices, degree {} and its parm need {}",
                                    c.indices.size(), c.deg, count));
@@ -553,9 +554,7 @@ class ObjReader {
 
   std::string source_;
   std::vector<glm::dvec4> vertices_;  // x, y, z, w as written
-  Basis basis_ = Basis::none;
-  bool rational_ = false;
-  int deg_u_ = -1, deg_v_ = -1;
+  FreeForm form_;
   Block block_ = Block::none;
   int block_line_ = 0;
   std::vector<SurfBlock> surfs_;
