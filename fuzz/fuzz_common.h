@@ -23,4 +23,15 @@ inline void check_valid(const std::vector<RationalPatch>& patches) {
   for (const RationalPatch& p : patches) validate(p);
 }
 
+// A target's contract: `parse` (given the input as text) may refuse it only by throwing a
+// Refusal; any other exception escapes to the fuzzer, which reports it.
+template <class Refusal, class Parse>
+int refused_only_by(const std::uint8_t* data, std::size_t size, Parse parse) {
+  try {
+    parse(as_text(data, size));
+  } catch (const Refusal&) {
+  }
+  return 0;
+}
+
 }  // namespace rbsim::fuzz

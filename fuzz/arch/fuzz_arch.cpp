@@ -7,10 +7,7 @@
 #include "fuzz_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string text = rbsim::fuzz::as_text(data, size);
-  try {
+  return rbsim::fuzz::refused_only_by<rbsim::tlm::ArchError>(data, size, [](const std::string& text) {
     (void)rbsim::tlm::parse_arch_params(text, "fuzz.yaml");
-  } catch (const rbsim::tlm::ArchError&) {
-  }
-  return 0;
+  });
 }

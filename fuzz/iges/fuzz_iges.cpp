@@ -8,10 +8,7 @@
 #include "scene/input_error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string text = rbsim::fuzz::as_text(data, size);
-  try {
+  return rbsim::fuzz::refused_only_by<rbsim::InputError>(data, size, [](const std::string& text) {
     rbsim::fuzz::check_valid(rbsim::parse_iges(text, "fuzz.igs").patches);
-  } catch (const rbsim::InputError&) {
-  }
-  return 0;
+  });
 }

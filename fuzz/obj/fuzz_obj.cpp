@@ -9,10 +9,7 @@
 #include "scene/obj_reader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string text = rbsim::fuzz::as_text(data, size);
-  try {
+  return rbsim::fuzz::refused_only_by<rbsim::InputError>(data, size, [](const std::string& text) {
     rbsim::fuzz::check_valid(rbsim::parse_obj(text, "fuzz.obj").patches);
-  } catch (const rbsim::InputError&) {
-  }
-  return 0;
+  });
 }

@@ -11,15 +11,12 @@
 #include "scene/rays_csv.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string text = rbsim::fuzz::as_text(data, size);
-  try {
+  return rbsim::fuzz::refused_only_by<rbsim::InputError>(data, size, [](const std::string& text) {
     for (const rbsim::Ray& r : rbsim::parse_rays_csv(text, "fuzz.csv")) {
       for (int a = 0; a < 3; ++a) {
         if (!std::isfinite(r.origin[a]) || !std::isfinite(r.direction[a])) std::abort();
       }
       if (r.direction == rbsim::Vec3(0.0)) std::abort();
     }
-  } catch (const rbsim::InputError&) {
-  }
-  return 0;
+  });
 }

@@ -25,11 +25,8 @@ const std::string& config_path() {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string text = rbsim::fuzz::as_text(data, size);
-  try {
+  return rbsim::fuzz::refused_only_by<rbsim::InputError>(data, size, [](const std::string& text) {
     const rbsim::RunConfig config = rbsim::parse_run_config(text, config_path());
     (void)rbsim::parse_run_config(rbsim::resolved_config_yaml(config), config_path());
-  } catch (const rbsim::InputError&) {
-  }
-  return 0;
+  });
 }

@@ -8,11 +8,8 @@
 #include "scene/scene.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string text = rbsim::fuzz::as_text(data, size);
-  try {
+  return rbsim::fuzz::refused_only_by<rbsim::InputError>(data, size, [](const std::string& text) {
     rbsim::Settings settings;
     (void)rbsim::parse_scene(text, "fuzz.yaml", &settings);
-  } catch (const rbsim::InputError&) {
-  }
-  return 0;
+  });
 }
