@@ -11,11 +11,7 @@ namespace rbsim {
 namespace {
 
 ArithFormat fixed_format(int int_bits, int frac_bits) {
-  ArithFormat f;
-  f.format = NumberFormat::fixed;
-  f.int_bits = int_bits;
-  f.frac_bits = frac_bits;
-  return f;
+  return ArithFormat{NumberFormat::fixed, int_bits, frac_bits, FactorRemedy::none};
 }
 
 TEST(Fixed, RoundsToNearestEven) {

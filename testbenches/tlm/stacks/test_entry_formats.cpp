@@ -32,11 +32,7 @@ using testing::same_bits;
 using testing::source_dir;
 
 ArithFormat format_of(NumberFormat f, int int_bits = 12, int frac_bits = 40) {
-  ArithFormat a;
-  a.format = f;
-  a.int_bits = int_bits;
-  a.frac_bits = frac_bits;
-  return a;
+  return ArithFormat{f, int_bits, frac_bits, FactorRemedy::none};
 }
 
 TEST(EntryNumbers, BytesFollowTheFormat) {
