@@ -254,6 +254,24 @@ struct Shape {
   std::function<Reference(const Ray&, double diag)> reference;
 };
 
+// What a shape's hits at subdivision depth `depth` are measured against: its box (rays are
+// sampled there; errors are relative to its diagonal), the leaf diagonal and samples of
+// the patch boundaries.
+struct Yardstick {
+  Yardstick(const Shape& shape, int depth)
+      : scene(box_of_all(shape.patches)),
+        size(scene.diagonal()),
+        diag(leaf_diagonal(shape.patches, depth)),
+        boundary(boundary_samples(shape.patches)) {}
+  // Within kBoundaryLeaves leaf diagonals of a patch boundary.
+  bool near_boundary(const Vec3& p) const;
+
+  Box scene;
+  double size;
+  double diag;
+  std::vector<Vec3> boundary;
+};
+
 std::vector<Shape> shapes() {
   const Vec3 sc(0.2, -0.1, 0.3);
   const Vec3 cb(-0.3, 0.2, -1.0), ca(0.2, -0.3, 1.0);
@@ -284,17 +302,18 @@ struct AccuracyStats {
 // (they must still meet the box bound) and are counted.
 constexpr double kBoundaryLeaves = 2.0;
 
+bool Yardstick::near_boundary(const Vec3& p) const {
+  return distance_to(boundary, p) <= kBoundaryLeaves * diag;
+}
+
 class Accuracy : public ::testing::TestWithParam<int> {};
 
 TEST_P(Accuracy, MatchesAnalyticIntersections) {
   const Shape shape = shapes()[static_cast<std::size_t>(GetParam())];
   constexpr int kRays = 4000;
   constexpr int kDepth = 12;
-  const Box scene = box_of_all(shape.patches);
-  const double size = scene.diagonal();
-  const double diag = leaf_diagonal(shape.patches, kDepth);
-  const std::vector<Vec3> boundary = boundary_samples(shape.patches);
-  RaySampler sampler(scene, 11 + static_cast<unsigned>(GetParam()), 0.15);
+  const Yardstick y(shape, kDepth);
+  RaySampler sampler(y.scene, 11 + static_cast<unsigned>(GetParam()), 0.15);
   AccuracyStats st;
   IntersectParams box_params, newton_params;
   box_params.max_depth = newton_params.max_depth = kDepth;
@@ -303,7 +322,7 @@ TEST_P(Accuracy, MatchesAnalyticIntersections) {
   newton_params.leaf = LeafEstimate::newton;
   for (int r = 0; r < kRays; ++r) {
     const Ray ray = sampler.next();
-    const Reference ref = shape.reference(ray, diag);
+    const Reference ref = shape.reference(ray, y.diag);
     ++st.rays;
     if (ref.near_silhouette) {
       ++st.skipped;
@@ -319,8 +338,8 @@ TEST_P(Accuracy, MatchesAnalyticIntersections) {
     ++st.hits;
     const double len = std::sqrt(glm::dot(ray.direction, ray.direction));
     const Vec3 p = ray.at(*ref.t);
-    const double newton_err = std::abs(hn.t - *ref.t) * len / size;
-    if (distance_to(boundary, p) <= kBoundaryLeaves * diag) {
+    const double newton_err = std::abs(hn.t - *ref.t) * len / y.size;
+    if (y.near_boundary(p)) {
       ++st.near_boundary;
       st.boundary_fallbacks += !hn.newton_converged;
     } else {
@@ -333,14 +352,14 @@ TEST_P(Accuracy, MatchesAnalyticIntersections) {
     // (along the ray it grows as 1 / sin of the incidence angle).
     const double sin_angle = std::abs(glm::dot(ray.direction, ref.normal)) / len;
     const double box_err = std::sqrt(glm::dot(ray.at(hb.t) - p, ray.at(hb.t) - p)) * sin_angle;
-    EXPECT_LE(box_err, diag) << shape.name << " ray " << r;
-    st.worst_box = std::max(st.worst_box, box_err / diag);
+    EXPECT_LE(box_err, y.diag) << shape.name << " ray " << r;
+    st.worst_box = std::max(st.worst_box, box_err / y.diag);
   }
   std::printf("%s: rays %d, hits %d, skipped near silhouette %d, newton fallbacks %d, hits "
               "near a patch boundary %d (of which fell back %d), worst newton |dt||d|/size "
               "%.3g, worst box normal error / leaf diagonal %.3g (leaf diagonal %.3g)\n",
               shape.name.c_str(), st.rays, st.hits, st.skipped, st.fallbacks, st.near_boundary,
-              st.boundary_fallbacks, st.worst_newton, st.worst_box, diag);
+              st.boundary_fallbacks, st.worst_newton, st.worst_box, y.diag);
   RecordProperty("skipped", st.skipped);
   RecordProperty("hits", st.hits);
   RecordProperty("near_boundary", st.near_boundary);
@@ -364,11 +383,8 @@ TEST(AccuracyNewtonDomain, BothRulesFindTheTrueHit) {
   const Shape shape = shapes()[0];  // sphere
   constexpr int kRays = 1500;
   constexpr int kDepth = 10;
-  const Box scene = box_of_all(shape.patches);
-  const double size = scene.diagonal();
-  const double diag = leaf_diagonal(shape.patches, kDepth);
-  const std::vector<Vec3> boundary = boundary_samples(shape.patches);
-  RaySampler sampler(scene, 29, 0.15);
+  const Yardstick y(shape, kDepth);
+  RaySampler sampler(y.scene, 29, 0.15);
   IntersectParams root_params, leaf_params;
   root_params.max_depth = leaf_params.max_depth = kDepth;
   root_params.hit = leaf_params.hit = HitPolicy::nearest;
@@ -378,16 +394,16 @@ TEST(AccuracyNewtonDomain, BothRulesFindTheTrueHit) {
   RayCounters root_c, leaf_c;
   for (int r = 0; r < kRays; ++r) {
     const Ray ray = sampler.next();
-    const Reference ref = shape.reference(ray, diag);
+    const Reference ref = shape.reference(ray, y.diag);
     if (ref.near_silhouette || !ref.t) continue;
-    if (distance_to(boundary, ray.at(*ref.t)) <= kBoundaryLeaves * diag) continue;
+    if (y.near_boundary(ray.at(*ref.t))) continue;
     const PatchHit hr = testing::nearest_over(shape.patches, ray, root_params, root_c);
     const PatchHit hl = testing::nearest_over(shape.patches, ray, leaf_params, leaf_c);
     ASSERT_TRUE(hr.hit && hl.hit) << "ray " << r;
     const double len = std::sqrt(glm::dot(ray.direction, ray.direction));
     ++hits;
-    root_off += std::abs(hr.t - *ref.t) * len / size > 1e-9;
-    leaf_off += std::abs(hl.t - *ref.t) * len / size > 1e-9;
+    root_off += std::abs(hr.t - *ref.t) * len / y.size > 1e-9;
+    leaf_off += std::abs(hl.t - *ref.t) * len / y.size > 1e-9;
   }
   std::printf("sphere depth %d: %d hits; |dt||d|/size > 1e-9: leaf rule %d, root rule %d; "
               "newton_fallbacks: leaf rule %lld, root rule %lld\n",
