@@ -2,6 +2,7 @@
 // gets only the ambient term, and tiles give the same pixels whatever their size.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <glm/geometric.hpp>
@@ -20,6 +21,12 @@ Frame render(const RunConfig& c) {
   return render_frame(c, engine);
 }
 
+// The brightest pixel (red channel; the first of equals).
+const PixelSample& brightest(const Frame& f) {
+  return *std::max_element(f.pixels.begin(), f.pixels.end(),
+                           [](const PixelSample& a, const PixelSample& b) { return a.r < b.r; });
+}
+
 TEST(Shading, BrightestPixelOfALitSphereFacesTheLight) {
   const RunConfig c = config_of(R"(
 camera: {position: [0, -6, 0], look_at: [0, 0, 0], up: [0, 0, 1], fov_degrees: 30,
@@ -30,17 +37,13 @@ lights: [{point: {position: [-20, -20, 20]}}]
 shapes: [{sphere: {center: [0, 0, 0], radius: 1}}]
 )");
   const Frame f = render(c);
-  std::size_t best = 0;
-  for (std::size_t i = 0; i < f.pixels.size(); ++i) {
-    if (f.pixels[i].r > f.pixels[best].r) best = i;
-  }
-  const PixelSample& p = f.pixels[best];
+  const PixelSample& p = brightest(f);
   ASSERT_GE(p.patch, 0.0f);
   // Lambert peaks where the normal points at the light (a 40x40 grid resolves ~3°).
   const Vec3 n(p.nx, p.ny, p.nz);
   const Vec3 point = n;  // unit sphere at the origin
   const Vec3 to_light = glm::normalize(Vec3(-20, -20, 20) - point);
-  EXPECT_GT(glm::dot(n, to_light), 0.99) << "pixel " << best << " n " << n.x << " " << n.y << " " << n.z << " r " << p.r << " z " << p.z;
+  EXPECT_GT(glm::dot(n, to_light), 0.99) << "pixel " << &p - f.pixels.data() << " n " << n.x << " " << n.y << " " << n.z << " r " << p.r << " z " << p.z;
   // The unlit back half only has the ambient term (0.05 x the default 0.8 colour).
   int dark = 0;
   for (const PixelSample& s : f.pixels) {
@@ -88,19 +91,17 @@ shapes: [{sphere: {center: [0, 0, 0], radius: 1}}]
   EXPECT_EQ(lights[0].kind, Light::Kind::point);
   EXPECT_EQ(lights[0].position, Vec3(0, -6, 2));
   const Frame f = render(c);
-  std::size_t best = 0;
   int visible = 0, lit_pixels = 0;
-  for (std::size_t i = 0; i < f.pixels.size(); ++i) {
-    if (f.pixels[i].r > f.pixels[best].r) best = i;
-    if (f.pixels[i].patch >= 0.0f) {
+  for (const PixelSample& s : f.pixels) {
+    if (s.patch >= 0.0f) {
       ++visible;
-      lit_pixels += f.pixels[i].r > static_cast<float>(0.05 * 0.8) ? 1 : 0;
+      lit_pixels += s.r > static_cast<float>(0.05 * 0.8) ? 1 : 0;
     }
   }
   EXPECT_GT(visible, 100);
   // All but the silhouette's grazing pixels (normal at 90 degrees to the light) are lit.
   EXPECT_GT(lit_pixels, visible * 95 / 100) << lit_pixels << " of " << visible;
-  const PixelSample& p = f.pixels[best];
+  const PixelSample& p = brightest(f);
   const Vec3 n(p.nx, p.ny, p.nz);
   EXPECT_GT(glm::dot(n, glm::normalize(Vec3(0, -6, 2) - n)), 0.99);
   // Lights given: those, and no headlight.
