@@ -164,6 +164,7 @@ TEST(SweepLayout, ManifestKeepsEveryPointKind) {
     EXPECT_EQ(back.points[i].kind, plan.points[i].kind) << plan.points[i].id;
   }
   EXPECT_EQ(back.reference.kind, PointKind::reference);
+  std::filesystem::remove(path);
 }
 
 TEST(SweepResults, ParetoFrontKeepsTheNonDominatedAndTies) {
