@@ -9,10 +9,9 @@ namespace rbsim::tlm {
 
 BisectingUnit::BisectingUnit(sc_core::sc_module_name name, const BisectingUnitParams& params,
                              sc_core::sc_time clock_period)
-    : sim::Unit(name, clock_period), target("target"), params_(params) {
+    : TargetUnit(name, params, clock_period) {
   // The schedule reports microseconds too (rbsim datapath); the chip times in cycles.
   params_.datapath.clock_mhz = 1e-6 / clock_period.to_seconds();
-  target.bind(*this);
   // Until configured: the arithmetic this unit's CU computes, division not postponed.
   options_.oslo = params_.datapath.unit == datapath::UnitKind::classic ? OsloVariant::classic
                                                                         : OsloVariant::modified;

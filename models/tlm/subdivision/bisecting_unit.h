@@ -16,8 +16,7 @@
 #include "tlm/arch_params.h"
 #include "datapath/schedule.h"
 #include "golden/subdivide.h"
-#include "sim/unit.h"
-#include "sim/direct_target.h"
+#include "sim/target_unit.h"
 
 namespace rbsim::tlm {
 
@@ -38,12 +37,10 @@ struct BisectRequest {
   const KernelPath* known = nullptr;
 };
 
-class BisectingUnit : public sim::Unit, public sim::DirectTarget {
+class BisectingUnit : public sim::TargetUnit<BisectingUnitParams> {
  public:
   BisectingUnit(sc_core::sc_module_name name, const BisectingUnitParams& params,
                 sc_core::sc_time clock_period);
-
-  sim::DirectTargetSocket target;
 
   // Arithmetic of the run. Throws std::invalid_argument when it does not match the
   // hardware: a classic CU computes Fig. 5, the others Fig. 6 (the Bézier fast path runs on
@@ -62,7 +59,6 @@ class BisectingUnit : public sim::Unit, public sim::DirectTarget {
   void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) override;
   void stage_divide(BisectRequest& r, sc_core::sc_time& delay);
 
-  BisectingUnitParams params_;
   SubdivisionOptions options_;
   datapath::BisectionTimer& timer(int order, int coords);
   std::int64_t pick(const datapath::BisectionTiming& t) const;

@@ -5,12 +5,6 @@
 
 namespace rbsim::tlm {
 
-BoxUnit::BoxUnit(sc_core::sc_module_name name, const BoxUnitParams& params,
-                 sc_core::sc_time clock_period)
-    : sim::Unit(name, clock_period), target("target"), params_(params) {
-  target.bind(*this);
-}
-
 void BoxUnit::configure(const ArithFormat& format, bool polynomial) {
   format_ = format;
   polynomial_ = polynomial;

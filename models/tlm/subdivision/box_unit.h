@@ -10,8 +10,7 @@
 
 #include "tlm/arch_params.h"
 #include "golden/box.h"
-#include "sim/unit.h"
-#include "sim/direct_target.h"
+#include "sim/target_unit.h"
 
 namespace rbsim::tlm {
 
@@ -23,11 +22,9 @@ struct BoxRequest {
   std::int64_t cycles = 0;  // out
 };
 
-class BoxUnit : public sim::Unit, public sim::DirectTarget {
+class BoxUnit : public sim::TargetUnit<BoxUnitParams> {
  public:
-  BoxUnit(sc_core::sc_module_name name, const BoxUnitParams& params,
-          sc_core::sc_time clock_period);
-  sim::DirectTargetSocket target;
+  using TargetUnit::TargetUnit;
   // The run's number format and skip.polynomial (box_of(patch, format, polynomial)).
   void configure(const ArithFormat& format, bool polynomial);
   // Whether this patch passes the divider (box_divides).
@@ -40,7 +37,6 @@ class BoxUnit : public sim::Unit, public sim::DirectTarget {
 
  private:
   void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) override;
-  BoxUnitParams params_;
   ArithFormat format_;
   bool polynomial_ = false;
   sim::stats::Scalar points_{stats_, "points", "count", "control points boxed"};

@@ -2,12 +2,6 @@
 
 namespace rbsim::tlm {
 
-RayBoxUnit::RayBoxUnit(sc_core::sc_module_name name, const RayBoxUnitParams& params,
-                       sc_core::sc_time clock_period)
-    : sim::Unit(name, clock_period), target("target"), params_(params) {
-  target.bind(*this);
-}
-
 void RayBoxUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {
   RayBoxRequest& r = sim::request_of<RayBoxRequest>(trans);
   arith_.watch(r.tester->format);  // the ray's tester carries the run's format

@@ -7,8 +7,7 @@
 
 #include "tlm/arch_params.h"
 #include "golden/box.h"
-#include "sim/unit.h"
-#include "sim/direct_target.h"
+#include "sim/target_unit.h"
 
 namespace rbsim::tlm {
 
@@ -29,16 +28,13 @@ inline void assign_hit(RayBoxHit& to, const RayBoxHit& from) {
   to.t_far = from.t_far;
 }
 
-class RayBoxUnit : public sim::Unit, public sim::DirectTarget {
+class RayBoxUnit : public sim::TargetUnit<RayBoxUnitParams> {
  public:
-  RayBoxUnit(sc_core::sc_module_name name, const RayBoxUnitParams& params,
-             sc_core::sc_time clock_period);
-  sim::DirectTargetSocket target;
+  using TargetUnit::TargetUnit;
   std::int64_t cycles() const { return params_.cycles; }
 
  private:
   void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) override;
-  RayBoxUnitParams params_;
   sim::stats::Scalar hits_{stats_, "hits", "count", "boxes the ray enters"};
   sim::stats::ArithCounts arith_{stats_};
 };

@@ -2,12 +2,6 @@
 
 namespace rbsim::tlm {
 
-Sorter::Sorter(sc_core::sc_module_name name, const SorterParams& params,
-               sc_core::sc_time clock_period)
-    : sim::Unit(name, clock_period), target("target"), params_(params) {
-  target.bind(*this);
-}
-
 void Sorter::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {
   SortRequest& r = sim::request_of<SortRequest>(trans);
   r.count = sort_hit_quadrants(r.hits, r.order);

@@ -11,8 +11,7 @@
 #include "tlm/arch_params.h"
 #include "golden/box.h"
 #include "golden/intersect.h"
-#include "sim/unit.h"
-#include "sim/direct_target.h"
+#include "sim/target_unit.h"
 
 namespace rbsim::tlm {
 
@@ -25,15 +24,12 @@ struct SortRequest {
 
 inline constexpr int kSortCompares = 5;
 
-class Sorter : public sim::Unit, public sim::DirectTarget {
+class Sorter : public sim::TargetUnit<SorterParams> {
  public:
-  Sorter(sc_core::sc_module_name name, const SorterParams& params,
-         sc_core::sc_time clock_period);
-  sim::DirectTargetSocket target;
+  using TargetUnit::TargetUnit;
 
  private:
   void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) override;
-  SorterParams params_;
   sim::stats::Scalar sorted_{stats_, "sorted", "count", "hit subpatches ordered"};
 };
 
