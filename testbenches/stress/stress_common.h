@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <functional>
 #include <optional>
+#include <ostream>
 #include <random>
 #include <string>
 #include <thread>
@@ -54,6 +55,10 @@ inline std::vector<FormatCase> stress_formats() {
 inline std::string format_name(const ::testing::TestParamInfo<FormatCase>& info) {
   return info.param.name;
 }
+
+// gtest prints the parameter into the ctest name (gtest_discover_tests): its name, not the
+// object's bytes (pointers, so the names changed from build to build).
+inline void PrintTo(const FormatCase& f, std::ostream* os) { *os << f.name; }
 
 // The fast settings of the hole tests: moderate depth, box leaf estimate, first hit.
 inline Settings fast_settings() {
