@@ -1,6 +1,7 @@
 #include "sweep/layout.h"
 
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -39,11 +40,16 @@ nlohmann::json point_json(const PlannedPoint& p) {
           {"width", p.width},     {"height", p.height},        {"lt", p.lt}};
 }
 
-PlannedPoint point_from(const nlohmann::json& j) {
+PlannedPoint point_from(const nlohmann::json& j, const fs::path& manifest) {
   PlannedPoint p;
   p.id = j.at("id").get<std::string>();
   const std::string kind = j.at("kind").get<std::string>();
-  p.kind = value_of(kPointKindNames, kind).value_or(PointKind::point);
+  const std::optional<PointKind> known = value_of(kPointKindNames, kind);
+  if (!known) {
+    throw InputError(manifest.string(),
+                     fmt::format("malformed sweep manifest: point {}: unknown kind '{}'", p.id, kind));
+  }
+  p.kind = *known;
   p.line = j.at("line").get<int>();
   p.axis_values = j.at("values").get<std::vector<std::string>>();
   p.error = j.at("error").get<std::string>();
@@ -92,9 +98,9 @@ SweepPlan read_manifest(const fs::path& path) {
     }
     plan.axes = j.at("axes").get<std::vector<std::string>>();
     plan.duplicates = j.at("duplicates").get<int>();
-    for (const nlohmann::json& p : j.at("points")) plan.points.push_back(point_from(p));
+    for (const nlohmann::json& p : j.at("points")) plan.points.push_back(point_from(p, path));
     if (!j.at("reference").is_null()) {
-      plan.reference = point_from(j.at("reference"));
+      plan.reference = point_from(j.at("reference"), path);
       plan.reference_id = plan.reference.id;
     }
   } catch (const nlohmann::json::exception& e) {

@@ -164,6 +164,17 @@ TEST(SweepLayout, ManifestKeepsEveryPointKind) {
     EXPECT_EQ(back.points[i].kind, plan.points[i].kind) << plan.points[i].id;
   }
   EXPECT_EQ(back.reference.kind, PointKind::reference);
+  // A kind no rbsim writes is a broken manifest, not silently a plain point.
+  nlohmann::json bad = j;
+  bad["points"][0]["kind"] = "bogus";
+  std::ofstream(path) << bad.dump(1);
+  try {
+    read_manifest(path);
+    ADD_FAILURE() << "an unknown point kind was read";
+  } catch (const rbsim::InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              path + ": malformed sweep manifest: point id_point: unknown kind 'bogus'");
+  }
   std::filesystem::remove(path);
 }
 
