@@ -5,16 +5,15 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <mutex>
 #include <sstream>
 #include <stdexcept>
-#include <unordered_map>
 
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include "scene/input_error.h"
 #include "sim/stats.h"
+#include "tlm/kept_results.h"
 #include "tlm/top.h"
 
 namespace rbsim::tlm {
@@ -177,52 +176,6 @@ std::string arch_source_name(const std::string& spec) {
 
 namespace {
 
-// resolve_arch is a pure function of the arch text and the overrides: `rbsim sweep` plans
-// every point through it (twice: chip_limits, check_chip_engine), each a few YAML parses,
-// so results are kept per (source, text, overrides). Errors are not kept (rethrown anew).
-class ArchMemo {
- public:
-  const ArchParams* find(const std::string& key) {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    const auto it = memo_.find(key);
-    return it == memo_.end() ? nullptr : &it->second;
-  }
-  void keep(std::string key, const ArchParams& params) {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    if (memo_.size() >= kMaxEntries) memo_.clear();  // a bound, not a policy: sweeps reuse few
-    memo_.emplace(std::move(key), params);
-  }
-
- private:
-  static constexpr std::size_t kMaxEntries = 4096;
-  std::mutex mutex_;
-  std::unordered_map<std::string, ArchParams> memo_;
-};
-
-ArchMemo& arch_memo() {
-  static ArchMemo memo;
-  return memo;
-}
-
-ArchParams resolve_arch_text(const std::string& text, const std::string& source,
-                             const std::vector<std::string>& overrides);
-
-}  // namespace
-
-ArchParams resolve_arch(const std::string& spec, const std::vector<std::string>& overrides) {
-  const std::string source = arch_source_name(spec);
-  const std::string text = read_arch_text(spec, source);
-  // '\0' cannot occur in a source name or an override (argv, YAML scalars).
-  std::string key = source + '\0' + text;
-  for (const std::string& o : overrides) key += '\0' + o;
-  if (const ArchParams* kept = arch_memo().find(key)) return *kept;
-  ArchParams params = resolve_arch_text(text, source, overrides);
-  arch_memo().keep(std::move(key), params);
-  return params;
-}
-
-namespace {
-
 ArchParams resolve_arch_text(const std::string& text, const std::string& source,
                              const std::vector<std::string>& overrides) {
   ArchParams params = parse_arch_params(text, source);  // the file's own errors, with lines
@@ -264,6 +217,18 @@ ArchParams resolve_arch_text(const std::string& text, const std::string& source,
 }
 
 }  // namespace
+
+ArchParams resolve_arch(const std::string& spec, const std::vector<std::string>& overrides) {
+  // Kept per (source, text, overrides): the sweep planner resolves every point's arch twice
+  // (chip_limits, check_chip_engine), each a few YAML parses.
+  static KeptResults<ArchParams> kept(4096);
+  const std::string source = arch_source_name(spec);
+  const std::string text = read_arch_text(spec, source);
+  // '\0' cannot occur in a source name or an override (argv, YAML scalars).
+  std::string key = source + '\0' + text;
+  for (const std::string& o : overrides) key += '\0' + o;
+  return kept.get(key, [&] { return resolve_arch_text(text, source, overrides); });
+}
 
 std::string list_keys() {
   std::vector<KeyRow> rows = settings_registry().rows();

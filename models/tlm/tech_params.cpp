@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <map>
-#include <mutex>
 #include <set>
 #include <string>
 
@@ -11,6 +10,7 @@
 #include "scene/input_error.h"
 #include "scene/settings.h"
 #include "scene/yaml_input.h"
+#include "tlm/kept_results.h"
 
 namespace rbsim::tlm {
 
@@ -108,22 +108,11 @@ TechParams parse_tech(const std::string& yaml_text, const std::string& source_na
 
 namespace {
 
-// Every arch parse loads its tech file (arch.tech): parsed once per (source, text) in a
-// process, as a sweep's planning parses the arch of each point.
+// Every arch parse loads its tech file (arch.tech): parsed once per (source, text), as a
+// sweep's planning parses the arch of each point.
 TechParams parse_tech_once(const std::string& text, const std::string& source_name) {
-  static std::mutex mutex;
-  static std::map<std::string, TechParams> kept;
-  const std::string key = source_name + '\0' + text;
-  {
-    const std::lock_guard<std::mutex> lock(mutex);
-    const auto it = kept.find(key);
-    if (it != kept.end()) return it->second;
-  }
-  TechParams t = parse_tech(text, source_name);  // errors are not kept
-  const std::lock_guard<std::mutex> lock(mutex);
-  if (kept.size() >= 64) kept.clear();
-  kept.emplace(key, t);
-  return t;
+  static KeptResults<TechParams> kept(64);
+  return kept.get(source_name + '\0' + text, [&] { return parse_tech(text, source_name); });
 }
 
 }  // namespace
