@@ -50,7 +50,7 @@ std::string axis_value(const RunConfig& config, const tlm::ArchParams& arch,
 class Resolver {
  public:
   Resolver(const SweepFile& sweep, std::vector<std::string> axes)
-      : sweep_(sweep), axes_(std::move(axes)), base_(parse_run_config(sweep.base_text, sweep.base_source)) {}
+      : sweep_(sweep), axes_(std::move(axes)), base_(with_run_sets(run_files(sweep.base_text), {})) {}
 
   // Single values: a bad one is the sweep file's error, whatever it is combined with.
   void check_value(const Assignment& a) {
