@@ -7,6 +7,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "scene/input_error.h"
+
 namespace rbsim {
 
 // 1-based line of a node; 0 for nodes yaml-cpp gave no mark.
@@ -14,5 +16,16 @@ int yaml_line(const YAML::Node& node);
 
 // Parses `text`; an empty text gives a null node. Throws InputError naming `source`.
 YAML::Node load_yaml(const std::string& text, const std::string& source);
+
+// load_yaml for a parser with its own error type (arch, tech): the InputError's text
+// rethrown as an `Error`.
+template <class Error>
+YAML::Node load_yaml_as(const std::string& text, const std::string& source) {
+  try {
+    return load_yaml(text, source);
+  } catch (const InputError& e) {
+    throw Error(e.what());
+  }
+}
 
 }  // namespace rbsim

@@ -406,12 +406,7 @@ void emit_json(YAML::Emitter& out, const nlohmann::json& j) {
 
 ArchParams parse_arch_params(const std::string& yaml_text, const std::string& source_name,
                              bool cross_checks) {
-  YAML::Node root;
-  try {
-    root = load_yaml(yaml_text, source_name);
-  } catch (const InputError& e) {
-    throw ArchError(e.what());
-  }
+  const YAML::Node root = load_yaml_as<ArchError>(yaml_text, source_name);
   ArchParams p;
   if (!root.IsDefined() || root.IsNull()) return p;
   read_map(root, "", source_name, p);

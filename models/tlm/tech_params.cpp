@@ -62,12 +62,7 @@ const std::string* builtin_tech_text(const std::string& name) {
 }  // namespace
 
 TechParams parse_tech(const std::string& yaml_text, const std::string& source_name) {
-  YAML::Node root;
-  try {
-    root = load_yaml(yaml_text, source_name);
-  } catch (const InputError& e) {
-    throw TechError(e.what());
-  }
+  const YAML::Node root = load_yaml_as<TechError>(yaml_text, source_name);
   TechParams t;
   t.source = source_name;
   if (!root.IsMap()) fail_at(source_name, root, "a technology file must be a mapping");
