@@ -67,10 +67,35 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   rbsim::Scene scene;
   scene.add_shape(rbsim::ShapeKind::patch, {patch});
+  // The query's settings follow the ray, so that a byte of 0 (or an input that ends
+  // before them) is the default query: Fig. 4 staged, nearest hit, Newton leaves, Fig. 6
+  // subdivision in fp64. Every other setting `rbsim rays` and the renderer offer is
+  // reachable: the paper's hit policy and leaf estimate, the recursive traversal, classic
+  // Oslo, the postponed division, both fast paths off, fp32 and fixed point with each
+  // factor remedy, and any path_length up to the depth.
   rbsim::IntersectParams params;
-  // Depth 3..8: a ray through a degenerate patch visits up to 4^depth boxes, and at depth
-  // 12 that held the target below 60 exec/s (the stress suite goes deeper on real patches).
-  params.max_depth = 3 + in.u8() % 6;
+  // Depth 1..6: a ray through a degenerate patch visits up to 4^depth boxes (at 3..8 the
+  // target ran 164 exec/s, at 8..12 57/s); the stage boundaries of Fig. 4 stay reachable
+  // because path_length is fuzzed down to 1 (the stress suite goes deeper on real patches).
+  params.max_depth = 1 + in.u8() % 6;
+  const std::uint8_t query = in.u8(), numbers = in.u8();
+  constexpr rbsim::HitPolicy kHits[] = {rbsim::HitPolicy::nearest, rbsim::HitPolicy::first,
+                                        rbsim::HitPolicy::any, rbsim::HitPolicy::nearest};
+  params.hit = kHits[query & 3];
+  if (query & 4) params.leaf = rbsim::LeafEstimate::box;
+  if (query & 8) params.algorithm = rbsim::Traversal::recursive;
+  if (query & 16) params.newton_domain = rbsim::NewtonDomain::leaf;
+  if (query & 32) params.subdivision.oslo = rbsim::OsloVariant::classic;
+  params.subdivision.postpone_division = (query & 64) != 0;
+  params.subdivision.bezier_fast_path = params.subdivision.polynomial_fast_path = !(query & 128);
+  constexpr rbsim::NumberFormat kFormats[] = {rbsim::NumberFormat::fp64, rbsim::NumberFormat::fp32,
+                                              rbsim::NumberFormat::fixed, rbsim::NumberFormat::fp64};
+  constexpr rbsim::FactorRemedy kRemedies[] = {
+      rbsim::FactorRemedy::none, rbsim::FactorRemedy::stage_division,
+      rbsim::FactorRemedy::unit_knots, rbsim::FactorRemedy::both};
+  params.subdivision.arith.format = kFormats[numbers & 3];
+  params.subdivision.arith.remedy = kRemedies[(numbers >> 2) & 3];
+  params.path_length = 1 + ((numbers >> 4) + 3) % 16;  // 0 -> 4, the default
   rbsim::RayCounters counters;
   const rbsim::SceneHit hit = rbsim::intersect_scene(scene, ray, params, counters);
   if (hit.hit && !(std::isfinite(hit.t) && std::isfinite(hit.u) && std::isfinite(hit.v)))
