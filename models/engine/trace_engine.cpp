@@ -89,6 +89,15 @@ std::map<std::string, EngineMerger>& mergers() {
 
 }  // namespace
 
+nlohmann::json host_interface_json(const EngineReport& r) {
+  nlohmann::json j = {{"bytes", r.host_interface_bytes}};
+  if (r.patch_cache) {
+    j["patch_cache_hits"] = r.patch_cache->hits;
+    j["patch_cache_misses"] = r.patch_cache->misses;
+  }
+  return j;
+}
+
 nlohmann::json to_json(const EngineReport& r) {
   nlohmann::json units = nlohmann::json::object();
   for (const auto& [path, u] : r.units)
@@ -97,7 +106,7 @@ nlohmann::json to_json(const EngineReport& r) {
           {"clock_hz", r.clock_hz},
           {"units", units},
           {"stacks", {{"cp", traffic_json(r.cp)}, {"path", traffic_json(r.path)}}},
-          {"host_interface", {{"bytes", r.host_interface_bytes}}},
+          {"host_interface", host_interface_json(r)},
           {"counters", r.counters},
           {"elapsed_cycles", r.elapsed_cycles},
           {"stats_text", r.stats_text},
@@ -114,7 +123,11 @@ EngineReport engine_report_from_json(const nlohmann::json& j) {
     r.units[path] = {u.at("busy_cycles").get<std::uint64_t>(), u.at("utilization").get<double>()};
   r.cp = traffic_from(j.at("stacks").at("cp"));
   r.path = traffic_from(j.at("stacks").at("path"));
-  r.host_interface_bytes = j.at("host_interface").at("bytes").get<std::int64_t>();
+  const nlohmann::json& host = j.at("host_interface");
+  r.host_interface_bytes = host.at("bytes").get<std::int64_t>();
+  if (host.contains("patch_cache_hits"))
+    r.patch_cache = PatchCacheCounts{host.at("patch_cache_hits").get<std::int64_t>(),
+                                                   host.at("patch_cache_misses").get<std::int64_t>()};
   r.counters = j.at("counters").get<std::map<std::string, std::int64_t>>();
   r.elapsed_cycles = j.at("elapsed_cycles").get<std::uint64_t>();
   r.stats_text = j.at("stats_text").get<std::string>();
@@ -141,6 +154,11 @@ EngineReport merge_engine_reports(const std::vector<EngineReport>& parts) {
     m.cp += p.cp;
     m.path += p.path;
     m.host_interface_bytes += p.host_interface_bytes;
+    if (p.patch_cache) {
+      if (!m.patch_cache) m.patch_cache.emplace();
+      m.patch_cache->hits += p.patch_cache->hits;
+      m.patch_cache->misses += p.patch_cache->misses;
+    }
     for (const auto& [name, n] : p.counters) m.counters[name] += n;
     m.elapsed_cycles += p.elapsed_cycles;
     if (p.stats_text != m.stats_text)

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -59,6 +60,11 @@ struct UnitUsage {
 StackTraffic& operator+=(StackTraffic& a, const StackTraffic& b);
 StackTraffic operator-(const StackTraffic& a, const StackTraffic& b);
 
+// Root patches the host interface's patch cache held (hits) or took over the bus (misses).
+struct PatchCacheCounts {
+  std::int64_t hits = 0, misses = 0;
+};
+
 // What an engine adds to report.json and stats.txt after a frame.
 struct EngineReport {
   std::string model = "golden";       // the model that actually traced the rays
@@ -66,6 +72,9 @@ struct EngineReport {
   std::map<std::string, UnitUsage> units;  // keyed by module path; empty for golden
   StackTraffic cp, path;
   std::int64_t host_interface_bytes = 0;
+  // The host interface's patch cache (arch.host_interface.patch_cache_entries > 0), summed
+  // across --jobs workers; none without a cache (as stats.txt then has no such counters).
+  std::optional<PatchCacheCounts> patch_cache;
   // Named event counts of the engine's own model (e.g. a chip unit's skipped operations)
   // for the skip savings (report.h skip_savings); summed across --jobs workers.
   std::map<std::string, std::int64_t> counters;
@@ -83,6 +92,8 @@ struct EngineReport {
 // The report as JSON (report.json's `units` and `host_interface` are these members) and
 // back: --jobs workers send their reports to the parent in this form.
 nlohmann::json to_json(const EngineReport& report);
+// report.json's host_interface: bytes, and the patch cache's hits and misses when it has one.
+nlohmann::json host_interface_json(const EngineReport& report);
 EngineReport engine_report_from_json(const nlohmann::json& j);
 
 // How the reports of an engine's workers become one (--jobs): an engine with units or its

@@ -238,7 +238,7 @@ nlohmann::json make_report(const RunConfig& config, const Frame& frame,
       {"cp", stack_json(s.chip.cp_pushes, s.chip.cp_pops, s.chip.cp_max_depth, engine.cp)},
       {"path",
        stack_json(s.chip.path_pushes, s.chip.path_pops, s.chip.path_max_depth, engine.path)}};
-  j["host_interface"] = {{"bytes", engine.host_interface_bytes}};
+  j["host_interface"] = host_interface_json(engine);
   j["counters"] = counters_json(s.chip);
   nlohmann::json skip = nlohmann::json::object();
   for (const SkipReport& r : skip_reports(config, s, engine)) {

@@ -164,7 +164,8 @@ Table results_table(const Layout& layout, const SweepPlan& plan, Summary* summar
     t.header.push_back(fmt::format("stack.{}.fill_bytes", s));
   }
   for (const char* m : {"stall_cycles", "host_interface.bytes", "image_rmse", "image_max_abs",
-                        "patch_mismatch_pixels", "wall_s", "elapsed_cycles"}) {
+                        "patch_mismatch_pixels", "wall_s", "elapsed_cycles",
+                        "host_interface.patch_cache_hits"}) {
     t.header.emplace_back(m);
   }
   if (!checked_by.empty()) {
@@ -248,6 +249,7 @@ Table results_table(const Layout& layout, const SweepPlan& plan, Summary* summar
     }
     put(cell(r, "host.wall_seconds"));
     put(cell(r, "frame.elapsed_cycles"));  // the frame's time on the chip (several units)
+    put(cell(r, "host_interface.patch_cache_hits"));  // empty without a patch cache
     const auto at = checked_by.find(p.id);
     if (!checked_by.empty() && at != checked_by.end()) {
       const auto at_report = reports.find(at->second);

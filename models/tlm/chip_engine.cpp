@@ -97,11 +97,16 @@ void overlay(YAML::Node& root, const std::string& key, const std::string& value,
   node[parts.back()] = value;
 }
 
-// A scalar of one group of a stats state, 0 when the group has none.
-std::int64_t scalar_of(const nlohmann::json& group, const char* name) {
+// A scalar of one group of a stats state (nullptr, or 0, when the group has none).
+const nlohmann::json* find_scalar(const nlohmann::json& group, const char* name) {
   for (const nlohmann::json& s : group["stats"])
-    if (s["name"] == name && s["kind"] == "scalar") return s["value"].get<std::int64_t>();
-  return 0;
+    if (s["name"] == name && s["kind"] == "scalar") return &s["value"];
+  return nullptr;
+}
+
+std::int64_t scalar_of(const nlohmann::json& group, const char* name) {
+  const nlohmann::json* value = find_scalar(group, name);
+  return value != nullptr ? value->get<std::int64_t>() : 0;
 }
 
 StackTraffic traffic_of(const nlohmann::json& group) {
@@ -130,8 +135,14 @@ EngineReport report_of_state(const nlohmann::json& state, std::uint64_t elapsed,
     }
     if (role == ControlPointStack::kRole) r.cp += traffic_of(g);
     if (role == PathStack::kRole) r.path += traffic_of(g);
-    if (role == HostInterface::kRole)
+    if (role == HostInterface::kRole) {
       r.host_interface_bytes += scalar_of(g, "bytes_read") + scalar_of(g, "bytes_written");
+      if (find_scalar(g, "patch_cache_hits") != nullptr) {  // the cache's counters exist with its entries
+        if (!r.patch_cache) r.patch_cache.emplace();
+        r.patch_cache->hits += scalar_of(g, "patch_cache_hits");
+        r.patch_cache->misses += scalar_of(g, "patch_cache_misses");
+      }
+    }
     // The chip's own savings of the skip switches (report.h skip_savings), summed over units.
     for (const char* name : {"pipeline_events", "process_events_replayed", "bezier_cycles_saved",
                              "polynomial_cycles_saved", "division_cycles_saved"})

@@ -318,6 +318,14 @@ TEST_F(ChipCli, SharedUnitsAndPatchCacheKeepTheHitBuffersAndDoNotDependOnJobs) {
   EXPECT_EQ(report("lt")["host_interface"], report("lt2")["host_interface"]);
   EXPECT_LT(report("lt")["host_interface"]["bytes"].get<std::int64_t>(),
             report("lt0")["host_interface"]["bytes"].get<std::int64_t>());
+  // report.json counts the cache's loads as stats.txt does: each root patch sent is a hit
+  // or a miss (tlm.md), the same in lt, lt --jobs 2 (equal above) and at; no cache, no counts.
+  const nlohmann::json host = report("lt")["host_interface"];
+  EXPECT_GT(host["patch_cache_hits"].get<std::int64_t>(), 0);
+  EXPECT_GT(host["patch_cache_misses"].get<std::int64_t>(), 0);
+  EXPECT_EQ(report("at")["host_interface"]["patch_cache_hits"], host["patch_cache_hits"]);
+  EXPECT_EQ(report("at")["host_interface"]["patch_cache_misses"], host["patch_cache_misses"]);
+  EXPECT_FALSE(report("lt0")["host_interface"].contains("patch_cache_hits"));
   EXPECT_TRUE(report("lt")["units"].contains("top.subdivision.box_unit_0"));
   EXPECT_FALSE(report("lt")["units"].contains("top.subdivision.box_unit_1"));
   EXPECT_TRUE(report("lt")["units"].contains("top.subdivision.ray_box_unit_1"));

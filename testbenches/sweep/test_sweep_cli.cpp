@@ -106,7 +106,8 @@ TEST_F(SweepCli, CyclesOfEveryPointEqualAPlainRunWithTheSameSettings) {
                       "  arch.intersection_units: [1, 2]\n"
                       "  skip.bezier: [true, false]\n"
                       "points:\n"
-                      "  - {arch: small_stack, arch.subdivision.bisecting_unit.mul_latency: 5}\n");
+                      "  - {arch: small_stack, arch.subdivision.bisecting_unit.mul_latency: 5,\n"
+                      "     arch.host_interface.patch_cache_entries: 4}\n");
   const CommandResult r = sweep("s.yaml --out sw --jobs 2 --no-html --no-progress");
   ASSERT_EQ(r.code, 0) << r.err;
   const Csv csv = read_csv(dir_ / "sw" / "results.csv");
@@ -120,12 +121,20 @@ TEST_F(SweepCli, CyclesOfEveryPointEqualAPlainRunWithTheSameSettings) {
     args += " --set arch.intersection_units=" + row.at("arch.intersection_units");
     args += " --set skip.bezier=" + row.at("skip.bezier");
     args += " --arch " + row.at("arch");
-    if (row.at("arch") == "small_stack") args += " --set arch.subdivision.bisecting_unit.mul_latency=5";
+    if (row.at("arch") == "small_stack")
+      args += " --set arch.subdivision.bisecting_unit.mul_latency=5"
+              " --set arch.host_interface.patch_cache_entries=4";
     const CommandResult plain = rbsim(args);
     ASSERT_EQ(plain.code, 0) << plain.err;
     const nlohmann::json j = nlohmann::json::parse(slurp(dir_ / "plain" / "report.json"));
     EXPECT_EQ(row.at("cycles"), j["frame"]["cycles"].dump()) << args;
     EXPECT_EQ(row.at("host_interface.bytes"), j["host_interface"]["bytes"].dump()) << args;
+    // The cache's hits only where the point has a cache (an empty cell elsewhere).
+    const nlohmann::json& host = j["host_interface"];
+    EXPECT_EQ(row.at("host_interface.patch_cache_hits"),
+              host.contains("patch_cache_hits") ? host["patch_cache_hits"].dump() : "")
+        << args;
+    EXPECT_EQ(host.contains("patch_cache_hits"), row.at("arch") == "small_stack") << args;
     distinct.insert(row.at("cycles"));
   }
   EXPECT_GE(distinct.size(), 2u);  // the axes change the cycles: the comparison means something

@@ -130,6 +130,12 @@ def histogram_chart(counts, what):
     return png_of(fig)
 
 
+def patch_cache_text(host):
+    hits, misses = host["patch_cache_hits"], host["patch_cache_misses"]
+    loads = hits + misses
+    return f"{hits:,} hits, {misses:,} misses" + (f" ({100.0 * hits / loads:.1f} % hits)" if loads else "")
+
+
 def table(rows):
     body = "".join(f"<tr><th>{html.escape(str(k))}</th><td>{html.escape(str(v))}</td></tr>"
                    for k, v in rows)
@@ -208,6 +214,8 @@ def build(run_dir):
         ("candidates sent to the chip", rep["host"]["candidates"]),
         ("host interface bytes", rep["host_interface"]["bytes"]),
     ]
+    if "patch_cache_hits" in rep["host_interface"]:
+        summary.append(("patch cache", patch_cache_text(rep["host_interface"])))
     parts.append('<div class="row"><div>' + img(frame_b64, "frame",
                  f"width:{max(w * 2, 320)}px;image-rendering:pixelated") +
                  "<p>frame.png (tone-mapped)</p></div><div>" + table(summary) + "</div></div>")
@@ -295,6 +303,8 @@ def summary_png(run_dir, out_png):
         ("candidates sent to the chip", f"{rep['host']['candidates']:,}"),
         ("host interface bytes", f"{rep['host_interface']['bytes']:,}"),
     ]
+    if "patch_cache_hits" in rep["host_interface"]:
+        lines.append(("patch cache", patch_cache_text(rep["host_interface"])))
     for n in ("cp", "path"):
         st = rep["stacks"][n]
         lines.append((f"{n} stack", f"max depth {st['max_depth']}, off-chip "
