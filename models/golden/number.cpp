@@ -174,7 +174,7 @@ double round_down(const ArithFormat& format, double x) {
   switch (format.format) {
     case NumberFormat::fp32: {
       const float f = static_cast<float>(x);
-      return static_cast<double>(f) <= x ? f : std::nextafter(f, -HUGE_VALF);
+      return static_cast<double>(static_cast<double>(f) <= x ? f : std::nextafter(f, -HUGE_VALF));
     }
     case NumberFormat::fixed: {
       ArithScope scope(format);
@@ -190,7 +190,7 @@ double round_up(const ArithFormat& format, double x) {
   switch (format.format) {
     case NumberFormat::fp32: {
       const float f = static_cast<float>(x);
-      return static_cast<double>(f) >= x ? f : std::nextafter(f, HUGE_VALF);
+      return static_cast<double>(static_cast<double>(f) >= x ? f : std::nextafter(f, HUGE_VALF));
     }
     case NumberFormat::fixed: {
       ArithScope scope(format);
