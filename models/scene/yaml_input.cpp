@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/eventhandler.h>
 
+#include <cstdint>
+#include <limits>
 #include <sstream>
 #include <vector>
 
@@ -11,36 +13,6 @@
 namespace rbsim {
 
 int yaml_line(const YAML::Node& node) { return node.Mark().line >= 0 ? node.Mark().line + 1 : 0; }
-
-namespace {
-
-// Counts nodes as every reader will visit them (an alias once per use), stopping at the
-// limit: the walk itself costs at most the limit.
-void check_expansion(const YAML::Node& root, const std::string& source) {
-  const std::uint64_t max_nodes = limit(LimitId::yaml_nodes);
-  std::uint64_t count = 0;
-  std::vector<YAML::Node> todo{root};
-  while (!todo.empty()) {
-    const YAML::Node node = todo.back();
-    todo.pop_back();
-    if (++count > max_nodes) {
-      throw InputError::at(source, yaml_line(node),
-                           limit_problem(LimitId::yaml_nodes,
-                                         "the document with its aliases expanded (nodes so far)",
-                                         count));
-    }
-    if (node.IsSequence()) {
-      for (const auto& item : node) todo.push_back(item);
-    } else if (node.IsMap()) {
-      for (const auto& kv : node) {
-        todo.push_back(kv.first);
-        todo.push_back(kv.second);
-      }
-    }
-  }
-}
-
-}  // namespace
 
 namespace {
 
@@ -76,6 +48,87 @@ class FirstNode : public YAML::EventHandler {
   }
 };
 
+// Counts a document's nodes as every reader will visit them, an alias as often as it is
+// used and as many nodes as its anchor's node holds, from the parser's events: one pass
+// over the text however far the aliases expand (a walk over the loaded nodes cost up to
+// the limit: 5 million nodes to refuse a 100-byte alias bomb). Counts saturate; an alias
+// inside the node its anchor names (yaml-cpp loads it as a cycle) never ends.
+class ExpansionCount : public YAML::EventHandler {
+ public:
+  explicit ExpansionCount(std::uint64_t max_nodes) : max_(max_nodes) {}
+  bool exceeded = false, endless = false;
+  std::uint64_t count = 0;  // nodes so far when the limit was exceeded (else the total)
+  YAML::Mark mark;          // the node that took the count above the limit
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t anchor) override { leaf(m, anchor); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t anchor) override {
+    const std::uint64_t n = anchor < sizes_.size() ? sizes_[anchor] : 1;
+    if (n == kOpen && !exceeded) endless = true;
+    add(m, n);
+  }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t anchor,
+                const std::string&) override {
+    leaf(m, anchor);
+  }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value) override {
+    open(m, anchor);
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value) override {
+    open(m, anchor);
+  }
+  void OnMapEnd() override { close(); }
+
+ private:
+  static constexpr std::uint64_t kOpen = std::numeric_limits<std::uint64_t>::max();
+  static std::uint64_t sum(std::uint64_t a, std::uint64_t b) { return a > kOpen - b ? kOpen : a + b; }
+  // n nodes at m; those of a leaf or an alias belong to the open container (a container's
+  // own size goes to its parent when it closes).
+  void add(const YAML::Mark& m, std::uint64_t n, bool in_open_container = true) {
+    total_ = sum(total_, n);
+    if (in_open_container && !open_.empty()) open_.back().size = sum(open_.back().size, n);
+    if (!exceeded) count = total_;
+    if (total_ > max_ && !exceeded) {
+      exceeded = true;
+      mark = m;
+    }
+  }
+  void size_anchor(YAML::anchor_t anchor, std::uint64_t n) {
+    if (anchor == YAML::NullAnchor) return;
+    if (anchor >= sizes_.size()) sizes_.resize(anchor + 1, 1);
+    sizes_[anchor] = n;
+  }
+  void leaf(const YAML::Mark& m, YAML::anchor_t anchor) {
+    add(m, 1);
+    size_anchor(anchor, 1);
+  }
+  void open(const YAML::Mark& m, YAML::anchor_t anchor) {
+    add(m, 1, false);
+    size_anchor(anchor, kOpen);  // an alias to it from inside is endless
+    open_.push_back({anchor, 1});
+  }
+  void close() {
+    const Open done = open_.back();
+    open_.pop_back();
+    size_anchor(done.anchor, done.size);
+    // Its nodes are in total_ already; now the enclosing container holds them too.
+    if (!open_.empty()) open_.back().size = sum(open_.back().size, done.size);
+  }
+
+  struct Open {
+    YAML::anchor_t anchor;
+    std::uint64_t size;  // nodes so far, itself included
+  };
+  std::uint64_t max_;
+  std::uint64_t total_ = 0;
+  std::vector<Open> open_;
+  std::vector<std::uint64_t> sizes_;  // by anchor id (the parser numbers them 1, 2, ...)
+};
+
 }  // namespace
 
 YAML::Node load_yaml(const std::string& text, const std::string& source) {
@@ -86,16 +139,29 @@ YAML::Node load_yaml(const std::string& text, const std::string& source) {
     // loop forever on malformed input; the fuzzer found ",# 1~]\ns").
     std::istringstream in(text);
     YAML::Parser parser(in);
-    FirstNode first, second;
-    if (parser.HandleNextDocument(first) && parser.HandleNextDocument(second) && second.seen) {
-      throw InputError::at(source, second.mark.line + 1,
-                           "a second YAML document: a file holds one (remove the '---' line)");
+    ExpansionCount first(limit(LimitId::yaml_nodes));
+    FirstNode second;
+    if (parser.HandleNextDocument(first)) {
+      if (first.endless) {
+        throw InputError::at(source, first.mark.line + 1,
+                             "an alias inside the node its anchor names: the document never ends "
+                             "when its aliases are expanded");
+      }
+      if (first.exceeded) {
+        throw InputError::at(source, first.mark.line + 1,
+                             limit_problem(LimitId::yaml_nodes,
+                                           "the document with its aliases expanded (nodes so far)",
+                                           first.count));
+      }
+      if (parser.HandleNextDocument(second) && second.seen) {
+        throw InputError::at(source, second.mark.line + 1,
+                             "a second YAML document: a file holds one (remove the '---' line)");
+      }
     }
   } catch (const YAML::Exception& e) {
     throw InputError::at(source, e.mark.line + 1, "YAML syntax: " + e.msg);
   }
   if (!root.IsDefined() || root.IsNull()) return YAML::Node();
-  check_expansion(root, source);
   return root;
 }
 

@@ -2,6 +2,7 @@
 // expansion cap and one-document rule, message escaping, whole-or-nothing output folders
 // and their stale temporaries, and the scene build's robustness (huge extents; growth
 // with the number of shapes, measured in bytes allocated, not in time).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -11,6 +12,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cfloat>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -105,6 +107,67 @@ TEST(YamlInput, AliasesCountOncePerUse) {
                                 std::regex("^x\\.yaml:[12]: .*exceeds the YAML nodes limit of 100")));
   const ScopedEnv more("RBSIM_MAX_YAML_NODES", "200");
   EXPECT_EQ(rbsim::load_yaml(text, "x.yaml").size(), 2u);
+}
+
+// The expansion count (from the parser's events) equals a walk over the loaded nodes that
+// visits an alias's node once per use, as every reader does: the limit is exact.
+TEST(YamlInput, ExpansionCountEqualsAWalkOfTheLoadedNodes) {
+  const auto walk = [](const YAML::Node& root) {
+    std::uint64_t count = 0;
+    std::vector<YAML::Node> todo{root};
+    while (!todo.empty()) {
+      const YAML::Node node = todo.back();
+      todo.pop_back();
+      ++count;
+      if (node.IsSequence()) {
+        for (const auto& item : node) todo.push_back(item);
+      } else if (node.IsMap()) {
+        for (const auto& kv : node) {
+          todo.push_back(kv.first);
+          todo.push_back(kv.second);
+        }
+      }
+    }
+    return count;
+  };
+  const std::vector<std::string> documents = {
+      "a: 1\n",
+      "- &a [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n- [*a, *a, *a, *a, *a, *a, *a, *a, *a]\n",
+      "a: &a {x: [1, 2], y: ~}\nb: &b [*a, *a, {k: *a}]\nc: [*b, *b, *a]\nd: *b\n",
+      "- &s scalar\n- *s\n- {*s : *s}\n- &e\n- *e\n",
+      "a: &a [1]\nb: &a [2, 3]\nc: *a\n",  // a redefined anchor: its latest node
+      "x: &x {p: &p [0, 0, 0, 1], q: [*p, *p]}\ny: [*x, *x, [*x, [*x]]]\n",
+  };
+  for (const std::string& text : documents) {
+    const std::uint64_t nodes = walk(YAML::Load(text));
+    const std::string all = std::to_string(nodes), one_less = std::to_string(nodes - 1);
+    const ScopedEnv exact("RBSIM_MAX_YAML_NODES", all.c_str());
+    EXPECT_NO_THROW(rbsim::load_yaml(text, "x.yaml")) << text;
+    const ScopedEnv fewer("RBSIM_MAX_YAML_NODES", one_less.c_str());
+    EXPECT_NE(problem_of([&] { rbsim::load_yaml(text, "x.yaml"); })
+                  .find("exceeds the YAML nodes limit of " + one_less),
+              std::string::npos)
+        << text << " (" << nodes << " nodes)";
+  }
+  // A bomb of 9 levels, each 10 aliases of the one before (10^9 nodes, 300 bytes), is
+  // refused at the default limit with the line where the count passed it.
+  std::string bomb = "l0: &l0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i < 9; ++i) {
+    bomb += fmt::format("l{}: &l{} [", i, i);
+    for (int k = 0; k < 10; ++k) bomb += fmt::format("{}*l{}", k ? ", " : "", i - 1);
+    bomb += "]\n";
+  }
+  EXPECT_TRUE(std::regex_search(problem_of([&] { rbsim::load_yaml(bomb, "b.yaml"); }),
+                                std::regex("^b\\.yaml:7: the document with its aliases expanded "
+                                           "\\(nodes so far\\) \\([0-9]+\\) exceeds the YAML nodes "
+                                           "limit of 5000000")));
+}
+
+// yaml-cpp loads an alias inside its own anchor's node as a cycle: an endless expansion.
+TEST(YamlInput, AnAliasInsideItsOwnNodeIsAnError) {
+  EXPECT_EQ(problem_of([] { rbsim::load_yaml("a: 1\nb: &x [1, [2, *x]]\n", "x.yaml"); }),
+            "x.yaml:2: an alias inside the node its anchor names: the document never ends when "
+            "its aliases are expanded");
 }
 
 TEST(YamlInput, OneDocumentPerFile) {
