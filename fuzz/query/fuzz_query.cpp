@@ -74,10 +74,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // Oslo, the postponed division, both fast paths off, fp32 and fixed point with each
   // factor remedy, and any path_length up to the depth.
   rbsim::IntersectParams params;
-  // Depth 1..6: a ray through a degenerate patch visits up to 4^depth boxes (at 3..8 the
-  // target ran 164 exec/s, at 8..12 57/s); the stage boundaries of Fig. 4 stay reachable
-  // because path_length is fuzzed down to 1 (the stress suite goes deeper on real patches).
-  params.max_depth = 1 + in.u8() % 6;
+  // Depth 1..6 (fp32 1..5, fixed point 1..4), set below with the format: a ray through a
+  // degenerate patch, or through boxes an overflowed format made useless, visits up to
+  // 4^depth leaves, each a Newton solve on the root patch (a fixed-point leaf costs ~0.3 ms
+  // here: at depth 6 one input took 2.7 s). Fig. 4's stage boundaries stay reachable
+  // because path_length is fuzzed down to 1; the stress suite goes deeper on real patches.
+  const std::uint8_t depth = in.u8();
   const std::uint8_t query = in.u8(), numbers = in.u8();
   constexpr rbsim::HitPolicy kHits[] = {rbsim::HitPolicy::nearest, rbsim::HitPolicy::first,
                                         rbsim::HitPolicy::any, rbsim::HitPolicy::nearest};
@@ -96,6 +98,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   params.subdivision.arith.format = kFormats[numbers & 3];
   params.subdivision.arith.remedy = kRemedies[(numbers >> 2) & 3];
   params.path_length = 1 + ((numbers >> 4) + 3) % 16;  // 0 -> 4, the default
+  const int max_depth = params.subdivision.arith.format == rbsim::NumberFormat::fixed ? 4
+                        : params.subdivision.arith.format == rbsim::NumberFormat::fp32 ? 5
+                                                                                     : 6;
+  params.max_depth = 1 + depth % max_depth;
   rbsim::RayCounters counters;
   const rbsim::SceneHit hit = rbsim::intersect_scene(scene, ray, params, counters);
   if (hit.hit && !(std::isfinite(hit.t) && std::isfinite(hit.u) && std::isfinite(hit.v)))
