@@ -51,8 +51,8 @@ class FirstNode : public YAML::EventHandler {
 // Counts a document's nodes as every reader will visit them, an alias as often as it is
 // used and as many nodes as its anchor's node holds, from the parser's events: one pass
 // over the text however far the aliases expand (a walk over the loaded nodes cost up to
-// the limit: 5 million nodes to refuse a 100-byte alias bomb). Counts saturate; an alias
-// inside the node its anchor names (yaml-cpp loads it as a cycle) never ends.
+// the limit: 5 million node visits to refuse a 256-byte alias bomb). Counts saturate; an
+// alias inside the node its anchor names (yaml-cpp loads it as a cycle) never ends.
 class ExpansionCount : public YAML::EventHandler {
  public:
   explicit ExpansionCount(std::uint64_t max_nodes) : max_(max_nodes) {}

@@ -149,7 +149,7 @@ TEST(YamlInput, ExpansionCountEqualsAWalkOfTheLoadedNodes) {
               std::string::npos)
         << text << " (" << nodes << " nodes)";
   }
-  // A bomb of 9 levels, each 10 aliases of the one before (10^9 nodes, 300 bytes), is
+  // A bomb of 9 levels, each 10 aliases of the one before (10^9 nodes, 511 bytes), is
   // refused at the default limit with the line where the count passed it.
   std::string bomb = "l0: &l0 [x, x, x, x, x, x, x, x, x, x]\n";
   for (int i = 1; i < 9; ++i) {
