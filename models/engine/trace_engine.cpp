@@ -57,6 +57,12 @@ StackTraffic& operator+=(StackTraffic& a, const StackTraffic& b) {
   return a;
 }
 
+void add_patch_cache(std::optional<PatchCacheCounts>& a, const PatchCacheCounts& b) {
+  if (!a) a.emplace();
+  a->hits += b.hits;
+  a->misses += b.misses;
+}
+
 StackTraffic operator-(const StackTraffic& a, const StackTraffic& b) {
   return {a.spills - b.spills, a.fills - b.fills, a.offchip_read_bytes - b.offchip_read_bytes,
           a.offchip_write_bytes - b.offchip_write_bytes, a.stall_cycles - b.stall_cycles};
@@ -127,7 +133,7 @@ EngineReport engine_report_from_json(const nlohmann::json& j) {
   r.host_interface_bytes = host.at("bytes").get<std::int64_t>();
   if (host.contains("patch_cache_hits"))
     r.patch_cache = PatchCacheCounts{host.at("patch_cache_hits").get<std::int64_t>(),
-                                                   host.at("patch_cache_misses").get<std::int64_t>()};
+                                     host.at("patch_cache_misses").get<std::int64_t>()};
   r.counters = j.at("counters").get<std::map<std::string, std::int64_t>>();
   r.elapsed_cycles = j.at("elapsed_cycles").get<std::uint64_t>();
   r.stats_text = j.at("stats_text").get<std::string>();
@@ -154,11 +160,7 @@ EngineReport merge_engine_reports(const std::vector<EngineReport>& parts) {
     m.cp += p.cp;
     m.path += p.path;
     m.host_interface_bytes += p.host_interface_bytes;
-    if (p.patch_cache) {
-      if (!m.patch_cache) m.patch_cache.emplace();
-      m.patch_cache->hits += p.patch_cache->hits;
-      m.patch_cache->misses += p.patch_cache->misses;
-    }
+    if (p.patch_cache) add_patch_cache(m.patch_cache, *p.patch_cache);
     for (const auto& [name, n] : p.counters) m.counters[name] += n;
     m.elapsed_cycles += p.elapsed_cycles;
     if (p.stats_text != m.stats_text)

@@ -64,6 +64,8 @@ StackTraffic operator-(const StackTraffic& a, const StackTraffic& b);
 struct PatchCacheCounts {
   std::int64_t hits = 0, misses = 0;
 };
+// Adds `b` to `a`, which a report without a cache (none) starts at zero.
+void add_patch_cache(std::optional<PatchCacheCounts>& a, const PatchCacheCounts& b);
 
 // What an engine adds to report.json and stats.txt after a frame.
 struct EngineReport {

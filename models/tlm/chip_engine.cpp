@@ -128,20 +128,16 @@ EngineReport report_of_state(const nlohmann::json& state, std::uint64_t elapsed,
     const std::string path = g["path"].get<std::string>();
     const std::string role = g["role"].get<std::string>();
     const sim::stats::StateInputs in(g["stats"], static_cast<double>(elapsed));
-    for (const nlohmann::json& s : g["stats"]) {
-      if (s["name"] == "busy_cycles" && s["kind"] == "scalar")
-        r.units[path] = {s["value"].get<std::uint64_t>(),
-                         sim::stats::evaluate(sim::stats::utilization_rule(), in)};
-    }
+    if (const nlohmann::json* busy = find_scalar(g, "busy_cycles"))
+      r.units[path] = {busy->get<std::uint64_t>(),
+                       sim::stats::evaluate(sim::stats::utilization_rule(), in)};
     if (role == ControlPointStack::kRole) r.cp += traffic_of(g);
     if (role == PathStack::kRole) r.path += traffic_of(g);
     if (role == HostInterface::kRole) {
       r.host_interface_bytes += scalar_of(g, "bytes_read") + scalar_of(g, "bytes_written");
-      if (find_scalar(g, "patch_cache_hits") != nullptr) {  // the cache's counters exist with its entries
-        if (!r.patch_cache) r.patch_cache.emplace();
-        r.patch_cache->hits += scalar_of(g, "patch_cache_hits");
-        r.patch_cache->misses += scalar_of(g, "patch_cache_misses");
-      }
+      // The cache's counters exist with its entries.
+      if (const nlohmann::json* hits = find_scalar(g, "patch_cache_hits"))
+        add_patch_cache(r.patch_cache, {hits->get<std::int64_t>(), scalar_of(g, "patch_cache_misses")});
     }
     // The chip's own savings of the skip switches (report.h skip_savings), summed over units.
     for (const char* name : {"pipeline_events", "process_events_replayed", "bezier_cycles_saved",
