@@ -35,6 +35,7 @@
 #include "golden/evaluate.h"
 #include "scene/input_error.h"
 #include "scene/scene.h"
+#include "temp_folder.h"
 
 namespace rbsim {
 namespace {
@@ -245,8 +246,9 @@ TEST(StepErrors, MalformedEmptyTruncatedAndFacelessFilesAreInputErrors) {
          "ENDSEC;\nEND-ISO-10303-21;\n";
   expect_input_error((dir / "point.stp").string(), "no shape");
   // The first half of a real model: cut mid-entity.
-  std::ifstream in(std::string(RBSIM_SOURCE_DIR) + "/data/cad/nist_ftc_06_asme1_rd.stp");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text =
+      cli_test::slurp(std::string(RBSIM_SOURCE_DIR) + "/data/cad/nist_ftc_06_asme1_rd.stp");
+  ASSERT_FALSE(text.empty());
   std::ofstream(dir / "truncated.stp") << text.substr(0, text.size() / 2);
   EXPECT_THROW(load_brep((dir / "truncated.stp").string()), InputError);
   expect_input_error((dir / "block.txt").string(), "expected a .stp");

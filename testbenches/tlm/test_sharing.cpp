@@ -106,6 +106,7 @@ void check_shared_units(TimingMode mode) {
     std::cout << "box_units " << c.box << " ray_box_units " << c.ray_box << ": cycles "
               << runs.back().cycles << ", hits " << runs.back().hits << "\n";
   }
+  ASSERT_EQ(runs.size(), configs.size());
   const ChipRun& four = runs[0];
   const ChipRun& two = runs[1];
   const ChipRun& one = runs[2];
