@@ -64,7 +64,7 @@ void BM_Golden(benchmark::State& state) {
 void BM_Chip(benchmark::State& state) {
   const std::vector<Ray>& rays = teapot_rays();
   static ChipSession session(teapot_scene(), IntersectParams{}, resolve_arch(g_arch), g_mode);
-  std::vector<ChipRayResult> results;
+  std::vector<TraceResult> results;
   std::uint64_t cycles = 0;
   std::int64_t hits = 0;
   for (auto _ : state) {
@@ -73,7 +73,7 @@ void BM_Chip(benchmark::State& state) {
     cycles += session.cycles() - before;
     benchmark::DoNotOptimize(results.data());
   }
-  for (const ChipRayResult& r : results) hits += r.hit ? 1 : 0;
+  for (const TraceResult& r : results) hits += r.hit ? 1 : 0;
   state.SetLabel(to_string(g_mode));
   state.counters["rays/s"] = benchmark::Counter(
       static_cast<double>(rays.size()), benchmark::Counter::kIsIterationInvariantRate);

@@ -13,6 +13,7 @@
 #include <glm/geometric.hpp>
 
 #include "commands.h"
+#include "engine/trace_engine.h"
 #include "scene/input_error.h"
 #include "scene/query.h"
 #include "scene/settings.h"
@@ -64,22 +65,33 @@ struct BatchStats {
   double seconds = 0.0;
 };
 
-BatchStats run_batch(const Scene& scene, const std::vector<Ray>& rays,
-                     const IntersectParams& params) {
+// One batch through the golden engine (the door every command takes to a model), each ray
+// under `policy`.
+BatchStats run_batch(const Scene& scene, const std::vector<Ray>& rays, const Settings& settings,
+                     HitPolicy policy) {
+  Settings golden = settings;
+  golden.render.model = RenderModel::golden;  // the demo is the golden model's
+  RenderModel used = RenderModel::golden;
+  const std::unique_ptr<TraceEngine> engine =
+      make_trace_engine(EngineSetup{scene, golden, "baseline", ""}, used);
+  std::vector<RayQuery> batch(rays.size());
+  for (std::size_t i = 0; i < rays.size(); ++i) batch[i] = {rays[i], policy};
+  std::vector<TraceResult> results;
   BatchStats stats;
-  stats.hits.reserve(rays.size());
   const auto start = std::chrono::steady_clock::now();
-  for (const Ray& ray : rays) {
-    RayCounters c;
-    stats.hits.push_back(intersect_scene(scene, ray, params, c));
-    stats.hit_count += stats.hits.back().hit ? 1 : 0;
+  engine->trace(batch, results);
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stats.hits.reserve(rays.size());
+  for (const TraceResult& r : results) {
+    const RayCounters& c = r.counters;
+    stats.hits.push_back(r);
+    stats.hit_count += r.hit ? 1 : 0;
     stats.total += c;
     stats.max.nodes = std::max(stats.max.nodes, c.nodes);
     stats.max.bisections = std::max(stats.max.bisections, c.bisections);
     stats.max.cp_max_depth = std::max(stats.max.cp_max_depth, c.cp_max_depth);
     stats.max.path_max_depth = std::max(stats.max.path_max_depth, c.path_max_depth);
   }
-  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return stats;
 }
 
@@ -109,7 +121,7 @@ int run_demo(const DemoOptions& o) {
   Scene scene;
   scene.add_shape(ShapeKind::teapot, teapot());
   const std::vector<Ray> rays = pinhole_grid(scene, o.width, o.height);
-  const BatchStats s = run_batch(scene, rays, settings.intersect);
+  const BatchStats s = run_batch(scene, rays, settings, settings.intersect.hit);
   const double n = static_cast<double>(rays.size());
 
   std::cout << fmt::format("rbsim demo: teapot ({} patches), {}x{} pinhole grid\n",
@@ -139,9 +151,9 @@ int run_demo(const DemoOptions& o) {
   const HitPolicy policies[] = {HitPolicy::nearest, HitPolicy::first, HitPolicy::any};
   const char* names[] = {"nearest", "first", "any"};
   for (int p = 0; p < 3; ++p) {
-    IntersectParams params = settings.intersect;
-    params.hit = policies[p];
-    by_policy[p] = params.hit == settings.intersect.hit ? s : run_batch(scene, rays, params);
+    by_policy[p] = policies[p] == settings.intersect.hit
+                       ? s
+                       : run_batch(scene, rays, settings, policies[p]);
     const BatchStats& b = by_policy[p];
     std::int64_t differs = 0;
     for (std::size_t i = 0; p > 0 && i < rays.size(); ++i) {

@@ -15,7 +15,7 @@
 #include <fmt/format.h>
 
 #include "tlm/chip_engine.h"
-#include "tlm/chip_session.h"
+#include "engine/trace_engine.h"
 #include "commands.h"
 #include "scene/input_error.h"
 #include "scene/output_file.h"
@@ -49,7 +49,7 @@ struct RaysOptions {
   bool print_settings = false;
 };
 
-void append_chip_columns(std::string& row, const tlm::ChipRayResult& r) {
+void append_chip_columns(std::string& row, const TraceResult& r) {
   row.pop_back();  // append_ray_row ends the row
   fmt::format_to(std::back_inserter(row), ",{},{},{},{},{},{},{},{}\n", r.cycles, r.cp.spills,
                  r.cp.fills, r.path.spills, r.path.fills,
@@ -168,40 +168,41 @@ int run_rays(const RaysOptions& o) {
         buffer.clear();
       }
     };
+    // The one door to every model, as `rbsim run` takes it: the engine registry
+    // (golden built in, lt/at registered by the chip), one batch of every ray.
+    Settings engine_settings = settings;
+    engine_settings.render.model = o.model == "golden" ? RenderModel::golden
+                                   : o.model == "at"   ? RenderModel::at
+                                                       : RenderModel::lt;
+    const EngineSetup setup{scene, engine_settings, o.arch.empty() ? "baseline" : o.arch, "",
+                            arch_sets};
+    RenderModel used = RenderModel::golden;
+    const std::unique_ptr<TraceEngine> engine = make_trace_engine(setup, used);
+    if (used != engine_settings.render.model)
+      throw std::logic_error("rbsim rays: no engine registered for --model " + o.model);
+    std::vector<RayQuery> batch(rays.size());
+    for (std::size_t i = 0; i < rays.size(); ++i) batch[i] = {rays[i], settings.intersect.hit};
+    std::vector<TraceResult> results;
+    engine->trace(batch, results);
+    for (TraceResult& r : results) {
+      hits += r.hit ? 1 : 0;
+      if (r.hit) r.patch = scene.source_of(r.patch);
+      append_ray_row(buffer, r, r.counters);
+      if (chip) append_chip_columns(buffer, r);
+      flush();
+    }
     if (chip) {
-      tlm::ChipSession session(scene, settings.intersect, arch, mode, settings.skip);
-      const std::vector<tlm::ChipRayResult> results = session.run(rays);
-      for (tlm::ChipRayResult r : results) {
-        hits += r.hit ? 1 : 0;
-        if (r.hit) r.patch = scene.source_of(r.patch);
-        append_ray_row(buffer, r, r.counters);  // a ChipRayResult is a SceneHit
-        append_chip_columns(buffer, r);
-        flush();
-      }
-      cycles = session.cycles();
+      engine->finish();
+      cycles = engine->report().elapsed_cycles;
       if (!o.stats.empty()) {
         whole.emplace();  // from the stats folder's creation to the commit of both outputs
         stats = std::make_unique<OutputFolder>(o.stats);
-        session.write_stats(stats->path());
+        engine->write_stats(stats->path());
         write_text((fs::path(stats->path()) / "config.resolved.yaml").string(),
                    fmt::format("{} {}: settings and architecture of the run\n"
                                "model: {}\n{}arch:\n{}",
                                kStatsConfigPrefix, o.model, o.model, registry.to_yaml(settings),
                                tlm::arch_yaml(arch, 2)));
-      }
-    } else {
-      const PatchIntersector golden = [&](int patch, const Ray& ray, RayCounters& counters) {
-        return intersect_patch(scene.patches[static_cast<std::size_t>(patch)], ray,
-                               settings.intersect, counters);
-      };
-      for (const Ray& ray : rays) {
-        RayCounters counters;
-        SceneHit hit =
-            intersect_scene(scene, ray, settings.intersect, counters, golden, settings.skip);
-        if (hit.hit) hit.patch = scene.source_of(hit.patch);
-        hits += hit.hit ? 1 : 0;
-        append_ray_row(buffer, hit, counters);
-        flush();
       }
     }
     out.write(buffer);

@@ -26,6 +26,10 @@ void GoldenEngine::trace(const std::vector<RayQuery>& batch, std::vector<TraceRe
   }
 }
 
+void TraceEngine::write_stats(const std::string& dir) const {
+  throw std::logic_error("this engine keeps no statistics to write to " + dir);
+}
+
 EngineReport GoldenEngine::report() const {
   EngineReport r;
   r.model = "golden";

@@ -18,8 +18,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "golden/enum_names.h"
-#include "golden/intersect.h"
-#include "scene/query.h"
+#include "engine/trace_result.h"
 #include "golden/ray.h"
 #include "scene/settings.h"
 
@@ -36,29 +35,10 @@ struct RayQuery {
   RayKind kind = RayKind::primary;
 };
 
-// The scene hit (query.h: t, u, v, patch, point, normal not flipped toward the ray) and
-// what it cost.
-struct TraceResult : SceneHit {
-  RayCounters counters;   // chip work of this ray
-  QueryCounters query;      // host work of this ray (BVH), apart from the chip's
-  std::uint64_t cycles = 0;  // simulated chip cycles of this ray (golden: 0)
-};
-
-// Per-stack figures an engine with a stack model reports (golden: zeros).
-struct StackTraffic {
-  std::int64_t spills = 0, fills = 0;
-  std::int64_t offchip_read_bytes = 0, offchip_write_bytes = 0;
-  std::int64_t stall_cycles = 0;
-};
-
 struct UnitUsage {
   std::uint64_t busy_cycles = 0;
   double utilization = 0.0;  // the engine's figure (the chip: its stats' utilization rule)
 };
-
-// Stack traffic adds across workers (--jobs); a merged run's figures equal one process's.
-StackTraffic& operator+=(StackTraffic& a, const StackTraffic& b);
-StackTraffic operator-(const StackTraffic& a, const StackTraffic& b);
 
 // Root patches the host interface's patch cache held (hits) or took over the bus (misses).
 struct PatchCacheCounts {
@@ -121,6 +101,10 @@ class TraceEngine {
   // writes in the run folder (the chip's traces) and renames them into place.
   virtual void finish() {}
   virtual EngineReport report() const = 0;
+  // Writes the engine's own statistics files into DIR (the chip: stats.json and stats.txt,
+  // every module group); an engine without statistics (golden) throws std::logic_error.
+  // Throws std::runtime_error when DIR cannot be written.
+  virtual void write_stats(const std::string& dir) const;
 };
 
 // The golden model: intersect_scene with the golden intersect_patch.

@@ -265,16 +265,7 @@ void ChipEngine::trace(const std::vector<RayQuery>& batch, std::vector<TraceResu
     rays_[i] = batch[i].ray;
     policies_[i] = batch[i].policy;
   }
-  session_.run(rays_, policies_, chip_);
-  results.assign(batch.size(), TraceResult{});
-  for (std::size_t i = 0; i < batch.size(); ++i) {
-    const ChipRayResult& c = chip_[i];
-    TraceResult& r = results[i];
-    static_cast<SceneHit&>(r) = c;
-    r.counters = c.counters;
-    r.query = c.query;
-    r.cycles = c.cycles;
-  }
+  session_.run(rays_, policies_, results);  // the chip fills the engine's record itself
 }
 
 void ChipEngine::finish() {

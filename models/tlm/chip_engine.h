@@ -54,6 +54,7 @@ class ChipEngine : public TraceEngine {
              TimingMode mode);
   void trace(const std::vector<RayQuery>& batch, std::vector<TraceResult>& results) override;
   EngineReport report() const override;
+  void write_stats(const std::string& dir) const override { session_.write_stats(dir); }
   // Closes the busy traces (arch.trace) and renames each file to its final name: `renames`
   // maps the temporary names given in arch.trace to those.
   void finish() override;
@@ -67,7 +68,6 @@ class ChipEngine : public TraceEngine {
   std::vector<std::pair<std::string, std::string>> renames_;
   std::vector<Ray> rays_;
   std::vector<HitPolicy> policies_;
-  std::vector<ChipRayResult> chip_;
 };
 
 // For commands that must refuse a run before creating outputs: when settings.render.model

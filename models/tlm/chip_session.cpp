@@ -66,7 +66,7 @@ ChipSession::ChipSession(const Scene& scene, const IntersectParams& params,
 ChipSession::~ChipSession() = default;
 
 void ChipSession::run(const std::vector<Ray>& rays, const std::vector<HitPolicy>& policies,
-                      std::vector<ChipRayResult>& results) {
+                      std::vector<TraceResult>& results) {
   if (!policies.empty() && policies.size() != rays.size())
     throw std::invalid_argument("ChipSession::run: one policy per ray");
   results.resize(rays.size());
@@ -100,8 +100,8 @@ void ChipSession::run(const std::vector<Ray>& rays, const std::vector<HitPolicy>
   rays_ += rays.size();
 }
 
-std::vector<ChipRayResult> ChipSession::run(const std::vector<Ray>& rays) {
-  std::vector<ChipRayResult> results;
+std::vector<TraceResult> ChipSession::run(const std::vector<Ray>& rays) {
+  std::vector<TraceResult> results;
   run(rays, {}, results);
   return results;
 }
@@ -132,7 +132,7 @@ void ChipSession::write_stats(const std::string& dir) const {
   if (!json_out || !text_out) throw std::runtime_error("error writing statistics to " + dir);
 }
 
-std::vector<ChipRayResult> run_chip(const std::vector<RationalPatch>& patches,
+std::vector<TraceResult> run_chip(const std::vector<RationalPatch>& patches,
                                     const std::vector<Ray>& rays, const IntersectParams& params,
                                     const ArchParams& arch, TimingMode mode,
                                     const std::string& stats_dir) {
@@ -144,7 +144,7 @@ std::vector<ChipRayResult> run_chip(const std::vector<RationalPatch>& patches,
     throw std::invalid_argument(e.what());  // an order above arch.max_order
   }
   ChipSession session(scene, params, arch, mode);
-  std::vector<ChipRayResult> results = session.run(rays);
+  std::vector<TraceResult> results = session.run(rays);
   if (!stats_dir.empty()) session.write_stats(stats_dir);
   return results;
 }

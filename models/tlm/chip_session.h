@@ -49,8 +49,8 @@ class ChipSession {
   // stacks (with a patch cache its cycles do: an earlier ray may have left its patch on
   // chip; the cache is emptied per job).
   void run(const std::vector<Ray>& rays, const std::vector<HitPolicy>& policies,
-           std::vector<ChipRayResult>& results);
-  std::vector<ChipRayResult> run(const std::vector<Ray>& rays);
+           std::vector<TraceResult>& results);
+  std::vector<TraceResult> run(const std::vector<Ray>& rays);
 
   // Simulated cycles since elaboration (all batches).
   std::uint64_t cycles() const;
@@ -84,9 +84,9 @@ class ChipSession {
 };
 
 // One session over `patches` (one shape, in order, split to arch.max_order / arch.max_net
-// as fit_scene_to_chip does: ChipRayResult::patch indexes the pieces) and one batch.
+// as fit_scene_to_chip does: TraceResult::patch indexes the pieces) and one batch.
 // stats_dir: when not empty, writes stats.json and stats.txt there.
-std::vector<ChipRayResult> run_chip(const std::vector<RationalPatch>& patches,
+std::vector<TraceResult> run_chip(const std::vector<RationalPatch>& patches,
                                     const std::vector<Ray>& rays, const IntersectParams& params,
                                     const ArchParams& arch, TimingMode mode,
                                     const std::string& stats_dir);

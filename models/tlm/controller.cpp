@@ -293,7 +293,7 @@ void Controller::run_batch() {
     tracing_ = rays_before_ + index < static_cast<std::size_t>(traced_rays_);
     const sc_core::sc_time start = qk_.get_current_time();
     const StackTraffic cp_before = cp_stack->traffic(), path_before = path_stack->traffic();
-    ChipRayResult& r = results_.emplace_back();  // filled in place (no copy per ray)
+    TraceResult& r = results_.emplace_back();  // filled in place (no copy per ray)
     // The golden scene query with the chip behind its per-(ray, patch) callback: the same
     // candidates in the same order as intersect_scene(..., Units*), which wraps
     // intersect_patch exactly so.

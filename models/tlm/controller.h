@@ -22,7 +22,7 @@
 #include "tlm/stacks/control_point_stack.h"
 #include "tlm/host_driver.h"
 #include "tlm/host_interface.h"
-#include "engine/trace_engine.h"
+#include "engine/trace_result.h"
 #include "golden/intersect.h"
 #include "tlm/stacks/path_stack.h"
 #include "scene/query.h"
@@ -30,14 +30,6 @@
 #include "tlm/subdivision/subdivision_unit.h"
 
 namespace rbsim::tlm {
-
-// The golden scene query's hit (query.h SceneHit) and what it cost on the chip.
-struct ChipRayResult : SceneHit {
-  std::uint64_t cycles = 0;  // from the ray's first chip operation to its last
-  RayCounters counters;
-  QueryCounters query;            // host query work of this ray (BVH), apart from the chip's
-  StackTraffic cp, path;        // stack traffic of this ray
-};
 
 class Controller : public sc_core::sc_module {
  public:
@@ -57,7 +49,7 @@ class Controller : public sc_core::sc_module {
   // (EntryNumbers::bytes_of; throws std::invalid_argument otherwise).
   void set_job(const Scene& scene, const std::vector<Ray>& rays, const IntersectParams& params,
                int number_bytes);
-  const std::vector<ChipRayResult>& results() const { return results_; }
+  const std::vector<TraceResult>& results() const { return results_; }
   // Host-side culling of the scene query (default: QueryOptions{}); set with set_job.
   void set_query_options(const QueryOptions& options) { query_ = options; }
   // Multi-batch sessions (ChipSession, chip_runner.h): once enabled, the thread waits on
@@ -93,7 +85,7 @@ class Controller : public sc_core::sc_module {
   const Scene* scene_ = nullptr;
   const std::vector<Ray>* rays_ = nullptr;
   IntersectParams intersect_;
-  std::vector<ChipRayResult> results_;
+  std::vector<TraceResult> results_;
   int unit_ = 0;
   int units_ = 1;
   TimingMode mode_ = TimingMode::lt;

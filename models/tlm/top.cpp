@@ -88,12 +88,12 @@ std::size_t Top::result_count() const {
   return total;
 }
 
-void Top::copy_results(std::vector<ChipRayResult>& out, std::size_t at) const {
+void Top::copy_results(std::vector<TraceResult>& out, std::size_t at) const {
   if (at + result_count() > out.size())
     throw std::logic_error("Top::copy_results: no room for the job's results");
   const std::size_t n = units_.size();
   for (std::size_t i = 0; i < n; ++i) {
-    const std::vector<ChipRayResult>& r = units_[i]->controller.results();
+    const std::vector<TraceResult>& r = units_[i]->controller.results();
     for (std::size_t k = 0; k < r.size(); ++k) out[at + k * n + i] = r[k];
   }
 }

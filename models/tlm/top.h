@@ -62,7 +62,7 @@ class Top : public sc_core::sc_module {
   // Results of the last job: how many, and copied per ray in ray order (merged from the
   // units) into out[at, at + result_count()).
   std::size_t result_count() const;
-  void copy_results(std::vector<ChipRayResult>& out, std::size_t at) const;
+  void copy_results(std::vector<TraceResult>& out, std::size_t at) const;
 
   sim::BusyTrace* trace() { return trace_.get(); }
   // Writes the JSON trace and closes the VCD (throws std::runtime_error on I/O errors).

@@ -84,7 +84,7 @@ inline std::string text_from_child(const std::function<std::string()>& produce) 
 // Returns the number of hits; every field must match the golden query.
 // The patches are split to `limits` as run_chip splits them (the baseline's 5 x 5).
 inline int expect_golden(const std::vector<RationalPatch>& patches, const std::vector<Ray>& rays,
-                  const IntersectParams& params, const std::vector<ChipRayResult>& chip,
+                  const IntersectParams& params, const std::vector<TraceResult>& chip,
                   const ChipLimits& limits = {}) {
   Scene scene;
   scene.add_shape(ShapeKind::patch, patches);
@@ -95,7 +95,7 @@ inline int expect_golden(const std::vector<RationalPatch>& patches, const std::v
     SCOPED_TRACE("ray " + std::to_string(i));
     RayCounters counters;
     const SceneHit g = intersect_scene(scene, rays[i], params, counters);
-    const ChipRayResult& c = chip[i];
+    const TraceResult& c = chip[i];
     EXPECT_EQ(c.hit, g.hit);
     EXPECT_EQ(c.patch, g.patch);
     EXPECT_TRUE(same_bits(c.t, g.t)) << c.t << " vs " << g.t;

@@ -47,7 +47,7 @@ std::vector<std::uint64_t> cycles_in_child(const std::vector<RationalPatch>& pat
                                            TimingMode mode) {
   const std::string text = text_from_child([&] {
     std::ostringstream out;
-    for (const ChipRayResult& r : run_chip(patches, rays, params, a, mode, ""))
+    for (const TraceResult& r : run_chip(patches, rays, params, a, mode, ""))
       out << r.cycles << "\n";
     return out.str();
   });
@@ -62,7 +62,7 @@ std::vector<std::uint64_t> cycles_in_child(const std::vector<RationalPatch>& pat
 // background stack bursts (a prefetch fill that the Controller does not wait for).
 // Returns LT's cycles minus AT's over all rays.
 std::int64_t expect_lt_timed_as_at(const std::vector<std::uint64_t>& lt,
-                                   const std::vector<ChipRayResult>& at) {
+                                   const std::vector<TraceResult>& at) {
   EXPECT_EQ(lt.size(), at.size());
   std::int64_t sum_lt = 0, sum_at = 0;
   for (std::size_t i = 0; i < lt.size() && i < at.size(); ++i) {
@@ -101,7 +101,7 @@ TEST(AtChip, SphereSmallStackSpillsBitIdenticalAndLtWithinOnePercent) {
   const std::int64_t lt_more = expect_lt_timed_as_at(lt, at);
   EXPECT_GE(lt_more, 0);
   std::int64_t sum_at = 0;
-  for (const ChipRayResult& r : at) sum_at += static_cast<std::int64_t>(r.cycles);
+  for (const TraceResult& r : at) sum_at += static_cast<std::int64_t>(r.cycles);
   EXPECT_LT(static_cast<double>(lt_more), 0.01 * static_cast<double>(sum_at));
   const auto stats = read_json(dir / "stats.json");
   EXPECT_GT(stats["top.control_point_stack"]["spilled_entries"]["value"].get<std::int64_t>(), 0);

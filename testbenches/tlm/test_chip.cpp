@@ -152,10 +152,10 @@ void expect_golden_case(const GoldenCase& c) {
   const IntersectParams params = c.params();
   ArchParams a = arch(c.arch);
   a.intersection_units = c.units;
-  const std::vector<ChipRayResult> chip = run_chip(patches, rays, params, a, c.mode, "");
+  const std::vector<TraceResult> chip = run_chip(patches, rays, params, a, c.mode, "");
   EXPECT_GT(expect_golden(patches, rays, params, chip), c.min_hits);
   std::uint64_t cycles = 0;
-  for (const ChipRayResult& r : chip) cycles += r.cycles;
+  for (const TraceResult& r : chip) cycles += r.cycles;
   EXPECT_GT(cycles, 0u);
 }
 

@@ -53,7 +53,7 @@ bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; 
 // Every ray of `chip` equals the golden scene query under its policy, bit for bit.
 int expect_golden(const Scene& scene, const std::vector<Ray>& rays,
                   const std::vector<HitPolicy>& policies, const IntersectParams& params,
-                  const std::vector<ChipRayResult>& chip) {
+                  const std::vector<TraceResult>& chip) {
   EXPECT_EQ(chip.size(), rays.size());
   int hits = 0;
   for (std::size_t i = 0; i < rays.size() && i < chip.size(); ++i) {
@@ -67,7 +67,7 @@ int expect_golden(const Scene& scene, const std::vector<Ray>& rays,
           return intersect_patch(scene.patches[static_cast<std::size_t>(patch)], r, p, c);
         },
         QueryOptions{}, &query);
-    const ChipRayResult& c = chip[i];
+    const TraceResult& c = chip[i];
     EXPECT_EQ(c.hit, g.hit) << i;
     EXPECT_TRUE(same_bits(c.t, g.t) && same_bits(c.u, g.u) && same_bits(c.v, g.v)) << i;
     EXPECT_EQ(c.patch, g.patch) << i;
@@ -87,7 +87,7 @@ TEST(ChipSession, SeveralBatchesWithMixedPoliciesMatchGolden) {
   params.max_depth = 10;
   ChipSession session(scene, params, ArchParams{}, TimingMode::lt);
   const std::vector<Ray> all = grid(16);
-  std::vector<ChipRayResult> out;
+  std::vector<TraceResult> out;
   int hits = 0;
   std::uint64_t ray_cycles = 0, last = 0;
   // Batches of 100, 1 and the rest; the middle batches alternate nearest and any.
@@ -101,7 +101,7 @@ TEST(ChipSession, SeveralBatchesWithMixedPoliciesMatchGolden) {
         policies.push_back(i % 3 == 0 ? HitPolicy::any : HitPolicy::nearest);
     session.run(rays, policies, out);
     hits += expect_golden(scene, rays, policies, params, out);
-    for (const ChipRayResult& r : out) ray_cycles += r.cycles;
+    for (const TraceResult& r : out) ray_cycles += r.cycles;
     // Simulated time only moves forward, by at least the batch's ray cycles.
     EXPECT_GT(session.cycles(), last);
     last = session.cycles();
@@ -116,9 +116,9 @@ TEST(ChipSession, PerRayStackTrafficAddsUpToTheStackStats) {
   const Scene scene = teapot_scene();
   const ArchParams arch = resolve_arch("small_stack");
   ChipSession session(scene, IntersectParams{}, arch, TimingMode::lt);
-  const std::vector<ChipRayResult> out = session.run(grid(12));
+  const std::vector<TraceResult> out = session.run(grid(12));
   StackTraffic cp, path;
-  for (const ChipRayResult& r : out) {
+  for (const TraceResult& r : out) {
     cp.spills += r.cp.spills;
     cp.fills += r.cp.fills;
     cp.offchip_write_bytes += r.cp.offchip_write_bytes;

@@ -43,7 +43,7 @@ ChipRun run_in_child(const std::vector<RationalPatch>& patches, const std::vecto
     j["hits"] = expect_golden(patches, rays, params, chip);
     j["golden"] = !::testing::Test::HasFailure();
     std::uint64_t cycles = 0;
-    for (const ChipRayResult& r : chip) cycles += r.cycles;
+    for (const TraceResult& r : chip) cycles += r.cycles;
     j["cycles"] = cycles;
     j["stats"] = testing::read_json(dir / "stats.json");
     std::filesystem::remove_all(dir);

@@ -177,7 +177,7 @@ TEST(CpEntryCodec, FixedKernelValuesAreLosslessAndTheRootIsRounded) {
 // ---- whole-chip runs in a child process ----
 
 struct ChipRun {
-  std::vector<ChipRayResult> rays;  // hit, t, patch, counters.stage_divisions, cp/path traffic
+  std::vector<TraceResult> rays;  // hit, t, patch, counters.stage_divisions, cp/path traffic
   nlohmann::json stats;             // stats.json of the run
 };
 
@@ -191,7 +191,7 @@ ChipRun run_in_child(const std::vector<RationalPatch>& patches, const std::vecto
     std::ostringstream out;
     out.precision(17);
     try {
-      for (const ChipRayResult& r : run_chip(patches, rays, params, arch, TimingMode::lt, dir)) {
+      for (const TraceResult& r : run_chip(patches, rays, params, arch, TimingMode::lt, dir)) {
         std::uint64_t t_bits;
         std::memcpy(&t_bits, &r.t, sizeof t_bits);
         out << r.hit << ' ' << t_bits << ' ' << r.patch << ' ' << r.counters.stage_divisions
@@ -212,7 +212,7 @@ ChipRun run_in_child(const std::vector<RationalPatch>& patches, const std::vecto
       return run;
     }
     std::istringstream f(line);
-    ChipRayResult r;
+    TraceResult r;
     std::uint64_t t_bits = 0;
     f >> r.hit >> t_bits >> r.patch >> r.counters.stage_divisions >> r.cp.offchip_write_bytes >>
         r.cp.spills >> r.path.offchip_write_bytes >> r.path.spills;
@@ -259,7 +259,7 @@ struct Traffic {
 };
 Traffic traffic(const ChipRun& run) {
   Traffic t;
-  for (const ChipRayResult& r : run.rays) {
+  for (const TraceResult& r : run.rays) {
     t.cp_bytes += r.cp.offchip_write_bytes;
     t.cp_spills += r.cp.spills;
     t.path_bytes += r.path.offchip_write_bytes;
@@ -319,7 +319,7 @@ void expect_stage_divisions(FactorRemedy remedy, bool expect_some) {
   EXPECT_GT(expect_hits_golden(patches, rays, params, run), 0);
   ASSERT_FALSE(run.stats.is_null());
   std::int64_t per_ray = 0;
-  for (const ChipRayResult& r : run.rays) per_ray += r.counters.stage_divisions;
+  for (const TraceResult& r : run.rays) per_ray += r.counters.stage_divisions;
   const std::int64_t divisions = stat(run.stats, "top.subdivision.bisect_u", "stage_divisions");
   const std::int64_t cycles =
       stat(run.stats, "top.subdivision.bisect_u", "stage_division_cycles");
