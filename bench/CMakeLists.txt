@@ -3,7 +3,7 @@ add_executable(bench_intersect bench_intersect.cpp)
 target_link_libraries(bench_intersect PRIVATE rbsim::golden benchmark::benchmark rbsim::warnings)
 # Golden vs the SystemC chip on the same teapot rays (tools/bench-chip runs lt and at).
 add_executable(bench_chip bench_chip.cpp)
-target_link_libraries(bench_chip PRIVATE rbsim::tlm benchmark::benchmark rbsim::warnings)
+target_link_libraries(bench_chip PRIVATE rbsim::chip benchmark::benchmark rbsim::warnings)
 # testbenches/tlm/ray_grid.h: the ray batch shared with the whole-chip testbenches.
 target_include_directories(bench_chip PRIVATE ${PROJECT_SOURCE_DIR}/testbenches/tlm)
 add_subdirectory(embree)

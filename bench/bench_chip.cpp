@@ -16,8 +16,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "tlm/chip_engine.h"
-#include "tlm/chip_session.h"
+#include "chip/chip_engine.h"
+#include "chip/chip_session.h"
 #include "scene/query.h"
 #include "ray_grid.h"
 #include "golden/teaset.h"

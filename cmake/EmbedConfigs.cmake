@@ -1,7 +1,6 @@
 # configs/<kind>/*.yaml compiled into a .cpp (from TEMPLATE, whose @RBSIM_CONFIG_ENTRIES@
 # becomes {name, text} pairs), so a built-in architecture or technology file is found from
-# any working directory. Used by models/tlm (arch and tech) and by the arch fuzz target
-# (which compiles the arch and tech parsers without SystemC).
+# any working directory. Used by models/config (arch and tech).
 function(rbsim_embed_configs kind template out)
   file(GLOB yamls CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/configs/${kind}/*.yaml)
   list(SORT yamls)
@@ -15,9 +14,9 @@ function(rbsim_embed_configs kind template out)
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${yamls})
 endfunction()
 
-# configs/tech/*.yaml as tech_configs.cpp (builtin_tech_configs(), tlm/tech_params.h).
+# configs/tech/*.yaml as tech_configs.cpp (builtin_tech_configs(), config/tech_params.h).
 function(rbsim_embed_tech_configs out)
-  rbsim_embed_configs(tech ${PROJECT_SOURCE_DIR}/models/tlm/tech_configs.cpp.in ${out})
+  rbsim_embed_configs(tech ${PROJECT_SOURCE_DIR}/models/config/tech_configs.cpp.in ${out})
 endfunction()
 
 # Text files compiled into a .cpp: TEMPLATE configured to OUT with each @VAR@ the text of

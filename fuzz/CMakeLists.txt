@@ -13,12 +13,9 @@ endfunction()
 
 rbsim_add_fuzzer(scene LIBS rbsim::scene)
 rbsim_add_fuzzer(run_config LIBS rbsim::render)
-# The arch parser lives in the SystemC library (rbsim_tlm): its source is compiled here alone.
-# So are the tech-file parser it calls (arch.tech) and the built-in tech files.
-rbsim_embed_tech_configs(${CMAKE_CURRENT_BINARY_DIR}/tech_configs.cpp)
-rbsim_add_fuzzer(arch SOURCES ${PROJECT_SOURCE_DIR}/models/tlm/arch_params.cpp
-  ${PROJECT_SOURCE_DIR}/models/tlm/tech_params.cpp ${CMAKE_CURRENT_BINARY_DIR}/tech_configs.cpp
-  LIBS rbsim::datapath rbsim::scene nlohmann_json::nlohmann_json yaml-cpp)
+# The arch parser, the tech-file parser it calls (arch.tech) and the built-in configs:
+# models/config, which needs no SystemC.
+rbsim_add_fuzzer(arch LIBS rbsim::config)
 rbsim_add_fuzzer(rays LIBS rbsim::scene)
 rbsim_add_fuzzer(obj LIBS rbsim::scene)
 rbsim_add_fuzzer(iges LIBS rbsim::scene)

@@ -26,11 +26,13 @@ add_subdirectory(golden)
 add_subdirectory(datapath)
 add_subdirectory(scene)
 add_subdirectory(engine)
+add_subdirectory(config)  # no SystemC: the arch fuzz target links it
 if(NOT RBSIM_FUZZ)  # SystemC: not in the fuzz targets
   add_subdirectory(sim)
   add_subdirectory(tlm)
 endif()
 add_subdirectory(render)
-if(NOT RBSIM_FUZZ)  # sweeps check points with the chip's engine (tlm)
+if(NOT RBSIM_FUZZ)  # the chip's session and engine; sweeps check points with it
+  add_subdirectory(chip)
   add_subdirectory(sweep)
 endif()

@@ -1,7 +1,7 @@
 // `rbsim rays`: batch ray queries against a scene file, through the golden model or the
 // SystemC chip (--model lt|at). Input and output formats are in
 // models/scene/rays_csv.h, scene files in models/scene/scene.h, keys in settings.h, the
-// architecture keys in models/tlm/arch_params.h (README "Architecture configuration").
+// architecture keys in models/config/arch_params.h (README "Architecture configuration").
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -14,7 +14,7 @@
 
 #include <fmt/format.h>
 
-#include "tlm/chip_engine.h"
+#include "chip/chip_engine.h"
 #include "engine/trace_engine.h"
 #include "commands.h"
 #include "scene/input_error.h"

@@ -15,7 +15,7 @@
 
 #include <fmt/format.h>
 
-#include "tlm/chip_engine.h"
+#include "chip/chip_engine.h"
 #include "commands.h"
 #include "engine/trace_engine.h"
 #include "render/frame_run.h"

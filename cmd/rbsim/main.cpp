@@ -10,7 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "tlm/chip_engine.h"
+#include "chip/chip_engine.h"
 #include "commands.h"
 #include "scene/input_error.h"
 

@@ -1,9 +1,9 @@
-// Architecture YAML (models/tlm/arch_params.h): a valid ArchParams or one ArchError.
+// Architecture YAML (models/config/arch_params.h): a valid ArchParams or one ArchError.
 #include <cstddef>
 #include <cstdint>
 #include <string>
 
-#include "tlm/arch_params.h"
+#include "config/arch_params.h"
 #include "fuzz_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -64,7 +64,7 @@ struct EngineReport {
   std::string stats_text;             // the engine's own stats.txt section
   // The engine's statistics as data, for its merger (below); carried from the workers.
   std::string state;
-  // A chip engine's area and energy (JSON text, tlm/area_energy.h): the evaluated report
+  // A chip engine's area and energy (JSON text, chip/area_energy.h): the evaluated report
   // ({"area", "energy", "tech"}: report.json's keys) and the model it was evaluated from,
   // which the merger evaluates again on the merged statistics. Empty for golden.
   std::string area_energy;

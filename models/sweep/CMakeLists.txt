@@ -3,5 +3,5 @@
 # chip engine (it resolves points the way `rbsim run` does); nothing includes it.
 rbsim_model_library(sweep
   SOURCES sweep_file.cpp plan.cpp layout.cpp results.cpp executor.cpp
-  PUBLIC rbsim::tlm rbsim::render rbsim::scene nlohmann_json::nlohmann_json
+  PUBLIC rbsim::chip rbsim::render rbsim::scene nlohmann_json::nlohmann_json
   PRIVATE OpenEXR::OpenEXR yaml-cpp fmt::fmt)

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
-#include "tlm/chip_engine.h"
+#include "chip/chip_engine.h"
 #include "scene/input_error.h"
 #include "render/run_config.h"
 #include "scene/scene.h"

@@ -18,7 +18,7 @@
 #include <tlm_utils/simple_initiator_socket.h>
 #include <tlm_utils/tlm_quantumkeeper.h>
 
-#include "tlm/arch_params.h"
+#include "config/arch_params.h"
 #include "tlm/stacks/control_point_stack.h"
 #include "tlm/host_driver.h"
 #include "tlm/host_interface.h"

@@ -15,7 +15,7 @@
 #include <tlm>
 #include <tlm_utils/simple_target_socket.h>
 
-#include "tlm/arch_params.h"
+#include "config/arch_params.h"
 #include "golden/patch.h"
 #include "golden/ray.h"
 #include "sim/serial_port.h"

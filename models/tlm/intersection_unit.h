@@ -8,7 +8,7 @@
 
 #include <systemc>
 
-#include "tlm/arch_params.h"
+#include "config/arch_params.h"
 #include "tlm/controller.h"
 #include "tlm/stacks/control_point_stack.h"
 #include "tlm/stacks/offchip_memory.h"

@@ -15,7 +15,7 @@
 
 #include <systemc>
 
-#include "tlm/arch_params.h"
+#include "config/arch_params.h"
 #include "sim/busy_trace.h"
 #include "tlm/stacks/control_point_stack.h"
 #include "tlm/host_driver.h"

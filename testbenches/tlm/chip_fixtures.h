@@ -17,7 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "scene/chip_fit.h"
-#include "tlm/chip_session.h"
+#include "chip/chip_session.h"
 #include "ray_grid.h"
 #include "scene/query.h"
 

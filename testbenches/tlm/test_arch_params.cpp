@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "tlm/arch_params.h"
+#include "config/arch_params.h"
 
 namespace rbsim::tlm {
 namespace {

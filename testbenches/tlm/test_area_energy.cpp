@@ -1,4 +1,4 @@
-// The area and energy model as a function (models/tlm/area_energy.h): area grows exactly
+// The area and energy model as a function (models/chip/area_energy.h): area grows exactly
 // linearly with intersection units, multipliers scale with bits^2 and adders with bits
 // between formats, fixed point takes int_bits + frac_bits, energy is the sum of counted
 // events times the tech file's numbers, and tech files are parsed strictly.
@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "tlm/area_energy.h"
+#include "chip/area_energy.h"
 
 namespace rbsim::tlm {
 namespace {

@@ -18,7 +18,7 @@
 #include <unistd.h>
 
 #include "chip_fixtures.h"
-#include "tlm/chip_session.h"
+#include "chip/chip_session.h"
 #include "scene/query.h"
 #include "golden/shapes.h"
 #include "golden/teaset.h"

@@ -16,8 +16,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "tlm/chip_engine.h"
-#include "tlm/chip_session.h"
+#include "chip/chip_engine.h"
+#include "chip/chip_session.h"
 #include "scene/query.h"
 #include "scene/settings.h"
 #include "sim/stats.h"

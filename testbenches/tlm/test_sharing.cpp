@@ -17,7 +17,7 @@
 #include "chip_fixtures.h"
 #include "golden/teaset.h"
 #include "scene/query.h"
-#include "tlm/chip_session.h"
+#include "chip/chip_session.h"
 
 namespace rbsim::tlm {
 namespace {

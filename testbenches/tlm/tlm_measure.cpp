@@ -6,7 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <string>
-#include "tlm/chip_session.h"
+#include "chip/chip_session.h"
 #include "scene/query.h"
 #include "golden/teaset.h"
 #include "golden/shapes.h"

@@ -13,7 +13,7 @@
 #include <tlm>
 #include <tlm_utils/multi_passthrough_target_socket.h>
 
-#include "tlm/arch_params.h"
+#include "config/arch_params.h"
 #include "sim/serial_port.h"
 #include "sim/stats.h"
 

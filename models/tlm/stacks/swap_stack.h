@@ -25,7 +25,7 @@
 #include <tlm_utils/simple_initiator_socket.h>
 
 #include "engine/trace_result.h"
-#include "tlm/arch_params.h"
+#include "config/arch_params.h"
 #include "golden/number.h"
 #include "sim/stats.h"
 

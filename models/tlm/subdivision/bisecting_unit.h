@@ -13,7 +13,7 @@
 #include <string>
 
 
-#include "tlm/arch_params.h"
+#include "config/arch_params.h"
 #include "datapath/schedule.h"
 #include "golden/subdivide.h"
 #include "sim/target_unit.h"

@@ -8,7 +8,7 @@
 #include <cstdint>
 
 
-#include "tlm/arch_params.h"
+#include "config/arch_params.h"
 #include "golden/box.h"
 #include "golden/intersect.h"
 #include "sim/target_unit.h"

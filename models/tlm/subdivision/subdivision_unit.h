@@ -21,7 +21,7 @@
 #include <systemc>
 #include <tlm_utils/simple_initiator_socket.h>
 
-#include "tlm/arch_params.h"
+#include "config/arch_params.h"
 #include "tlm/subdivision/bisecting_unit.h"
 #include "tlm/subdivision/box_unit.h"
 #include "tlm/subdivision/ray_box_unit.h"

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
@@ -161,5 +162,9 @@ struct ArchKey {
 std::vector<ArchKey> arch_keys();
 // arch_keys() as the README's Markdown table (`rbsim rays --list-arch-keys`).
 std::string arch_keys_markdown();
+
+// configs/arch/*.yaml as they were at build time, compiled in so that a run finds its
+// architecture from any working directory: {name (file stem), YAML text}, sorted by name.
+const std::vector<std::pair<std::string, std::string>>& builtin_arch_configs();
 
 }  // namespace rbsim::tlm

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "tlm/arch_params.h"
-#include "tlm/area_energy.h"
+#include "config/arch_params.h"
+#include "chip/area_energy.h"
 #include "tlm/controller.h"
 #include "golden/intersect.h"
 #include "golden/patch.h"

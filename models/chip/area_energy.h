@@ -21,8 +21,8 @@
 
 #include "golden/intersect.h"
 #include "golden/number.h"
-#include "tlm/arch_params.h"
-#include "tlm/tech_params.h"
+#include "config/arch_params.h"
+#include "config/tech_params.h"
 
 namespace rbsim::tlm {
 

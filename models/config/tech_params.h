@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "tlm/arch_params.h"
+#include "config/arch_params.h"
 
 namespace rbsim::tlm {
 

@@ -1,4 +1,4 @@
-#include "tlm/tech_params.h"
+#include "config/tech_params.h"
 
 #include <cmath>
 #include <map>
@@ -10,7 +10,7 @@
 #include "scene/input_error.h"
 #include "scene/settings.h"
 #include "scene/yaml_input.h"
-#include "tlm/kept_results.h"
+#include "config/kept_results.h"
 
 namespace rbsim::tlm {
 

@@ -1,4 +1,4 @@
-#include "tlm/area_energy.h"
+#include "chip/area_energy.h"
 
 #include <cmath>
 #include <filesystem>

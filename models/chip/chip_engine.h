@@ -10,8 +10,8 @@
 #include <utility>
 #include <vector>
 
-#include "tlm/arch_params.h"
-#include "tlm/chip_session.h"
+#include "config/arch_params.h"
+#include "chip/chip_session.h"
 #include "scene/chip_fit.h"
 #include "scene/input_error.h"
 #include "scene/settings.h"
@@ -19,9 +19,6 @@
 
 namespace rbsim::tlm {
 
-// configs/arch/*.yaml as they were at build time, compiled in so that a run finds its
-// architecture from any working directory: {name (file stem), YAML text}, sorted by name.
-const std::vector<std::pair<std::string, std::string>>& builtin_arch_configs();
 
 // The architecture a spec names: a built-in name ("baseline", "small_stack") or a YAML
 // file (a spec with a '/' or ending in .yaml). `overrides` are "KEY=VALUE" with KEY an

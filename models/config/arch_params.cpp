@@ -1,4 +1,4 @@
-#include "tlm/arch_params.h"
+#include "config/arch_params.h"
 
 #include <algorithm>
 #include <cmath>
@@ -16,7 +16,7 @@
 #include "golden/patch.h"
 #include "scene/input_error.h"
 #include "scene/yaml_input.h"
-#include "tlm/tech_params.h"
+#include "config/tech_params.h"
 
 namespace rbsim::tlm {
 

@@ -1,4 +1,4 @@
-#include "tlm/chip_session.h"
+#include "chip/chip_session.h"
 
 #include <filesystem>
 #include <fstream>

@@ -1,4 +1,4 @@
-#include "tlm/chip_engine.h"
+#include "chip/chip_engine.h"
 
 #include <algorithm>
 #include <cctype>
@@ -13,7 +13,7 @@
 
 #include "scene/input_error.h"
 #include "sim/stats.h"
-#include "tlm/kept_results.h"
+#include "config/kept_results.h"
 #include "tlm/top.h"
 
 namespace rbsim::tlm {
