@@ -1,7 +1,7 @@
 // `rbsim rays`: batch ray queries against a scene file, through the golden model or the
 // SystemC chip (--model lt|at). Input and output formats are in
 // models/scene/rays_csv.h, scene files in models/scene/scene.h, keys in settings.h, the
-// architecture keys in models/tlm/arch_params.h (README "Architecture configuration").
+// architecture keys in models/tlm/arch_params.h (docs/usage/arch.md).
 #include <algorithm>
 #include <chrono>
 #include <filesystem>

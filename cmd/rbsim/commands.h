@@ -29,7 +29,7 @@ inline void add_report_flags(CLI::App& sub, bool& no_html, bool& no_progress) {
   sub.add_flag("--no-progress", no_progress, "no progress output on stderr");
 }
 
-// Registers `rays`: batch ray queries against a scene (see README).
+// Registers `rays`: batch ray queries against a scene (docs/usage/rays.md).
 void add_rays_command(CLI::App& app, std::function<int()>& run);
 // Registers `demo`: the built-in teapot ray batch with a summary (tools/run default).
 void add_demo_command(CLI::App& app, std::function<int()>& run);
@@ -37,7 +37,7 @@ void add_demo_command(CLI::App& app, std::function<int()>& run);
 void add_datapath_command(CLI::App& app, std::function<int()>& run);
 // Registers `run`: render a frame through a trace engine and write the run folder.
 void add_run_command(CLI::App& app, std::function<int()>& run);
-// Registers `sweep`: design-space sweeps of run points, local or on Slurm (see README).
+// Registers `sweep`: design-space sweeps of run points, local or on Slurm (docs/usage/sweep.md).
 void add_sweep_command(CLI::App& app, std::function<int()>& run);
 
 }  // namespace rbsim::cmd

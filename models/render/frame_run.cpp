@@ -125,7 +125,7 @@ EngineReport receive_end(int fd) { return engine_report_from_json(nlohmann::json
 // Tiles are dealt as workers free up: each takes the next untaken tile from a counter in
 // memory shared by the forks (centre tiles first: deal_order), so no worker idles while
 // another still has a queue of expensive tiles (a fixed checkerboard split left --jobs 2
-// at 1.79x once lt got faster: README). Worker 0 starts with tile 0, so a VCD trace,
+// at 1.79x once lt got faster: docs/usage/run.md). Worker 0 starts with tile 0, so a VCD trace,
 // worker 0's first rays, begins where --jobs 1's does. Every tile's results are
 // independent of which worker renders it and of the tiles before it (each batch starts
 // with the chip idle), so the merged outputs equal --jobs 1 whatever the deal.

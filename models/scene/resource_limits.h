@@ -1,6 +1,6 @@
 // Resource limits: what one input may make rbsim allocate. Every reader checks its limit
 // before it allocates, and refuses with InputError "FILE:LINE: ... exceeds the limit" (the
-// README's "Limits" table, which a test compares with limits_markdown()). Each limit is
+// table of docs/usage/limits.md, which a test compares with limits_markdown()). Each limit is
 // overridable by its environment variable, e.g. RBSIM_MAX_SCENE_PATCHES=5000000.
 #pragma once
 
@@ -36,7 +36,7 @@ std::uint64_t limit(LimitId id);
 // "WHAT (VALUE) exceeds the NAME limit of N (raise it with ENV=N)", for an error message.
 std::string limit_problem(LimitId id, const std::string& what, std::uint64_t value);
 
-// The README table (Markdown): limit, default, environment variable, meaning.
+// docs/usage/limits.md's table (Markdown): limit, default, environment variable, meaning.
 std::string limits_markdown();
 
 }  // namespace rbsim

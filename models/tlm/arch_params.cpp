@@ -25,7 +25,7 @@ namespace {
 // ---------------------------------------------------------------------------------------
 // The key table: every ArchParams key declared once, as the settings registry declares the
 // run keys (dotted path, type, range or choices, unit, meaning, field). The YAML reader,
-// to_json, arch_yaml, `--list-arch-keys`, `rbsim run --list-keys` and the README's table
+// to_json, arch_yaml, `--list-arch-keys`, `rbsim run --list-keys` and docs/usage/arch.md's table
 // all come from it. Parsing is pbrt's: a key nobody reads is an error naming file and line.
 // ---------------------------------------------------------------------------------------
 

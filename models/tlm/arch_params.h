@@ -159,7 +159,7 @@ struct ArchKey {
   std::string meaning;
 };
 std::vector<ArchKey> arch_keys();
-// arch_keys() as the README's Markdown table (`rbsim rays --list-arch-keys`).
+// arch_keys() as docs/usage/arch.md's Markdown table (`rbsim rays --list-arch-keys`).
 std::string arch_keys_markdown();
 
 }  // namespace rbsim::tlm

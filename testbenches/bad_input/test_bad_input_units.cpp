@@ -1,4 +1,4 @@
-// Hostile input in process: the limits table the README states, the YAML reader's
+// Hostile input in process: the limits table docs/usage/limits.md states, the YAML reader's
 // expansion cap and one-document rule, message escaping, whole-or-nothing output folders
 // and their stale temporaries, and the scene build's robustness (huge extents; growth
 // with the number of shapes, measured in bytes allocated, not in time).
@@ -74,14 +74,15 @@ class ScopedEnv {
   const char* name_;
 };
 
-TEST(Limits, ReadmeTableIsTheLimitTable) {
-  const std::string readme = rbsim::cli_test::slurp(std::string(RBSIM_SOURCE_DIR) + "/README.md");
+TEST(Limits, DocsTableIsTheLimitTable) {
+  const std::string doc =
+      rbsim::cli_test::slurp(std::string(RBSIM_SOURCE_DIR) + "/docs/usage/limits.md");
   const std::string begin = "<!-- limits table: rbsim::limits_markdown() -->\n";
-  const std::size_t at = readme.find(begin);
-  ASSERT_NE(at, std::string::npos) << "README.md has no limits table marker";
+  const std::size_t at = doc.find(begin);
+  ASSERT_NE(at, std::string::npos) << "docs/usage/limits.md has no limits table marker";
   const std::string table = rbsim::limits_markdown();
-  EXPECT_EQ(readme.substr(at + begin.size(), table.size()), table)
-      << "README.md's limits table differs; it should read:\n" << table;
+  EXPECT_EQ(doc.substr(at + begin.size(), table.size()), table)
+      << "docs/usage/limits.md's limits table differs; it should read:\n" << table;
 }
 
 TEST(Limits, EnvironmentOverridesAndRejectsNonsense) {

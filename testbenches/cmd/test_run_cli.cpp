@@ -249,10 +249,10 @@ std::string without_wall_line(const std::string& stats) {
   return without_lines(stats, [](const std::string& line) { return line.rfind("host wall", 0) == 0; });
 }
 
-// README's config reference is tools/report/config_keys.py's output: every key of the
-// registry must have its row there with the current type and default.
-TEST_F(RunCli, ReadmeConfigReferenceListsEveryKeyWithItsDefault) {
-  const std::string readme = slurp(fs::path(RBSIM_SOURCE_DIR) / "README.md");
+// docs/usage/run.md's config reference is tools/report/config_keys.py's output: every key
+// of the registry must have its row there with the current type and default.
+TEST_F(RunCli, DocsConfigReferenceListsEveryKeyWithItsDefault) {
+  const std::string doc = slurp(fs::path(RBSIM_SOURCE_DIR) / "docs" / "usage" / "run.md");
   const Result listing = run("--list-keys");
   ASSERT_EQ(listing.code, 0) << listing.err;
   std::istringstream in(listing.out);
@@ -266,7 +266,7 @@ TEST_F(RunCli, ReadmeConfigReferenceListsEveryKeyWithItsDefault) {
       def = line.substr(line.find('['), line.find(']') - line.find('[') + 1);
     }
     const std::string row = "| `" + key + "` | " + type + " | `" + def + "` |";
-    EXPECT_NE(readme.find(row), std::string::npos)
+    EXPECT_NE(doc.find(row), std::string::npos)
         << row << " missing: regenerate with tools/report/config_keys.py";
     ++keys;
   }

@@ -306,12 +306,12 @@ TEST(ArchResolve, KeptResultsFollowTheFileTextAndErrorsRepeat) {
   fs::remove_all(dir);
 }
 
-TEST(ArchResolve, ReadmeDocumentsEveryKey) {
-  std::ifstream in(fs::path(RBSIM_SOURCE_DIR) / "README.md");
-  std::ostringstream readme;
-  readme << in.rdbuf();
-  EXPECT_NE(readme.str().find(arch_keys_markdown()), std::string::npos)
-      << "README's Architecture configuration table differs from `rbsim rays --list-arch-keys`";
+TEST(ArchResolve, DocsDocumentEveryKey) {
+  std::ifstream in(fs::path(RBSIM_SOURCE_DIR) / "docs" / "usage" / "arch.md");
+  std::ostringstream doc;
+  doc << in.rdbuf();
+  EXPECT_NE(doc.str().find(arch_keys_markdown()), std::string::npos)
+      << "docs/usage/arch.md's key table differs from `rbsim rays --list-arch-keys`";
 }
 
 TEST(ArchResolve, ResolvedYamlReadsBackToTheSameParams) {

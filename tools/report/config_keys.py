@@ -5,9 +5,9 @@
 
 Runs `rbsim run --list-keys` (columns: key, type, default, range, meaning, separated by
 two or more spaces) and prints `| key | type | default | values | meaning |` rows: the
-README's config reference is this output, so it cannot drift from the code (test_run_cli
-checks every key's row is in README.md). The `arch.*` keys are left out: the README's
-Architecture configuration table is `rbsim rays --list-arch-keys`, from the same table.
+config reference of docs/usage/run.md is this output, so it cannot drift from the code
+(test_run_cli checks every key's row is in docs/usage/run.md). The `arch.*` keys are left
+out: docs/usage/arch.md's key table is `rbsim rays --list-arch-keys`, from the same table.
 """
 import re
 import subprocess

@@ -731,7 +731,7 @@ INSTANTIATE_TEST_SUITE_P(Shapes, OpenRims, ::testing::Values(0, 1, 2),
                          });
 
 // The open cylinder (radius 0.74, height 1.82): 3000 rays from outside aimed into
-// its box, depth 12. Printed as README's table (box and newton).
+// its box, depth 12. Printed as docs/golden.md's table (box and newton).
 TEST(OpenRims, CylinderFromOutside) {
   const OpenShape shape = open_shapes()[0];
   const double size = testing::box_of_all(shape.patches).diagonal();
