@@ -1,16 +1,37 @@
-# The models, bottom layer first; every library includes only the layers below it
-# (includes are written from models/: "golden/patch.h", "tlm/stacks/swap_stack.h"), which
-# tools/check-layers checks (ctest Layering.IncludesPointDown):
+# The layers, top first: a library includes only the layers below it (includes are written
+# from models/: "golden/patch.h", "tlm/stacks/swap_stack.h") and links the same way. The
+# README's layer table states the same folders in the same order with the same meanings,
+# and tools/check-layers' LAYERS the same order; check-layers (ctest
+# Layering.IncludesPointDown) checks the includes and that the three agree.
 #
-#   golden, datapath   the math of the paper (Figs. 3-6) and the bisecting unit's schedule
-#   scene              inputs: scene files, readers, settings, ray files, host BVH, query
-#   engine             the trace-engine interface the renderer sees (golden engine)
-#   sim                simulation infrastructure: units, stats, busy traces (SystemC)
-#   tlm                the processor of Figs. 7 and 8 (SystemC TLM-2.0) and its engine
-#   render             the renderer, frame runs and their reports
-#   sweep              design-space sweeps: points as run configs checked by the chip's
-#                      engine (render + tlm), executors, result tables
-#   (cmd/rbsim on top: the executable)
+#   cmd/rbsim/               rbsim run, rays, sweep, datapath, demo, … (one cmd_*.cpp per
+#                            subcommand)
+#   models/sweep/            sweep files, points and their ids, local and Slurm executors,
+#                            results and Pareto tables
+#   models/render/           run configs, camera, Whitted renderer in tiles and wavefronts,
+#                            frame runs in worker processes, report.json / stats.txt, frame
+#                            outputs
+#   models/tlm/              the processor of Fig. 7 as TLM-2.0 modules calling the golden
+#                            kernels (docs/tlm.md): top level (top, intersection unit,
+#                            controller, host interface and driver, arch parameters, chip engine
+#                            and session)
+#   models/tlm/subdivision/  Fig. 8: subdivision unit, bisecting units, box units, ray-box
+#                            units, sorter
+#   models/tlm/stacks/       Fig. 4's two stacks: swap stack base, control-point stack, path
+#                            stack, off-chip memory
+#   models/engine/           the renderer's one interface to the ray-tracing hardware: a batch
+#                            of rays in, hits and counters out (golden, lt or at behind it)
+#   models/sim/              unit base class, stats groups and formula rules, busy traces,
+#                            timing modes, direct target
+#   models/scene/            scene YAML, CAD import (STEP/IGES, trims), the split to the chip's
+#                            registers, settings registry (--set), ray CSV, host BVH and scene
+#                            query
+#   models/datapath/         the bisecting unit's operations scheduled on its multipliers and
+#                            adders (Tables 1, 2) — see docs/datapath.md
+#   models/golden/           the untimed reference of everything the chip computes: patches,
+#                            evaluation, Oslo kernels, bisection, boxes, leaves, number formats,
+#                            Figs. 3 and 4
+#   (testbenches/, bench/ and fuzz/ on top of them all: tools/check-layers' rules)
 
 # One library a layer: rbsim_<layer> (alias rbsim::<layer>), included from models/, the
 # house warnings private. SOURCES, then PUBLIC and PRIVATE link libraries.

@@ -46,7 +46,8 @@ add_subdirectory(stress)
 add_subdirectory(bad_input)
 add_subdirectory(sweep)
 
-# The layering of models/ (tools/check-layers): every include points down.
+# The layering (tools/check-layers): every include of models/, cmd/, bench/, fuzz/ and
+# testbenches/ points down, and README, models/CMakeLists.txt and LAYERS state one order.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME Layering.IncludesPointDown
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check-layers ${PROJECT_SOURCE_DIR})
