@@ -62,6 +62,17 @@ def read_pixels(run_dir, w, h):
     }
 
 
+def read_run(run_dir):
+    """A run folder's report.json, its "frame", its pixels.bin planes, the frame's rays by
+    kind and their total."""
+    with open(os.path.join(run_dir, "report.json"), encoding="utf-8") as f:
+        rep = json.load(f)
+    fr = rep["frame"]
+    rays = fr["rays"]
+    return (rep, fr, read_pixels(run_dir, fr["width"], fr["height"]), rays,
+            rays["primary"] + rays["shadow"] + rays["reflection"])
+
+
 def heat_map(values, title, label):
     fig, ax = plt.subplots(figsize=(6.4, 4.8 * values.shape[0] / max(values.shape[1], 1) + 0.6))
     # A few grazing rays cost 10-100x the median: clip the colour scale at the 99.5th
@@ -144,7 +155,7 @@ def table(rows):
 
 def skip_table(skip):
     """One row per skip.* switch: its value and the counters of what it saved in this run
-    (report.json "skip"; the rows come from skip_savings() in models/host/report.cpp)."""
+    (report.json "skip"; the rows come from skip_savings() in models/render/report.cpp)."""
     if not skip:
         return note("no skip switches in this report")
     rows = "".join(
@@ -179,17 +190,12 @@ def cost_table(rep):
 
 
 def build(run_dir):
-    with open(os.path.join(run_dir, "report.json"), encoding="utf-8") as f:
-        rep = json.load(f)
-    fr = rep["frame"]
+    rep, fr, px, rays, total_rays = read_run(run_dir)
     w, h = fr["width"], fr["height"]
-    px = read_pixels(run_dir, w, h)
     with open(os.path.join(run_dir, "frame.png"), "rb") as f:
         frame_b64 = base64.b64encode(f.read()).decode("ascii")
     timed = fr["cycles"] > 0
     chip = bool(rep["units"])
-    rays = fr["rays"]
-    total_rays = rays["primary"] + rays["shadow"] + rays["reflection"]
 
     parts = []
     title = f"rbsim run: {rep['config']} ({w}x{h}, model {rep['model']})"
@@ -278,13 +284,8 @@ def summary_png(run_dir, out_png):
     """One picture of what report.html leads with (README's docs/images/report.png, made by
     tools/docs-figures): the frame, the headline numbers, per-unit utilization and the
     cycles heat map, drawn from the same report.json and pixels.bin as the page."""
-    with open(os.path.join(run_dir, "report.json"), encoding="utf-8") as f:
-        rep = json.load(f)
-    fr = rep["frame"]
+    rep, fr, px, rays, total_rays = read_run(run_dir)
     w, h = fr["width"], fr["height"]
-    px = read_pixels(run_dir, w, h)
-    rays = fr["rays"]
-    total_rays = rays["primary"] + rays["shadow"] + rays["reflection"]
     units = rep["units"]
     fig = plt.figure(figsize=(13, 8.5))
     grid = fig.add_gridspec(2, 2, width_ratios=[1, 1.15], height_ratios=[1, 1.1])
