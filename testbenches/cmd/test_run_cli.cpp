@@ -249,10 +249,12 @@ std::string without_wall_line(const std::string& stats) {
   return without_lines(stats, [](const std::string& line) { return line.rfind("host wall", 0) == 0; });
 }
 
-// docs/usage/run.md's config reference is tools/report/config_keys.py's output: every key
-// of the registry must have its row there with the current type and default.
+// docs/usage/run.md's config reference is tools/report/config_keys.py's output, and the
+// arch.* keys are docs/usage/arch.md's table: every key of the registry must have its row
+// in one of them with the current type and default.
 TEST_F(RunCli, DocsConfigReferenceListsEveryKeyWithItsDefault) {
-  const std::string doc = slurp(fs::path(RBSIM_SOURCE_DIR) / "docs" / "usage" / "run.md");
+  const fs::path usage = fs::path(RBSIM_SOURCE_DIR) / "docs" / "usage";
+  const std::string doc = slurp(usage / "run.md") + slurp(usage / "arch.md");
   const Result listing = run("--list-keys");
   ASSERT_EQ(listing.code, 0) << listing.err;
   std::istringstream in(listing.out);

@@ -6,8 +6,9 @@
 Runs `rbsim run --list-keys` (columns: key, type, default, range, meaning, separated by
 two or more spaces) and prints `| key | type | default | values | meaning |` rows: the
 config reference of docs/usage/run.md is this output, so it cannot drift from the code
-(test_run_cli checks every key's row is in docs/usage/run.md). The `arch.*` keys are left
-out: docs/usage/arch.md's key table is `rbsim rays --list-arch-keys`, from the same table.
+(test_run_cli checks every key's row is in docs/usage/run.md, an `arch.*` key's in
+docs/usage/arch.md). The `arch.*` keys are left out: docs/usage/arch.md's key table is
+`rbsim rays --list-arch-keys`, from the same table.
 """
 import re
 import subprocess
