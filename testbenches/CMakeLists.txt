@@ -52,3 +52,7 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME Layering.IncludesPointDown
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check-layers ${PROJECT_SOURCE_DIR})
 set_tests_properties(Layering.IncludesPointDown PROPERTIES LABELS unit)
+# The README and docs/ (tools/check-docs): every link resolves, the two indexes agree.
+add_test(NAME Docs.LinksResolveAndIndexesAgree
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check-docs ${PROJECT_SOURCE_DIR})
+set_tests_properties(Docs.LinksResolveAndIndexesAgree PROPERTIES LABELS unit)
