@@ -21,34 +21,19 @@
 
 namespace rbsim {
 
+namespace {
+
+void merge_counter(std::int64_t& a, std::int64_t b, CounterMerge merge) {
+  a = merge == CounterMerge::max ? std::max(a, b) : a + b;
+}
+
+}  // namespace
+
 RayCounters& RayCounters::operator+=(const RayCounters& other) {
-  nodes += other.nodes;
-  leaves += other.leaves;
-  box_tests += other.box_tests;
-  bisections += other.bisections;
-  resubdivisions += other.resubdivisions;
-  cp_pushes += other.cp_pushes;
-  cp_pops += other.cp_pops;
-  path_pushes += other.path_pushes;
-  path_pops += other.path_pops;
-  // Stack depths are capacities the hardware needs: the maximum over patches, not a sum.
-  cp_max_depth = std::max(cp_max_depth, other.cp_max_depth);
-  path_max_depth = std::max(path_max_depth, other.path_max_depth);
-  newton_fallbacks += other.newton_fallbacks;
-  patches_tested += other.patches_tested;
-  arith_overflows += other.arith_overflows;
-  arith_underflows += other.arith_underflows;
-  arith_invalid += other.arith_invalid;
-  stage_divisions += other.stage_divisions;
-  polynomial_bisections += other.polynomial_bisections;
-  bezier_bisections += other.bezier_bisections;
-  adaptive_stops += other.adaptive_stops;
-  adaptive_levels_skipped += other.adaptive_levels_skipped;
-  adaptive_declined += other.adaptive_declined;
-  early_exits += other.early_exits;
-  early_exit_entries += other.early_exit_entries;
-  newton_rejections += other.newton_rejections;
-  rejection_limit_exits += other.rejection_limit_exits;
+#define RBSIM_COUNTER_MERGE(name, merge, outputs, unit, label, meaning) \
+  merge_counter(name, other.name, CounterMerge::merge);
+  RBSIM_RAY_COUNTERS(RBSIM_COUNTER_MERGE)
+#undef RBSIM_COUNTER_MERGE
   return *this;
 }
 

@@ -74,42 +74,103 @@ struct IntersectParams {
   double footprint_scale = 1.0;
 };
 
-// Per-ray counters (summed over patches for scene queries).
+// Per-ray counters (summed over patches for scene queries), declared once: one row
+// X(name, merge, outputs, unit, stats label, meaning) each. RayCounters' fields, its `+=`
+// (merge: sum, or max for the stack depths, capacities the hardware needs), the rays CSV
+// columns (rays_csv.cpp), report.json "counters" and stats.txt [chip counters]
+// (report.cpp) are generated from these rows, in their order. `outputs`: kInCsv (a column
+// of `rbsim rays`; a new column goes after the last one), kInReport (a report.json key),
+// kStatsFirst (stats.txt's first row); a row with a stats label is a stats.txt row.
+// Notes on some rows:
+// - newton_fallbacks: full-depth leaves where Newton failed, so the closest approach
+//   decided (leaf.h); newton_rejections: those of them decided as misses.
+// - rejection_limit_exits: root patches whose search stopped after 64 leaves with
+//   non-finite boxes (NaN control points: a format without the remedy its depth needs),
+//   decided as misses.
+// - arith_*: range events of the datapath's number format (number.h; zero in fp64);
+//   stage_divisions: postponed divisions at stage boundaries (FactorRemedy::stage_division).
+// - polynomial_ / bezier_bisections: skip.polynomial / skip.bezier (subdivide.h): the
+//   bisections that took the kernels' fast paths (Units::subdivide and restore count them).
+// - adaptive_*: skip.adaptive_depth. The levels skipped are a count of levels, not of nodes
+//   saved: what the full traversal below each stop would have cost is not known in the
+//   same run, and the exact hit found there can change later pruning.
+// - early_exit*: first/any traversals that ended at their first leaf with path-stack
+//   entries pending (abandoned work; a skip.any_hit saving), and those entries.
+#define RBSIM_RAY_COUNTERS(X)                                                              \
+  X(nodes, sum, kInCsv | kInReport, "count", "nodes",                                      \
+    "subpatches subdivided (interior nodes visited)")                                      \
+  X(leaves, sum, kInCsv | kInReport, "count", "leaves", "leaves reached")                  \
+  X(box_tests, sum, kInCsv | kInReport, "count", "box tests", "ray-box tests")             \
+  X(bisections, sum, kInCsv | kInReport, "count", "bisections",                            \
+    "bisecting-unit operations (3 per node, 2 per resubdivision)")                         \
+  X(resubdivisions, sum, kInCsv | kInReport, "count", "resubdivisions",                    \
+    "quadrant steps redone to restore a popped patch")                                     \
+  X(cp_pushes, sum, kInCsv | kInReport, "count", "cp pushes", "control-point stack pushes") \
+  X(cp_pops, sum, kInCsv | kInReport, "count", "cp pops", "control-point stack pops")      \
+  X(path_pushes, sum, kInCsv | kInReport, "count", "path pushes", "path stack pushes")     \
+  X(path_pops, sum, kInCsv | kInReport, "count", "path pops", "path stack pops")           \
+  X(cp_max_depth, max, kInCsv | kInReport, "entries", "cp max depth",                      \
+    "deepest control-point stack")                                                         \
+  X(path_max_depth, max, kInCsv | kInReport, "entries", "path max depth",                  \
+    "deepest path stack")                                                                  \
+  X(newton_fallbacks, sum, kInCsv | kInReport, "count", "newton fallbacks",                \
+    "full-depth leaves decided by the closest approach (Newton failed)")                   \
+  X(patches_tested, sum, kInCsv | kInReport | kStatsFirst, "count", "patches tested",      \
+    "root patches the ray was tested against")                                             \
+  X(arith_overflows, sum, kInCsv, "count", "", "number-format overflows")                  \
+  X(arith_underflows, sum, kInCsv, "count", "", "number-format underflows")                \
+  X(arith_invalid, sum, kInCsv, "count", "", "number-format invalid operations")           \
+  X(stage_divisions, sum, kInCsv, "count", "", "postponed divisions at stage boundaries")  \
+  X(polynomial_bisections, sum, kInCsv, "count", "",                                       \
+    "bisections on the 3-lane polynomial path (skip.polynomial)")                          \
+  X(bezier_bisections, sum, kInCsv, "count", "",                                           \
+    "bisections on the midpoint de Casteljau path (skip.bezier)")                          \
+  X(newton_rejections, sum, kInCsv | kInReport, "count", "newton rejections",              \
+    "newton fallbacks decided as misses")                                                  \
+  X(rejection_limit_exits, sum, kInCsv | kInReport, "count", "rejection exits",            \
+    "root patches given up after 64 non-finite leaf boxes (decided as misses)")            \
+  X(adaptive_stops, sum, kInReport, "count", "adaptive stops",                             \
+    "leaves taken above max_depth (also counted in leaves)")                               \
+  X(adaptive_levels_skipped, sum, kInReport, "levels", "",                                 \
+    "sum of max_depth - depth over the adaptive stops")                                    \
+  X(adaptive_declined, sum, kInReport, "count", "adaptive declined",                       \
+    "adaptive stops declined because Newton did not converge at the coarse node")          \
+  X(early_exits, sum, kInReport, "count", "early exits",                                   \
+    "first/any traversals that left path-stack entries pending")                           \
+  X(early_exit_entries, sum, kInReport, "entries", "early exit entries",                   \
+    "path-stack entries those exits left pending")
+
 struct RayCounters {
-  std::int64_t nodes = 0;             // subpatches subdivided (interior nodes visited)
-  std::int64_t leaves = 0;            // leaves reached
-  std::int64_t box_tests = 0;         // ray-box tests
-  std::int64_t bisections = 0;        // bisecting-unit operations (3 per node)
-  std::int64_t resubdivisions = 0;    // quadrant steps redone to restore a popped patch
-  std::int64_t cp_pushes = 0, cp_pops = 0;
-  std::int64_t path_pushes = 0, path_pops = 0;
-  std::int64_t cp_max_depth = 0, path_max_depth = 0;
-  // Full-depth leaves where Newton failed, so the closest approach decided (leaf.h), and
-  // those of them decided as misses (the ray passes the leaf's surface).
-  std::int64_t newton_fallbacks = 0, newton_rejections = 0;
-  // Root patches whose search stopped after 64 leaves with non-finite boxes (NaN control
-  // points: a format without the remedy its depth needs) were decided as misses.
-  std::int64_t rejection_limit_exits = 0;
-  std::int64_t patches_tested = 0;    // root patches the ray was tested against
-  // Range events of the datapath's number format (number.h; zero in fp64) and the
-  // postponed divisions done at stage boundaries (FactorRemedy::stage_division).
-  std::int64_t arith_overflows = 0, arith_underflows = 0, arith_invalid = 0;
-  std::int64_t stage_divisions = 0;
-  // skip.polynomial / skip.bezier (subdivide.h): bisections that took the 3-lane polynomial
-  // path resp. the midpoint de Casteljau path (count_kernel_paths).
-  std::int64_t polynomial_bisections = 0, bezier_bisections = 0;
-  // skip.adaptive_depth: leaves taken above max_depth (also counted in `leaves`), the
-  // depth levels they skipped (sum of max_depth - depth; what the full traversal below
-  // each would have cost is not known in the same run, and the exact hit found there can
-  // change later pruning, so this is a count of levels, not of nodes saved), and stops
-  // declined because Newton did not converge at the coarse node.
-  std::int64_t adaptive_stops = 0, adaptive_levels_skipped = 0, adaptive_declined = 0;
-  // first/any: traversals that ended at their first leaf with path-stack entries left
-  // pending (abandoned work; a skip.any_hit saving), and those entries.
-  std::int64_t early_exits = 0, early_exit_entries = 0;
+#define RBSIM_COUNTER_FIELD(name, merge, outputs, unit, label, meaning) std::int64_t name = 0;
+  RBSIM_RAY_COUNTERS(RBSIM_COUNTER_FIELD)
+#undef RBSIM_COUNTER_FIELD
 
   RayCounters& operator+=(const RayCounters& other);
 };
+
+// One row of RBSIM_RAY_COUNTERS.
+enum class CounterMerge { sum, max };
+inline constexpr unsigned kInCsv = 1, kInReport = 2, kStatsFirst = 4;
+struct RayCounterField {
+  const char* name;
+  std::int64_t RayCounters::*member;
+  CounterMerge merge;
+  unsigned outputs;   // kInCsv | kInReport | kStatsFirst
+  const char* unit;
+  const char* label;  // the stats.txt row; "" = not in stats.txt
+  const char* meaning;
+  bool in(unsigned output) const { return (outputs & output) != 0; }
+  bool in_stats() const { return *label != '\0'; }
+};
+inline constexpr RayCounterField kRayCounterFields[] = {
+#define RBSIM_COUNTER_ROW(name, merge, outputs, unit, label, meaning) \
+  {#name, &RayCounters::name, CounterMerge::merge, outputs, unit, label, meaning},
+    RBSIM_RAY_COUNTERS(RBSIM_COUNTER_ROW)
+#undef RBSIM_COUNTER_ROW
+};
+static_assert(sizeof(RayCounters) == sizeof(kRayCounterFields) / sizeof(RayCounterField) *
+                                         sizeof(std::int64_t),
+              "every RayCounters field is a row of RBSIM_RAY_COUNTERS");
 
 struct PatchHit {
   bool hit = false;

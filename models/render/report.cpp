@@ -11,27 +11,24 @@
 namespace rbsim {
 namespace {
 
+// The kInReport counters of the table (intersect.h).
 nlohmann::json counters_json(const RayCounters& c) {
-  return {{"nodes", c.nodes},
-          {"leaves", c.leaves},
-          {"box_tests", c.box_tests},
-          {"bisections", c.bisections},
-          {"resubdivisions", c.resubdivisions},
-          {"cp_pushes", c.cp_pushes},
-          {"cp_pops", c.cp_pops},
-          {"path_pushes", c.path_pushes},
-          {"path_pops", c.path_pops},
-          {"cp_max_depth", c.cp_max_depth},
-          {"path_max_depth", c.path_max_depth},
-          {"newton_fallbacks", c.newton_fallbacks},
-          {"newton_rejections", c.newton_rejections},
-          {"rejection_limit_exits", c.rejection_limit_exits},
-          {"patches_tested", c.patches_tested},
-          {"adaptive_stops", c.adaptive_stops},
-          {"adaptive_levels_skipped", c.adaptive_levels_skipped},
-          {"adaptive_declined", c.adaptive_declined},
-          {"early_exits", c.early_exits},
-          {"early_exit_entries", c.early_exit_entries}};
+  nlohmann::json j = nlohmann::json::object();
+  for (const RayCounterField& f : kRayCounterFields)
+    if (f.in(kInReport)) j[f.name] = c.*f.member;
+  return j;
+}
+
+// stats.txt [chip counters]: the kStatsFirst row, then the other rows with a stats label,
+// in table order (intersect.h).
+std::string counters_text(const RayCounters& c) {
+  std::string o;
+  for (const bool first : {true, false}) {
+    for (const RayCounterField& f : kRayCounterFields)
+      if (f.in_stats() && f.in(kStatsFirst) == first)
+        o += fmt::format("{:<21}{}\n", f.label, c.*f.member);
+  }
+  return o;
 }
 
 // Every skip.* key of the registry with its value and its rows of skip_savings().
@@ -328,19 +325,7 @@ std::string make_stats_text(const RunConfig& config, const Frame& frame,
                    s.query.requeries);
   o += scene_text(config);
   o += "\n[chip counters]  (summed over rays; depths are maxima)\n";
-  const RayCounters& c = s.chip;
-  const std::pair<const char*, std::int64_t> rows[] = {
-      {"patches tested", c.patches_tested}, {"nodes", c.nodes},
-      {"leaves", c.leaves},                 {"box tests", c.box_tests},
-      {"bisections", c.bisections},         {"resubdivisions", c.resubdivisions},
-      {"cp pushes", c.cp_pushes},           {"cp pops", c.cp_pops},
-      {"path pushes", c.path_pushes},       {"path pops", c.path_pops},
-      {"cp max depth", c.cp_max_depth},     {"path max depth", c.path_max_depth},
-      {"newton fallbacks", c.newton_fallbacks}, {"newton rejections", c.newton_rejections},
-      {"rejection exits", c.rejection_limit_exits},
-      {"adaptive stops", c.adaptive_stops}, {"adaptive declined", c.adaptive_declined},
-      {"early exits", c.early_exits},       {"early exit entries", c.early_exit_entries}};
-  for (const auto& [name, value] : rows) o += fmt::format("{:<21}{}\n", name, value);
+  o += counters_text(s.chip);
   o += fmt::format("cycles               {}\n", s.cycles);
   o += fmt::format("elapsed cycles       {}\n", engine.elapsed_cycles);
   o += fmt::format("seconds simulated    {}\n", seconds_simulated(frame, engine));

@@ -40,7 +40,8 @@ const std::vector<SkipSaving>& skip_savings();
 // Keys: frame {width, height, rays {primary, shadow, reflection}, cycles,
 // seconds_simulated, primary_hits, ...}, host {wall_seconds, bvh_nodes, bvh_box_tests,
 // candidates, ...}, units, stacks {cp, path}, host_interface {bytes}, partial, model,
-// model_requested, arch, counters (chip RayCounters totals), skip {name: {value, saved
+// model_requested, arch, counters (the chip's RayCounters totals: the rows marked kInReport
+// in RBSIM_RAY_COUNTERS, intersect.h), skip {name: {value, saved
 // {counter: n}}} for every skip.* key of the settings registry.
 nlohmann::json make_report(const RunConfig& config, const Frame& frame,
                            const EngineReport& engine, const RunInfo& info);

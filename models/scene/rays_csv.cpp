@@ -1,6 +1,7 @@
 #include "scene/rays_csv.h"
 
 #include <cmath>
+#include <string>
 #include <string_view>
 
 #include <fmt/format.h>
@@ -9,11 +10,16 @@
 
 namespace rbsim {
 
-const char* const kRaysOutputHeader =
-    "hit,t,u,v,patch,px,py,pz,nx,ny,nz,nodes,leaves,box_tests,bisections,resubdivisions,"
-    "cp_pushes,cp_pops,path_pushes,path_pops,cp_max_depth,path_max_depth,newton_fallbacks,"
-    "patches_tested,arith_overflows,arith_underflows,arith_invalid,stage_divisions,"
-    "polynomial_bisections,bezier_bisections,newton_rejections,rejection_limit_exits";
+// The hit's columns, then the kInCsv counters in table order (intersect.h).
+const char* const kRaysOutputHeader = [] {
+  static const std::string header = [] {
+    std::string h = "hit,t,u,v,patch,px,py,pz,nx,ny,nz";
+    for (const RayCounterField& f : kRayCounterFields)
+      if (f.in(kInCsv)) h += std::string(",") + f.name;
+    return h;
+  }();
+  return header.c_str();
+}();
 
 namespace {
 
@@ -98,14 +104,12 @@ void append_ray_row(std::string& out, const SceneHit& h, const RayCounters& c) {
                  "{:.17g}",
                  h.hit ? 1 : 0, h.t, h.u, h.v, h.patch, h.point.x, h.point.y, h.point.z,
                  h.normal.x, h.normal.y, h.normal.z);
-  fmt::format_to(std::back_inserter(out), ",{},{},{},{},{},{},{},{},{},{},{},{},{}", c.nodes,
-                 c.leaves, c.box_tests, c.bisections, c.resubdivisions, c.cp_pushes, c.cp_pops,
-                 c.path_pushes, c.path_pops, c.cp_max_depth, c.path_max_depth,
-                 c.newton_fallbacks, c.patches_tested);
-  fmt::format_to(std::back_inserter(out), ",{},{},{},{},{},{},{},{}\n", c.arith_overflows,
-                 c.arith_underflows, c.arith_invalid, c.stage_divisions,
-                 c.polynomial_bisections, c.bezier_bisections, c.newton_rejections,
-                 c.rejection_limit_exits);
+  for (const RayCounterField& f : kRayCounterFields) {
+    if (!f.in(kInCsv)) continue;
+    out += ',';
+    out += fmt::format_int(c.*f.member).c_str();
+  }
+  out += '\n';
 }
 
 }  // namespace rbsim

@@ -5,7 +5,8 @@
 // A header-only file is valid. Errors are InputError "FILE:LINE: problem", the header
 // being line 1.
 //
-// Output: one row per input ray, same order, header kRaysOutputHeader. Doubles are written
+// Output: one row per input ray, same order, header kRaysOutputHeader: the hit's columns,
+// then the counters marked kInCsv in RBSIM_RAY_COUNTERS (intersect.h). Doubles are written
 // with %.17g (round-trip). A miss is written as hit=0, t=-1, patch=-1 and 0 in u, v, point
 // and normal (never empty or nan, so every column parses as a number); its counters are
 // still written.
@@ -24,7 +25,7 @@ inline constexpr const char* kRaysInputHeader = "ox,oy,oz,dx,dy,dz";
 // The first columns; an existing file starting with them is an rbsim output that `rays`
 // may replace (anything else is the user's and is refused without --force).
 inline constexpr const char* kRaysOutputPrefix = "hit,t,u,v,patch";
-extern const char* const kRaysOutputHeader;
+extern const char* const kRaysOutputHeader;  // built before main (no static-init use)
 
 std::vector<Ray> parse_rays_csv(const std::string& text, const std::string& source_name);
 std::vector<Ray> load_rays_csv(const std::string& path);
