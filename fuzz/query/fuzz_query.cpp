@@ -89,7 +89,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (query & 16) params.newton_domain = rbsim::NewtonDomain::leaf;
   if (query & 32) params.subdivision.oslo = rbsim::OsloVariant::classic;
   params.subdivision.postpone_division = (query & 64) != 0;
-  params.subdivision.bezier_fast_path = params.subdivision.polynomial_fast_path = !(query & 128);
+  params.subdivision.skip_bezier = params.subdivision.skip_polynomial = !(query & 128);
   constexpr rbsim::NumberFormat kFormats[] = {rbsim::NumberFormat::fp64, rbsim::NumberFormat::fp32,
                                               rbsim::NumberFormat::fixed, rbsim::NumberFormat::fp64};
   constexpr rbsim::FactorRemedy kRemedies[] = {

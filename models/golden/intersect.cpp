@@ -72,7 +72,7 @@ RayBoxHit Units::box_test(const RationalPatch& patch, const RayBoxTester& tester
                              RayCounters& counters) {
   ++counters.box_tests;
   // The box unit's x / w in the datapath's format (box.h; fp64: box_of(patch) bit for bit).
-  return tester.test(box_of(patch, options.arith, options.polynomial_fast_path));
+  return tester.test(box_of(patch, options.arith, options.skip_polynomial));
 }
 
 void Units::test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4],
@@ -168,7 +168,7 @@ struct Search {
   // box_of(patch) bit for bit; skip.polynomial spares the divisions of weight-1 patches
   // here as in the box unit (box_divides).
   Box exact_box(const RationalPatch& patch) const {
-    return box_of(patch, ArithFormat{}, dp.options.polynomial_fast_path);
+    return box_of(patch, ArithFormat{}, dp.options.skip_polynomial);
   }
 
   // A full-depth leaf. With `newton`, one where Newton fails is decided by the surface

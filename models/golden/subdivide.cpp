@@ -476,7 +476,7 @@ bool bezier_bisect(const RationalPatch& in, bool along_u, RationalPatch* low,
   if (options.arith.format == NumberFormat::fp64 && path != PolyPath::no && four_lane_w) {
     const bool same = run(0.0, std::true_type{}, 1.0);
     if (path == PolyPath::unknown) {
-      polynomial = options.polynomial_fast_path && !in.points.empty() && same;
+      polynomial = options.skip_polynomial && !in.points.empty() && same;
     }
   } else {
     if (path == PolyPath::unknown) polynomial = takes_polynomial_path(in, options);
@@ -513,11 +513,11 @@ void bezier_quadrants(const RationalPatch& patch, Quad& out, const SubdivisionOp
 }  // namespace
 
 bool takes_bezier_path(const RationalPatch& patch, const SubdivisionOptions& options) {
-  return options.bezier_fast_path && patch.factors.empty() && patch.is_bezier();
+  return options.skip_bezier && patch.factors.empty() && patch.is_bezier();
 }
 
 bool takes_polynomial_path(const RationalPatch& patch, const SubdivisionOptions& options) {
-  if (!options.polynomial_fast_path || patch.points.empty()) return false;
+  if (!options.skip_polynomial || patch.points.empty()) return false;
   if (patch.factors.empty()) {
     const double c = patch.points[0].w;
     const bool postpone = options.oslo == OsloVariant::modified && options.postpone_division;
@@ -644,7 +644,7 @@ void subpatch_of(const RationalPatch& patch, int digit, RationalPatch& out,
 
 void bezier_subpatches_of(const RationalPatch& patch, Quad& out, SubdivisionWork* work) {
   SubdivisionOptions options;
-  options.polynomial_fast_path = false;  // the 4-lane reference of the fast path
+  options.skip_polynomial = false;  // the 4-lane reference of the fast path
   bezier_quadrants(patch, out, options, work);
 }
 

@@ -27,11 +27,11 @@ struct SubdivisionOptions {
   // de Casteljau path: adds and halvings only. Off means every patch goes through the Oslo
   // path. Either half of bisect_u/bisect_v takes it too, so the chip's bisecting units
   // compute the golden model's points bit for bit.
-  bool bezier_fast_path = true;
+  bool skip_bezier = true;
   // skip.polynomial: a patch whose weights are all equal (takes_polynomial_path) skips the
   // w lane: x, y, z are the 4-lane path's bit for bit; w is the exact constant instead of
   // the w lane's rounded R_w / f (docs/numerics.md states the resulting tolerance).
-  bool polynomial_fast_path = true;
+  bool skip_polynomial = true;
   // Number format of the bisecting units and the factor remedy (number.h, arith.* keys).
   // fp64 with remedy none is the reference; the Fig. 6 exponent rescaling below is part of
   // fp64 only (an fp32 or fixed datapath has no such adjustment: docs/numerics.md).

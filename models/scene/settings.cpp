@@ -284,11 +284,11 @@ SettingRegistry make_registry() {
   r.add(bool_setting("skip.polynomial",
                      "all weights equal: no w lane in the bisecting units, no per-point x/w "
                      "division in the box unit (false: 4 lanes everywhere)",
-                     [](Settings& s) -> bool& { return s.intersect.subdivision.polynomial_fast_path; }));
+                     [](Settings& s) -> bool& { return s.intersect.subdivision.skip_polynomial; }));
   r.add(bool_setting("skip.bezier",
                      "single-span (Bezier) patches: midpoint de Casteljau, adds and halvings, "
                      "no multiplies (false: the Oslo algorithm for every patch)",
-                     [](Settings& s) -> bool& { return s.intersect.subdivision.bezier_fast_path; }));
+                     [](Settings& s) -> bool& { return s.intersect.subdivision.skip_bezier; }));
 
   // rbsim run: camera, renderer and host switches.
   r.add(vec3_setting("camera.position", "pinhole position", false,

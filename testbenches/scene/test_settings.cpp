@@ -50,8 +50,8 @@ TEST(Settings, SetsEveryTypeIntoItsField) {
   EXPECT_EQ(s.intersect.algorithm, Traversal::recursive);
   EXPECT_EQ(s.intersect.subdivision.oslo, OsloVariant::classic);
   EXPECT_TRUE(s.intersect.subdivision.postpone_division);
-  EXPECT_FALSE(s.intersect.subdivision.bezier_fast_path);
-  EXPECT_FALSE(s.intersect.subdivision.polynomial_fast_path);
+  EXPECT_FALSE(s.intersect.subdivision.skip_bezier);
+  EXPECT_FALSE(s.intersect.subdivision.skip_polynomial);
   EXPECT_EQ(s.intersect.newton_iterations, 3);
   EXPECT_EQ(s.intersect.newton_tolerance, 1e-8);
 }

@@ -203,7 +203,7 @@ TEST_P(Holes, TorusEdgesAndCornersHaveNoHoles) {
 
 TEST_P(Holes, TeapotEdgesAndCornersHaveNoHoles) {
   RBSIM_STRESS_SETTINGS(s, hole_settings());
-  s.intersect.subdivision.bezier_fast_path = true;
+  s.intersect.subdivision.skip_bezier = true;
   // Aimed at the body (patches 4..11) and the bottom (28..31), a closed surface together
   // with the rim; the whole teapot is traced. The rest has open boundaries: the lid's lower
   // edge (r 1.3) and the rim's inner edge (r 1.4) leave a gap at z = 2.4, the spout tip is

@@ -226,7 +226,7 @@ void SubdivisionUnit::configure(const SubdivisionOptions& options) {
   bisect_u.configure(options);
   bisect_v0.configure(options);
   bisect_v1.configure(options);
-  for (BoxUnit& u : box_units) u.configure(options.arith, options.polynomial_fast_path);
+  for (BoxUnit& u : box_units) u.configure(options.arith, options.skip_polynomial);
 }
 
 void SubdivisionUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {

@@ -44,7 +44,7 @@ inline std::vector<LevelStats> measure_levels(const RationalPatch& root,
                                               int paths, unsigned seed, int path_length = 4) {
   std::vector<LevelStats> stats(static_cast<std::size_t>(depth) + 1);
   SubdivisionOptions ref_options;  // fp64, modified Oslo, no postponement
-  ref_options.bezier_fast_path = false;  // the Oslo reference for every patch
+  ref_options.skip_bezier = false;  // the Oslo reference for every patch
   std::mt19937 rng(seed);
   RationalPatch cur, next, ref, ref_next, scratch, divided;
   for (int p = 0; p < paths; ++p) {

@@ -98,7 +98,7 @@ IntersectParams params_for(NumberFormat format, FactorRemedy remedy) {
   params.subdivision.arith.remedy = remedy;
   // The remedies act on the Oslo path's factors (the teapot is Bézier: skip.bezier would
   // carry none); the fast path's holes are tested in the stress suite.
-  params.subdivision.bezier_fast_path = false;
+  params.subdivision.skip_bezier = false;
   return params;
 }
 

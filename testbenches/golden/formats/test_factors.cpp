@@ -48,7 +48,7 @@ SubdivisionOptions options_of(const Mode& m) {
   SubdivisionOptions o;
   o.oslo = OsloVariant::modified;
   // The Fig. 6 factors are the subject: the teapot's Bézier patches take the Oslo path.
-  o.bezier_fast_path = false;
+  o.skip_bezier = false;
   o.postpone_division = m.postpone;
   o.arith.format = m.format;
   o.arith.remedy = m.remedy;

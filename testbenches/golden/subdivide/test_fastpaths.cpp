@@ -38,8 +38,8 @@ RationalPatch wavy(double w = 1.0) {
 
 SubdivisionOptions with(bool polynomial, bool bezier, bool postpone = false) {
   SubdivisionOptions o;
-  o.polynomial_fast_path = polynomial;
-  o.bezier_fast_path = bezier;
+  o.skip_polynomial = polynomial;
+  o.skip_bezier = bezier;
   o.postpone_division = postpone;
   return o;
 }
@@ -203,8 +203,8 @@ TEST(FastPaths, HitsWithEachSwitchOffEqualOnWithinTolerance) {
     IntersectParams on;
     on.max_depth = 10;
     IntersectParams no_poly = on, no_bez = on;
-    no_poly.subdivision.polynomial_fast_path = false;
-    no_bez.subdivision.bezier_fast_path = false;
+    no_poly.subdivision.skip_polynomial = false;
+    no_bez.subdivision.skip_bezier = false;
     const Traced a = trace(c.patches, c.rays, on);
     const Traced b = trace(c.patches, c.rays, no_poly);
     const Traced d = trace(c.patches, c.rays, no_bez);

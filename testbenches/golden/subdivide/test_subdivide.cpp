@@ -47,7 +47,7 @@ SubdivisionOptions with(OsloVariant v, bool postpone = false, bool fast = false)
   SubdivisionOptions o;
   o.oslo = v;
   o.postpone_division = postpone;
-  o.bezier_fast_path = fast;
+  o.skip_bezier = fast;
   return o;
 }
 

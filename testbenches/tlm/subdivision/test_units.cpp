@@ -156,7 +156,7 @@ TEST(SubdivisionUnit, QuadrantsAreTheGoldenSubpatchesAndTimedByTheSchedule) {
   auto bench = elaborate();
   SubdivisionOptions options;
   options.postpone_division = true;  // exercises the factors path of Fig. 6
-  options.bezier_fast_path = false;  // the Oslo schedule (the teapot is Bézier)
+  options.skip_bezier = false;  // the Oslo schedule (the teapot is Bézier)
   bench->unit.configure(options);
   const RationalPatch patch = teapot()[5];
   Quad quad;
@@ -304,7 +304,7 @@ TEST(SubdivisionUnit, SerialComputationalUnitIsSlowerWithIdenticalResults) {
   serial.bisecting_unit.datapath.unit = datapath::UnitKind::serial;
   TwoUnitBench bench("bench", serial);
   SubdivisionOptions oslo;
-  oslo.bezier_fast_path = false;  // the CUs' multipliers differ, not their adders
+  oslo.skip_bezier = false;  // the CUs' multipliers differ, not their adders
   bench.parallel_cu.configure(oslo);
   bench.serial_cu.configure(oslo);
   sc_core::sc_start(sc_core::SC_ZERO_TIME);
@@ -333,7 +333,7 @@ TEST(SubdivisionUnit, ArithmeticMustMatchTheComputationalUnit) {
   SubdivisionOptions classic;
   classic.oslo = OsloVariant::classic;
   EXPECT_NO_THROW(bench->unit.configure(classic));
-  classic.bezier_fast_path = true;  // de Casteljau runs on any CU's adders
+  classic.skip_bezier = true;  // de Casteljau runs on any CU's adders
   EXPECT_NO_THROW(bench->unit.configure(classic));
 }
 
