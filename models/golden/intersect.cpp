@@ -27,6 +27,13 @@ void merge_counter(std::int64_t& a, std::int64_t b, CounterMerge merge) {
   a = merge == CounterMerge::max ? std::max(a, b) : a + b;
 }
 
+// The fast-path counters of `bisections` bisections that took `path` (halves inherit the
+// path of their input, so all bisections of one call take it).
+void count_kernel_paths(const KernelPath& path, int bisections, RayCounters& counters) {
+  if (path.polynomial) counters.polynomial_bisections += bisections;
+  if (path.bezier) counters.bezier_bisections += bisections;
+}
+
 }  // namespace
 
 RayCounters& RayCounters::operator+=(const RayCounters& other) {
@@ -37,47 +44,61 @@ RayCounters& RayCounters::operator+=(const RayCounters& other) {
   return *this;
 }
 
-void count_kernel_paths(const RationalPatch& patch, const SubdivisionOptions& options,
-                        int bisections, RayCounters& counters) {
-  if (takes_polynomial_path(patch, options)) counters.polynomial_bisections += bisections;
-  if (takes_bezier_path(patch, options)) counters.bezier_bisections += bisections;
-}
-
-void count_kernel_paths(const KernelPath& path, int bisections, RayCounters& counters) {
-  if (path.polynomial) counters.polynomial_bisections += bisections;
-  if (path.bezier) counters.bezier_bisections += bisections;
-}
-
+// Every model's counting (Units' public operations; the models implement do_*).
 void Units::subdivide(const RationalPatch& patch, Quad& out, RayCounters& counters) {
-  SubdivisionWork work;
-  subpatches_of(patch, out, options, &work);
+  const KernelPath path = do_subdivide(patch, out);
   counters.bisections += 3;  // Fig. 8: one u bisection, then a v bisection of each half
-  count_kernel_paths({work.bezier_path, work.polynomial_path}, 3, counters);
+  count_kernel_paths(path, 3, counters);
 }
 
 void Units::restore(const RationalPatch& patch, int digit, RationalPatch& out,
-                       RayCounters& counters) {
-  SubdivisionWork work;
-  subpatch_of(patch, digit, out, scratch_, options, &work);
+                    RayCounters& counters) {
+  const KernelPath path = do_restore(patch, digit, out);
   counters.bisections += 2;  // the u half, then the v half of it
-  count_kernel_paths({work.bezier_path, work.polynomial_path}, 2, counters);
+  count_kernel_paths(path, 2, counters);
 }
 
 void Units::divide(const RationalPatch& patch, RationalPatch& out, RayCounters& counters) {
-  divide_factors(patch, out, options);
+  do_divide(patch, out);
   ++counters.stage_divisions;
 }
 
 RayBoxHit Units::box_test(const RationalPatch& patch, const RayBoxTester& tester,
-                             RayCounters& counters) {
+                          RayCounters& counters) {
   ++counters.box_tests;
+  return do_box_test(patch, tester);
+}
+
+void Units::test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4],
+                      RayCounters& counters) {
+  counters.box_tests += 4;
+  do_test_quad(quad, tester, hits);
+}
+
+// The golden kernels.
+KernelPath Units::do_subdivide(const RationalPatch& patch, Quad& out) {
+  SubdivisionWork work;
+  subpatches_of(patch, out, options, &work);
+  return {work.bezier_path, work.polynomial_path};
+}
+
+KernelPath Units::do_restore(const RationalPatch& patch, int digit, RationalPatch& out) {
+  SubdivisionWork work;
+  subpatch_of(patch, digit, out, scratch_, options, &work);
+  return {work.bezier_path, work.polynomial_path};
+}
+
+void Units::do_divide(const RationalPatch& patch, RationalPatch& out) {
+  divide_factors(patch, out, options);
+}
+
+RayBoxHit Units::do_box_test(const RationalPatch& patch, const RayBoxTester& tester) {
   // The box unit's x / w in the datapath's format (box.h; fp64: box_of(patch) bit for bit).
   return tester.test(box_of(patch, options.arith, options.skip_polynomial));
 }
 
-void Units::test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4],
-                         RayCounters& counters) {
-  for (int digit = 0; digit < 4; ++digit) hits[digit] = box_test(quad[digit], tester, counters);
+void Units::do_test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4]) {
+  for (int digit = 0; digit < 4; ++digit) hits[digit] = do_box_test(quad[digit], tester);
 }
 
 namespace {

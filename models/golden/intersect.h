@@ -205,24 +205,26 @@ int sort_hit_quadrants(const RayBoxHit (&hits)[4], std::array<int, 4>& order);
 class Units {
  public:
   virtual ~Units() = default;
-  // Subdivision unit (Fig. 8): three bisections giving the four quadrants. subdivide and
-  // restore add their bisections to counters.bisections and, by the kernels' report, to
-  // the fast-path counters (count_kernel_paths).
-  virtual void subdivide(const RationalPatch& patch, Quad& out, RayCounters& counters);
+  // The operations the algorithm calls. Each counts its work in `counters` here, for every
+  // model alike (the golden kernels and the chip's timed units: the same counts by
+  // construction), then runs the model's do_* below.
+  // Subdivision unit (Fig. 8): three bisections giving the four quadrants; the
+  // bisections are also counted on the fast paths the kernels report taking.
+  void subdivide(const RationalPatch& patch, Quad& out, RayCounters& counters);
   // Restores quadrant `digit` of `patch` (two bisections), for a patch popped from the
   // path stack whose control points are not on chip.
-  virtual void restore(const RationalPatch& patch, int digit, RationalPatch& out,
-                       RayCounters& counters);
+  void restore(const RationalPatch& patch, int digit, RationalPatch& out,
+               RayCounters& counters);
   // FactorRemedy::stage_division: the postponed division R / f of a patch reaching a
   // stage boundary (Fig. 4 push_cp), before it is pushed and subdivided.
-  virtual void divide(const RationalPatch& patch, RationalPatch& out, RayCounters& counters);
-  // Box unit + ray-box unit for one subpatch.
-  virtual RayBoxHit box_test(const RationalPatch& patch, const RayBoxTester& tester,
-                             RayCounters& counters);
+  void divide(const RationalPatch& patch, RationalPatch& out, RayCounters& counters);
+  // Box unit + ray-box unit for one subpatch (the root's).
+  RayBoxHit box_test(const RationalPatch& patch, const RayBoxTester& tester,
+                     RayCounters& counters);
   // The four quadrants of the last subdivision, one box/ray-box pair each (Fig. 8: the
-  // pairs work in parallel); hits by quadrant digit. Default: box_test per digit.
-  virtual void test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4],
-                         RayCounters& counters);
+  // pairs work in parallel); hits by quadrant digit.
+  void test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4],
+                 RayCounters& counters);
   // Stack traffic hooks (the stacks themselves live in the algorithm).
   virtual void on_cp_push(const RationalPatch& /*patch*/) {}
   virtual void on_cp_pop() {}
@@ -242,14 +244,18 @@ class Units {
   int workspace = 0;
 
  protected:
+  // A model's operations (default: the golden kernels), counted by the callers above.
+  // do_subdivide and do_restore return the kernel path their bisections took
+  // (SubdivisionWork): every bisection of one call takes the path of its input.
+  virtual KernelPath do_subdivide(const RationalPatch& patch, Quad& out);
+  virtual KernelPath do_restore(const RationalPatch& patch, int digit, RationalPatch& out);
+  virtual void do_divide(const RationalPatch& patch, RationalPatch& out);
+  virtual RayBoxHit do_box_test(const RationalPatch& patch, const RayBoxTester& tester);
+  // Default: do_box_test per digit.
+  virtual void do_test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4]);
+
   RationalPatch scratch_;
 };
-
-// Adds `bisections` bisections to the fast-path counters of `counters`
-// (polynomial_bisections, bezier_bisections) when the kernel call reports (SubdivisionWork)
-// it took those paths: every bisection of one subdivision or restore takes the path of its
-// input (halves inherit the property).
-void count_kernel_paths(const KernelPath& path, int bisections, RayCounters& counters);
 
 // Conservative box margin of a format (box.h RayBoxTester::margin): a bound on how far
 // the control points of a subpatch at `max_depth`, subdivided in options.arith's format,

@@ -22,19 +22,20 @@ class Controller::TimedUnits : public Units {
     root_pending_ = true;
   }
 
-  void subdivide(const RationalPatch& patch, Quad& out, RayCounters& counters) override {
+ protected:
+  // The operations as timed transactions; Units counts them (intersect.cpp), as it counts
+  // the golden kernels'.
+  KernelPath do_subdivide(const RationalPatch& patch, Quad& out) override {
     SubdivisionRequest r;
     r.kind = SubdivisionRequest::Kind::subdivide;
     r.patch = &patch;
     r.quad = &out;
     send(r);
-    counters.bisections += 3;
-    count_kernel_paths(r.path, 3, counters);
     cp_read_pending_ = false;
+    return r.path;
   }
 
-  void restore(const RationalPatch& patch, int digit, RationalPatch& out,
-               RayCounters& counters) override {
+  KernelPath do_restore(const RationalPatch& patch, int digit, RationalPatch& out) override {
     if (cp_read_pending_) {
       // The first resubdivision after a path pop starts from the control-point stack's top.
       cp_read_pending_ = false;
@@ -58,27 +59,23 @@ class Controller::TimedUnits : public Units {
     r.digit = digit;
     r.out = &out;
     send(r);
-    counters.bisections += 2;
-    count_kernel_paths(r.path, 2, counters);
+    return r.path;
   }
 
   // FactorRemedy::stage_division (Fig. 4 push_cp): timed on bisect_u's divider.
-  void divide(const RationalPatch& patch, RationalPatch& out, RayCounters& counters) override {
+  void do_divide(const RationalPatch& patch, RationalPatch& out) override {
     SubdivisionRequest r;
     r.kind = SubdivisionRequest::Kind::divide;
     r.patch = &patch;
     r.out = &out;
     send(r);
-    ++counters.stage_divisions;  // as the golden Units::divide counts
   }
 
   // The root patch's box test (the host's pair starts with it), on lane 0.
-  RayBoxHit box_test(const RationalPatch& patch, const RayBoxTester& tester,
-                     RayCounters& counters) override {
+  RayBoxHit do_box_test(const RationalPatch& patch, const RayBoxTester& tester) override {
     if (!root_pending_)
       throw std::logic_error("controller: a box test outside the root and the quadrants");
     root_pending_ = false;
-    ++counters.box_tests;
     SubdivisionRequest r;
     r.kind = SubdivisionRequest::Kind::box_test;
     r.patch = &patch;
@@ -91,9 +88,7 @@ class Controller::TimedUnits : public Units {
   // The four lanes from one state, then the sort state: one request (SubdivisionUnit
   // test_quad). Each lane and the sort count a state transition, as four box_test and a
   // sort request would.
-  void test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4],
-                 RayCounters& counters) override {
-    counters.box_tests += 4;
+  void do_test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4]) override {
     SubdivisionRequest r;
     r.kind = SubdivisionRequest::Kind::test_quad;
     r.lanes = &quad;
@@ -107,6 +102,8 @@ class Controller::TimedUnits : public Units {
     // on_path_push_entry checks the Sorter's order against those pushes.
     pending_pushes_ = sort_.count;
   }
+
+ public:
 
   void on_cp_push_entry(const RationalPatch& patch, int depth) override {
     const bool with_factors = c_.cp_stack->with_factors();

@@ -370,17 +370,17 @@ TEST(IntersectParamsCheck, RejectsBadPathLengthAndDepth) {
 // Controller's datapath would see them.
 class CountingUnits : public Units {
  public:
-  void subdivide(const RationalPatch& p, Quad& out, RayCounters& c) override {
+  KernelPath do_subdivide(const RationalPatch& p, Quad& out) override {
     ++subdivides;
-    Units::subdivide(p, out, c);
+    return Units::do_subdivide(p, out);
   }
-  void restore(const RationalPatch& p, int digit, RationalPatch& out, RayCounters& c) override {
+  KernelPath do_restore(const RationalPatch& p, int digit, RationalPatch& out) override {
     ++restores;
-    Units::restore(p, digit, out, c);
+    return Units::do_restore(p, digit, out);
   }
-  RayBoxHit box_test(const RationalPatch& p, const RayBoxTester& t, RayCounters& c) override {
-    ++box_tests;
-    return Units::box_test(p, t, c);
+  RayBoxHit do_box_test(const RationalPatch& p, const RayBoxTester& t) override {
+    ++box_tests;  // the default do_test_quad calls it per quadrant
+    return Units::do_box_test(p, t);
   }
   void on_cp_push(const RationalPatch& p) override {
     ++cp_pushes;
