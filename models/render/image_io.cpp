@@ -41,46 +41,54 @@ void write_atomically(const std::string& path,
   }
 }
 
-const std::vector<std::string>& exr_channel_names() {
-  static const std::vector<std::string> names = {"R", "G", "B", "Z", "N.x", "N.y", "N.z",
-                                                 "patch", "u", "v", "cycles", "nodes",
-                                                 "stack_depth"};
-  return names;
+const std::vector<ExrChannel>& exr_channels() {
+  static const std::vector<ExrChannel> channels = {
+      {"R", ExrPixel::half, offsetof(PixelSample, r)},
+      {"G", ExrPixel::half, offsetof(PixelSample, g)},
+      {"B", ExrPixel::half, offsetof(PixelSample, b)},
+      {"Z", ExrPixel::float32, offsetof(PixelSample, z)},
+      {"N.x", ExrPixel::float32, offsetof(PixelSample, nx)},
+      {"N.y", ExrPixel::float32, offsetof(PixelSample, ny)},
+      {"N.z", ExrPixel::float32, offsetof(PixelSample, nz)},
+      {"patch", ExrPixel::float32, offsetof(PixelSample, patch)},
+      {"u", ExrPixel::float32, offsetof(PixelSample, u)},
+      {"v", ExrPixel::float32, offsetof(PixelSample, v)},
+      {"cycles", ExrPixel::uint32, offsetof(PixelSample, cycles)},
+      {"nodes", ExrPixel::uint32, offsetof(PixelSample, nodes)},
+      {"stack_depth", ExrPixel::uint32, offsetof(PixelSample, stack_depth)}};
+  return channels;
 }
 
 void write_exr(const std::string& path, const Frame& frame, int threads) {
   const std::size_t n = frame.pixels.size();
-  std::vector<half> rgb(3 * n);
-  for (std::size_t i = 0; i < n; ++i) {
-    rgb[3 * i] = half(frame.pixels[i].r);
-    rgb[3 * i + 1] = half(frame.pixels[i].g);
-    rgb[3 * i + 2] = half(frame.pixels[i].b);
-  }
+  const std::vector<ExrChannel>& channels = exr_channels();
+  // The half channels interleaved in one buffer, converted from their float fields.
+  const auto halves = static_cast<std::size_t>(std::count_if(
+      channels.begin(), channels.end(), [](const ExrChannel& c) { return c.type == ExrPixel::half; }));
+  std::vector<half> half_pixels(halves * n);
   Imf::Header header(frame.width, frame.height);
   Imf::FrameBuffer fb;
   const std::size_t xs = sizeof(PixelSample);
   const std::size_t ys = xs * static_cast<std::size_t>(frame.width);
   auto* base = reinterpret_cast<char*>(const_cast<PixelSample*>(frame.pixels.data()));
-  const char* rgb_names[] = {"R", "G", "B"};
-  for (int c = 0; c < 3; ++c) {
-    header.channels().insert(rgb_names[c], Imf::Channel(Imf::HALF));
-    fb.insert(rgb_names[c], Imf::Slice(Imf::HALF, reinterpret_cast<char*>(rgb.data() + c),
-                                       3 * sizeof(half), 3 * sizeof(half) * frame.width));
+  std::size_t half_index = 0;
+  for (const ExrChannel& c : channels) {
+    if (c.type == ExrPixel::half) {
+      half* plane = half_pixels.data() + half_index++;
+      for (std::size_t i = 0; i < n; ++i) {
+        float value = 0.0f;
+        std::memcpy(&value, base + i * xs + c.offset, sizeof value);
+        plane[halves * i] = half(value);
+      }
+      header.channels().insert(c.name, Imf::Channel(Imf::HALF));
+      fb.insert(c.name, Imf::Slice(Imf::HALF, reinterpret_cast<char*>(plane),
+                                   halves * sizeof(half), halves * sizeof(half) * frame.width));
+    } else {
+      const Imf::PixelType type = c.type == ExrPixel::float32 ? Imf::FLOAT : Imf::UINT;
+      header.channels().insert(c.name, Imf::Channel(type));
+      fb.insert(c.name, Imf::Slice(type, base + c.offset, xs, ys));
+    }
   }
-  auto add = [&](const char* name, Imf::PixelType type, std::size_t offset) {
-    header.channels().insert(name, Imf::Channel(type));
-    fb.insert(name, Imf::Slice(type, base + offset, xs, ys));
-  };
-  add("Z", Imf::FLOAT, offsetof(PixelSample, z));
-  add("N.x", Imf::FLOAT, offsetof(PixelSample, nx));
-  add("N.y", Imf::FLOAT, offsetof(PixelSample, ny));
-  add("N.z", Imf::FLOAT, offsetof(PixelSample, nz));
-  add("patch", Imf::FLOAT, offsetof(PixelSample, patch));
-  add("u", Imf::FLOAT, offsetof(PixelSample, u));
-  add("v", Imf::FLOAT, offsetof(PixelSample, v));
-  add("cycles", Imf::UINT, offsetof(PixelSample, cycles));
-  add("nodes", Imf::UINT, offsetof(PixelSample, nodes));
-  add("stack_depth", Imf::UINT, offsetof(PixelSample, stack_depth));
   write_atomically(path, [&](const std::string& temp) {
     if (threads > 1 && Imf::globalThreadCount() < threads) Imf::setGlobalThreadCount(threads);
     Imf::OutputFile file(temp.c_str(), header, threads > 1 ? threads : 0);

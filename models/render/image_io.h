@@ -3,6 +3,7 @@
 // renamed over the target, so no run ever leaves a truncated file.
 #pragma once
 
+#include <cstddef>
 #include <functional>
 #include <string>
 #include <vector>
@@ -11,9 +12,16 @@
 
 namespace rbsim {
 
-// Channels of frame.exr: R G B (half), Z N.x N.y N.z patch u v (float), cycles nodes
-// stack_depth (uint). Misses: Z = +inf, patch = -1.
-const std::vector<std::string>& exr_channel_names();
+// The channels of frame.exr, declared once (write_exr writes these): R G B (half, the
+// linear radiance), Z N.x N.y N.z patch u v (float), cycles nodes stack_depth (uint), each
+// a field of PixelSample. Misses: Z = +inf, patch = -1.
+enum class ExrPixel { half, float32, uint32 };
+struct ExrChannel {
+  const char* name;
+  ExrPixel type;
+  std::size_t offset;  // of its PixelSample field (a float for a half channel)
+};
+const std::vector<ExrChannel>& exr_channels();
 
 // threads > 1: line blocks are compressed on that many of OpenEXR's worker threads (the
 // same file, byte for byte; it is written in line order either way).
