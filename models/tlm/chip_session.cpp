@@ -84,7 +84,7 @@ void ChipSession::run(const std::vector<Ray>& rays, const std::vector<HitPolicy>
     // Each job (a tile's wavefront) starts with an empty patch cache, so its figures do
     // not depend on the tile order or on --jobs.
     top_->empty_patch_cache();
-    top_->set_job(scene_, chunk_, p, EntryNumbers::bytes_of(p.subdivision.arith));
+    top_->set_job(scene_, chunk_, p);
     // The first sc_start runs the Controller's thread into its first job; later ones wake
     // it from its wait. Either way sc_start returns by event starvation when the job ends.
     if (started_) top_->notify_batch();

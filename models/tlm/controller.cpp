@@ -246,16 +246,10 @@ Controller::Controller(sc_core::sc_module_name name, const ControllerParams& par
 }
 
 void Controller::set_job(const Scene& scene, const std::vector<Ray>& rays,
-                         const IntersectParams& params, int number_bytes) {
+                         const IntersectParams& params) {
   scene_ = &scene;
   rays_ = &rays;
   intersect_ = params;
-  // The caller's bytes per number must be the format's (ArchParams has no free key for it).
-  if (number_bytes != EntryNumbers::bytes_of(params.subdivision.arith))
-    throw std::invalid_argument("controller: " + std::to_string(number_bytes) +
-                                " bytes per number, the format " +
-                                to_string(params.subdivision.arith.format) + " has " +
-                                std::to_string(EntryNumbers::bytes_of(params.subdivision.arith)));
 }
 
 void Controller::run() {

@@ -53,14 +53,12 @@ class Controller : public sc_core::sc_module {
   sc_core::sc_port<ChipRegistersIf> registers;    // its bank of the HostInterface
 
   // The work of one simulation, given before sc_start. The stacks are sized from it, their
-  // numbers in params.subdivision.arith's format; `number_bytes` must be that format's
-  // (EntryNumbers::bytes_of; throws std::invalid_argument otherwise).
-  void set_job(const Scene& scene, const std::vector<Ray>& rays, const IntersectParams& params,
-               int number_bytes);
+  // numbers in params.subdivision.arith's format (EntryNumbers::bytes_of bytes each).
+  void set_job(const Scene& scene, const std::vector<Ray>& rays, const IntersectParams& params);
   const std::vector<ChipRayResult>& results() const { return results_; }
   // Host-side culling of the scene query (default: QueryOptions{}); set with set_job.
   void set_query_options(const QueryOptions& options) { query_ = options; }
-  // Multi-batch sessions (ChipSession, chip_runner.h): once enabled, the thread waits on
+  // Multi-batch sessions (ChipSession, chip_session.h): once enabled, the thread waits on
   // batch_event() after a job instead of ending; sc_start() returns by event starvation
   // while it waits, and set_job + batch_event().notify(SC_ZERO_TIME) + sc_start() runs the
   // next batch, so one elaboration serves every batch of a frame.

@@ -73,9 +73,8 @@ void Top::reset_path_stacks() {
 }
 
 void Top::set_job(const Scene& scene, const std::vector<Ray>& rays,
-                  const IntersectParams& params_, int number_bytes) {
-  for (int i = 0; i < units(); ++i)
-    unit(i).controller.set_job(scene, rays, params_, number_bytes);
+                  const IntersectParams& params_) {
+  for (int i = 0; i < units(); ++i) unit(i).controller.set_job(scene, rays, params_);
 }
 
 void Top::notify_batch() {

@@ -47,7 +47,7 @@ class Top : public sc_core::sc_module {
   IntersectionUnit& unit(int i) { return *units_[static_cast<std::size_t>(i)]; }
   const IntersectionUnit& unit(int i) const { return *units_[static_cast<std::size_t>(i)]; }
 
-  // What a session does to every unit at once (ChipSession, chip_runner.h).
+  // What a session does to every unit at once (ChipSession, chip_session.h).
   void configure(const SubdivisionOptions& options);
   void set_query_options(const QueryOptions& options);
   void enable_batches();
@@ -55,8 +55,7 @@ class Top : public sc_core::sc_module {
   // The host forgets the patch cache (a job's figures do not depend on earlier jobs).
   void empty_patch_cache() { host_driver.empty_patch_cache(); }
   // The next job: the rays are dealt round-robin, ray i to unit i % units().
-  void set_job(const Scene& scene, const std::vector<Ray>& rays, const IntersectParams& params,
-               int number_bytes);
+  void set_job(const Scene& scene, const std::vector<Ray>& rays, const IntersectParams& params);
   // Wakes every Controller waiting for its next job (multi-batch sessions).
   void notify_batch();
   // Results of the last job: how many, and copied per ray in ray order (merged from the
