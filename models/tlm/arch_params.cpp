@@ -331,14 +331,6 @@ bool is_section(const std::string& path) {
   return false;
 }
 
-// Keys that no longer exist, with what to do instead.
-const char* retired(const std::string& key) {
-  if (key == "number_bytes")
-    return "number_bytes is no longer a key: stack entries take the bytes of arith.format "
-           "(fp64 8, fp32 4, fixed ceil((int_bits + frac_bits + 1) / 8))";
-  return nullptr;
-}
-
 // Reads the mapping `node` at `path` ("" = the document): every key must be a declared key
 // or a section of them, once.
 void read_map(const YAML::Node& node, const std::string& path, const std::string& file,
@@ -349,7 +341,6 @@ void read_map(const YAML::Node& node, const std::string& path, const std::string
     const std::string name = it->first.Scalar();
     const std::string key = path.empty() ? name : path + "." + name;
     if (!seen.insert(name).second) fail_at(file, it->first, "duplicate key '" + key + "'");
-    if (const char* why = retired(key)) fail_at(file, it->second, why);
     if (const KeyDecl* d = find_key(key)) {
       d->read(p, it->second, file);
     } else if (is_section(key)) {

@@ -103,7 +103,7 @@ struct SubdivisionUnitParams {
 struct ArchParams {
   std::string name = "baseline";
   double clock_mhz = 20.0;  // a 1987 2-µm CMOS process
-  // No number_bytes: the bytes per number of stack entries follow the run's arith.format
+  // The bytes per number of stack entries follow the run's arith.format
   // (EntryNumbers, swap_stack.h); the host registers stay binary64.
   // LT: the quantum keeper's global quantum. LT units share no timed resource, so no cycle
   // count depends on it; a longer quantum syncs less (100 us: 1.2x faster lt frames than 1 us).

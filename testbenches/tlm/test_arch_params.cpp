@@ -143,9 +143,8 @@ TEST(ArchParams, CrossFieldChecks) {
             "arch.yaml: path_stack: low_watermark 64 must be below high_watermark 64");
   EXPECT_EQ(error_of("path_stack:\n  offchip_base: 0\n"),
             "arch.yaml: control_point_stack and path_stack share one offchip_base");
-  EXPECT_EQ(error_of("number_bytes: 4\n"),
-            "arch.yaml:1: number_bytes is no longer a key: stack entries take the bytes of "
-            "arith.format (fp64 8, fp32 4, fixed ceil((int_bits + frac_bits + 1) / 8))");
+  // Retired: stack entries take the bytes of arith.format (EntryNumbers::bytes_of).
+  EXPECT_EQ(error_of("number_bytes: 4\n"), "arch.yaml:1: unknown key 'number_bytes'");
 }
 
 TEST(ArchParams, MissingFileIsAnError) {
