@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cerrno>
 #include <cstdio>
@@ -243,8 +244,6 @@ void install_sweep_stop_handlers() {
   ::sigaction(SIGINT, &sa, nullptr);
   ::sigaction(SIGTERM, &sa, nullptr);
 }
-
-std::atomic<int>& sweep_stop_signals() { return g_signals; }
 
 bool run_local(const std::vector<Job>& jobs, const PointRunner& runner, int parallel,
                ProgressLine* progress) {

@@ -4,7 +4,6 @@
 // leave the same folders, so the tables (results.h) do not depend on the executor.
 #pragma once
 
-#include <atomic>
 #include <functional>
 #include <string>
 #include <vector>
@@ -43,7 +42,6 @@ class ProgressLine {
 
 // SIGINT/SIGTERM set stop_requested(); a second one makes the runners kill their points.
 void install_sweep_stop_handlers();
-std::atomic<int>& sweep_stop_signals();
 
 // Runs `jobs` with at most `parallel` at once (each in its own process group, so a
 // terminal's Ctrl-C reaches the sweep, which stops its points: they write partial frames,
