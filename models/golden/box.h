@@ -56,7 +56,7 @@ struct RayBoxTester {
   explicit RayBoxTester(const Ray& ray);
   RayBoxTester(const Ray& ray, const ArithFormat& format, double margin);
   // Inline for fp64 without a margin (every box test of an fp64 frame): out of line, the
-  // returned hit went through memory and its copy stalled on store forwarding (perf).
+  // returned hit goes through memory, and its copy can stall on store forwarding.
   RayBoxHit test(const Box& box) const {
     if (format.format != NumberFormat::fp64 || margin != 0.0) return test_in_format(box);
     RayBoxHit result;

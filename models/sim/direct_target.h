@@ -2,7 +2,7 @@
 // its plain target socket to it, as the SystemC TLM examples' targets do. An initiator's
 // b_transport is then one virtual call into the module; tlm_utils::simple_target_socket
 // adds a registered-callback hop and a virtual thunk to every call, and an lt frame makes
-// about fourteen of these calls per subdivided node (perf).
+// one of these calls per unit operation, several per subdivided node.
 //
 // The units here are blocking (LT: annotated delay; AT: the call waits): nb_transport_fw
 // is refused with a command error, there is no DMI and no debug transport.

@@ -95,7 +95,7 @@ Request& request_of(::tlm::tlm_generic_payload& trans) {
 }
 
 // Payloads reused across unit requests: constructing one allocates its extension array,
-// which cost ~10 % of an lt frame in malloc/free (perf). A free list, not one payload per
+// a malloc and a free per request otherwise. A free list, not one payload per
 // call site, because an AT request can wait inside b_transport while another unit's thread
 // (a coroutine on the same OS thread) sends the same kind of request.
 class PayloadPool {

@@ -32,8 +32,7 @@ class Writer {
     std::memcpy(at_, &v, kCpKnotBytes);
     at_ += kCpKnotBytes;
   }
-  // fp64 inline: an entry is ~100 numbers, and the out-of-line codec per number was a
-  // visible share of an lt frame (perf).
+  // fp64 inline: an entry is ~100 numbers, each an out-of-line codec call otherwise.
   void number(double v) {
     if (fp64_) {
       std::memcpy(at_, &v, 8);

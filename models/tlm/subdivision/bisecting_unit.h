@@ -65,14 +65,14 @@ class BisectingUnit : public sim::TargetUnit<BisectingUnitParams> {
 
   std::map<std::pair<int, int>, datapath::BisectionTimer> timers_;  // by (order, coords)
   // One bisection's cycles and what the skips saved, by its shape: a frame repeats a few
-  // shapes, and the map lookups (three per bisection with both skips) were a visible share
-  // of an lt frame (perf).
+  // shapes, so one lookup here replaces the map lookups (three per bisection with both
+  // skips).
   struct Shape {
     bool bezier = false, polynomial = false;
     int order = 0;
     long curves = 0, new_points = 0, copied = 0;
     // One integer (0: too large to memoize): comparing the fields one by one made the
-    // compiler merge narrow stores into a wide load, a store-forwarding stall (perf).
+    // compiler merge narrow stores into a wide load, a store-forwarding stall.
     std::uint64_t key() const {
       constexpr long kField = 1L << 16;
       if (order < 0 || order >= 64 || static_cast<unsigned long>(curves) >= kField ||

@@ -28,7 +28,7 @@ void BoxUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& d
   bool divide = true;  // found in the box's own pass over the points (box_divides)
   arith_.begin();
   // Constructed in place (C++17 elision: box_of writes r.box itself); assigning its result
-  // copied the box right after its stores, a store-forwarding stall (perf).
+  // copied the box right after its stores, a store-forwarding stall.
   static_assert(std::is_trivially_destructible_v<Box>, "r.box is overwritten, not destroyed");
   ::new (static_cast<void*>(&r.box)) Box(box_of(*r.patch, format_, polynomial_, &divide));
   arith_.add();
