@@ -21,78 +21,84 @@
 
 namespace rbsim {
 
-RayCounters& RayCounters::operator+=(const RayCounters& other) {
-  nodes += other.nodes;
-  leaves += other.leaves;
-  box_tests += other.box_tests;
-  bisections += other.bisections;
-  resubdivisions += other.resubdivisions;
-  cp_pushes += other.cp_pushes;
-  cp_pops += other.cp_pops;
-  path_pushes += other.path_pushes;
-  path_pops += other.path_pops;
-  // Stack depths are capacities the hardware needs: the maximum over patches, not a sum.
-  cp_max_depth = std::max(cp_max_depth, other.cp_max_depth);
-  path_max_depth = std::max(path_max_depth, other.path_max_depth);
-  newton_fallbacks += other.newton_fallbacks;
-  patches_tested += other.patches_tested;
-  arith_overflows += other.arith_overflows;
-  arith_underflows += other.arith_underflows;
-  arith_invalid += other.arith_invalid;
-  stage_divisions += other.stage_divisions;
-  polynomial_bisections += other.polynomial_bisections;
-  bezier_bisections += other.bezier_bisections;
-  adaptive_stops += other.adaptive_stops;
-  adaptive_levels_skipped += other.adaptive_levels_skipped;
-  adaptive_declined += other.adaptive_declined;
-  early_exits += other.early_exits;
-  early_exit_entries += other.early_exit_entries;
-  newton_rejections += other.newton_rejections;
-  rejection_limit_exits += other.rejection_limit_exits;
-  return *this;
+namespace {
+
+void merge_counter(std::int64_t& a, std::int64_t b, CounterMerge merge) {
+  a = merge == CounterMerge::max ? std::max(a, b) : a + b;
 }
 
-void count_kernel_paths(const RationalPatch& patch, const SubdivisionOptions& options,
-                        int bisections, RayCounters& counters) {
-  if (takes_polynomial_path(patch, options)) counters.polynomial_bisections += bisections;
-  if (takes_bezier_path(patch, options)) counters.bezier_bisections += bisections;
-}
-
+// The fast-path counters of `bisections` bisections that took `path` (halves inherit the
+// path of their input, so all bisections of one call take it).
 void count_kernel_paths(const KernelPath& path, int bisections, RayCounters& counters) {
   if (path.polynomial) counters.polynomial_bisections += bisections;
   if (path.bezier) counters.bezier_bisections += bisections;
 }
 
+}  // namespace
+
+RayCounters& RayCounters::operator+=(const RayCounters& other) {
+#define RBSIM_COUNTER_MERGE(name, merge, outputs, unit, label, meaning) \
+  merge_counter(name, other.name, CounterMerge::merge);
+  RBSIM_RAY_COUNTERS(RBSIM_COUNTER_MERGE)
+#undef RBSIM_COUNTER_MERGE
+  return *this;
+}
+
+// Every model's counting (Units' public operations; the models implement do_*).
 void Units::subdivide(const RationalPatch& patch, Quad& out, RayCounters& counters) {
-  SubdivisionWork work;
-  subpatches_of(patch, out, options, &work);
+  const KernelPath path = do_subdivide(patch, out);
   counters.bisections += 3;  // Fig. 8: one u bisection, then a v bisection of each half
-  count_kernel_paths({work.bezier_path, work.polynomial_path}, 3, counters);
+  count_kernel_paths(path, 3, counters);
 }
 
 void Units::restore(const RationalPatch& patch, int digit, RationalPatch& out,
-                       RayCounters& counters) {
-  SubdivisionWork work;
-  subpatch_of(patch, digit, out, scratch_, options, &work);
+                    RayCounters& counters) {
+  const KernelPath path = do_restore(patch, digit, out);
   counters.bisections += 2;  // the u half, then the v half of it
-  count_kernel_paths({work.bezier_path, work.polynomial_path}, 2, counters);
+  count_kernel_paths(path, 2, counters);
 }
 
 void Units::divide(const RationalPatch& patch, RationalPatch& out, RayCounters& counters) {
-  divide_factors(patch, out, options);
+  do_divide(patch, out);
   ++counters.stage_divisions;
 }
 
 RayBoxHit Units::box_test(const RationalPatch& patch, const RayBoxTester& tester,
-                             RayCounters& counters) {
+                          RayCounters& counters) {
   ++counters.box_tests;
-  // The box unit's x / w in the datapath's format (box.h; fp64: box_of(patch) bit for bit).
-  return tester.test(box_of(patch, options.arith, options.polynomial_fast_path));
+  return do_box_test(patch, tester);
 }
 
 void Units::test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4],
-                         RayCounters& counters) {
-  for (int digit = 0; digit < 4; ++digit) hits[digit] = box_test(quad[digit], tester, counters);
+                      RayCounters& counters) {
+  counters.box_tests += 4;
+  do_test_quad(quad, tester, hits);
+}
+
+// The golden kernels.
+KernelPath Units::do_subdivide(const RationalPatch& patch, Quad& out) {
+  SubdivisionWork work;
+  subpatches_of(patch, out, options, &work);
+  return {work.bezier_path, work.polynomial_path};
+}
+
+KernelPath Units::do_restore(const RationalPatch& patch, int digit, RationalPatch& out) {
+  SubdivisionWork work;
+  subpatch_of(patch, digit, out, scratch_, options, &work);
+  return {work.bezier_path, work.polynomial_path};
+}
+
+void Units::do_divide(const RationalPatch& patch, RationalPatch& out) {
+  divide_factors(patch, out, options);
+}
+
+RayBoxHit Units::do_box_test(const RationalPatch& patch, const RayBoxTester& tester) {
+  // The box unit's x / w in the datapath's format (box.h; fp64: box_of(patch) bit for bit).
+  return tester.test(box_of(patch, options.arith, options.skip_polynomial));
+}
+
+void Units::do_test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4]) {
+  for (int digit = 0; digit < 4; ++digit) hits[digit] = do_box_test(quad[digit], tester);
 }
 
 namespace {
@@ -183,7 +189,7 @@ struct Search {
   // box_of(patch) bit for bit; skip.polynomial spares the divisions of weight-1 patches
   // here as in the box unit (box_divides).
   Box exact_box(const RationalPatch& patch) const {
-    return box_of(patch, ArithFormat{}, dp.options.polynomial_fast_path);
+    return box_of(patch, ArithFormat{}, dp.options.skip_polynomial);
   }
 
   // A full-depth leaf. With `newton`, one where Newton fails is decided by the surface

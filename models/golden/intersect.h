@@ -74,42 +74,103 @@ struct IntersectParams {
   double footprint_scale = 1.0;
 };
 
-// Per-ray counters (summed over patches for scene queries).
+// Per-ray counters (summed over patches for scene queries), declared once: one row
+// X(name, merge, outputs, unit, stats label, meaning) each. RayCounters' fields, its `+=`
+// (merge: sum, or max for the stack depths, capacities the hardware needs), the rays CSV
+// columns (rays_csv.cpp), report.json "counters" and stats.txt [chip counters]
+// (report.cpp) are generated from these rows, in their order. `outputs`: kInCsv (a column
+// of `rbsim rays`; a new column goes after the last one), kInReport (a report.json key),
+// kStatsFirst (stats.txt's first row); a row with a stats label is a stats.txt row.
+// Notes on some rows:
+// - newton_fallbacks: full-depth leaves where Newton failed, so the closest approach
+//   decided (leaf.h); newton_rejections: those of them decided as misses.
+// - rejection_limit_exits: root patches whose search stopped after 64 leaves with
+//   non-finite boxes (NaN control points: a format without the remedy its depth needs),
+//   decided as misses.
+// - arith_*: range events of the datapath's number format (number.h; zero in fp64);
+//   stage_divisions: postponed divisions at stage boundaries (FactorRemedy::stage_division).
+// - polynomial_ / bezier_bisections: skip.polynomial / skip.bezier (subdivide.h): the
+//   bisections that took the kernels' fast paths (Units::subdivide and restore count them).
+// - adaptive_*: skip.adaptive_depth. The levels skipped are a count of levels, not of nodes
+//   saved: what the full traversal below each stop would have cost is not known in the
+//   same run, and the exact hit found there can change later pruning.
+// - early_exit*: first/any traversals that ended at their first leaf with path-stack
+//   entries pending (abandoned work; a skip.any_hit saving), and those entries.
+#define RBSIM_RAY_COUNTERS(X)                                                              \
+  X(nodes, sum, kInCsv | kInReport, "count", "nodes",                                      \
+    "subpatches subdivided (interior nodes visited)")                                      \
+  X(leaves, sum, kInCsv | kInReport, "count", "leaves", "leaves reached")                  \
+  X(box_tests, sum, kInCsv | kInReport, "count", "box tests", "ray-box tests")             \
+  X(bisections, sum, kInCsv | kInReport, "count", "bisections",                            \
+    "bisecting-unit operations (3 per node, 2 per resubdivision)")                         \
+  X(resubdivisions, sum, kInCsv | kInReport, "count", "resubdivisions",                    \
+    "quadrant steps redone to restore a popped patch")                                     \
+  X(cp_pushes, sum, kInCsv | kInReport, "count", "cp pushes", "control-point stack pushes") \
+  X(cp_pops, sum, kInCsv | kInReport, "count", "cp pops", "control-point stack pops")      \
+  X(path_pushes, sum, kInCsv | kInReport, "count", "path pushes", "path stack pushes")     \
+  X(path_pops, sum, kInCsv | kInReport, "count", "path pops", "path stack pops")           \
+  X(cp_max_depth, max, kInCsv | kInReport, "entries", "cp max depth",                      \
+    "deepest control-point stack")                                                         \
+  X(path_max_depth, max, kInCsv | kInReport, "entries", "path max depth",                  \
+    "deepest path stack")                                                                  \
+  X(newton_fallbacks, sum, kInCsv | kInReport, "count", "newton fallbacks",                \
+    "full-depth leaves decided by the closest approach (Newton failed)")                   \
+  X(patches_tested, sum, kInCsv | kInReport | kStatsFirst, "count", "patches tested",      \
+    "root patches the ray was tested against")                                             \
+  X(arith_overflows, sum, kInCsv, "count", "", "number-format overflows")                  \
+  X(arith_underflows, sum, kInCsv, "count", "", "number-format underflows")                \
+  X(arith_invalid, sum, kInCsv, "count", "", "number-format invalid operations")           \
+  X(stage_divisions, sum, kInCsv, "count", "", "postponed divisions at stage boundaries")  \
+  X(polynomial_bisections, sum, kInCsv, "count", "",                                       \
+    "bisections on the 3-lane polynomial path (skip.polynomial)")                          \
+  X(bezier_bisections, sum, kInCsv, "count", "",                                           \
+    "bisections on the midpoint de Casteljau path (skip.bezier)")                          \
+  X(newton_rejections, sum, kInCsv | kInReport, "count", "newton rejections",              \
+    "newton fallbacks decided as misses")                                                  \
+  X(rejection_limit_exits, sum, kInCsv | kInReport, "count", "rejection exits",            \
+    "root patches given up after 64 non-finite leaf boxes (decided as misses)")            \
+  X(adaptive_stops, sum, kInReport, "count", "adaptive stops",                             \
+    "leaves taken above max_depth (also counted in leaves)")                               \
+  X(adaptive_levels_skipped, sum, kInReport, "levels", "",                                 \
+    "sum of max_depth - depth over the adaptive stops")                                    \
+  X(adaptive_declined, sum, kInReport, "count", "adaptive declined",                       \
+    "adaptive stops declined because Newton did not converge at the coarse node")          \
+  X(early_exits, sum, kInReport, "count", "early exits",                                   \
+    "first/any traversals that left path-stack entries pending")                           \
+  X(early_exit_entries, sum, kInReport, "entries", "early exit entries",                   \
+    "path-stack entries those exits left pending")
+
 struct RayCounters {
-  std::int64_t nodes = 0;             // subpatches subdivided (interior nodes visited)
-  std::int64_t leaves = 0;            // leaves reached
-  std::int64_t box_tests = 0;         // ray-box tests
-  std::int64_t bisections = 0;        // bisecting-unit operations (3 per node)
-  std::int64_t resubdivisions = 0;    // quadrant steps redone to restore a popped patch
-  std::int64_t cp_pushes = 0, cp_pops = 0;
-  std::int64_t path_pushes = 0, path_pops = 0;
-  std::int64_t cp_max_depth = 0, path_max_depth = 0;
-  // Full-depth leaves where Newton failed, so the closest approach decided (leaf.h), and
-  // those of them decided as misses (the ray passes the leaf's surface).
-  std::int64_t newton_fallbacks = 0, newton_rejections = 0;
-  // Root patches whose search stopped after 64 leaves with non-finite boxes (NaN control
-  // points: a format without the remedy its depth needs) were decided as misses.
-  std::int64_t rejection_limit_exits = 0;
-  std::int64_t patches_tested = 0;    // root patches the ray was tested against
-  // Range events of the datapath's number format (number.h; zero in fp64) and the
-  // postponed divisions done at stage boundaries (FactorRemedy::stage_division).
-  std::int64_t arith_overflows = 0, arith_underflows = 0, arith_invalid = 0;
-  std::int64_t stage_divisions = 0;
-  // skip.polynomial / skip.bezier (subdivide.h): bisections that took the 3-lane polynomial
-  // path resp. the midpoint de Casteljau path (count_kernel_paths).
-  std::int64_t polynomial_bisections = 0, bezier_bisections = 0;
-  // skip.adaptive_depth: leaves taken above max_depth (also counted in `leaves`), the
-  // depth levels they skipped (sum of max_depth - depth; what the full traversal below
-  // each would have cost is not known in the same run, and the exact hit found there can
-  // change later pruning, so this is a count of levels, not of nodes saved), and stops
-  // declined because Newton did not converge at the coarse node.
-  std::int64_t adaptive_stops = 0, adaptive_levels_skipped = 0, adaptive_declined = 0;
-  // first/any: traversals that ended at their first leaf with path-stack entries left
-  // pending (abandoned work; a skip.any_hit saving), and those entries.
-  std::int64_t early_exits = 0, early_exit_entries = 0;
+#define RBSIM_COUNTER_FIELD(name, merge, outputs, unit, label, meaning) std::int64_t name = 0;
+  RBSIM_RAY_COUNTERS(RBSIM_COUNTER_FIELD)
+#undef RBSIM_COUNTER_FIELD
 
   RayCounters& operator+=(const RayCounters& other);
 };
+
+// One row of RBSIM_RAY_COUNTERS.
+enum class CounterMerge { sum, max };
+inline constexpr unsigned kInCsv = 1, kInReport = 2, kStatsFirst = 4;
+struct RayCounterField {
+  const char* name;
+  std::int64_t RayCounters::*member;
+  CounterMerge merge;
+  unsigned outputs;   // kInCsv | kInReport | kStatsFirst
+  const char* unit;
+  const char* label;  // the stats.txt row; "" = not in stats.txt
+  const char* meaning;
+  bool in(unsigned output) const { return (outputs & output) != 0; }
+  bool in_stats() const { return *label != '\0'; }
+};
+inline constexpr RayCounterField kRayCounterFields[] = {
+#define RBSIM_COUNTER_ROW(name, merge, outputs, unit, label, meaning) \
+  {#name, &RayCounters::name, CounterMerge::merge, outputs, unit, label, meaning},
+    RBSIM_RAY_COUNTERS(RBSIM_COUNTER_ROW)
+#undef RBSIM_COUNTER_ROW
+};
+static_assert(sizeof(RayCounters) == sizeof(kRayCounterFields) / sizeof(RayCounterField) *
+                                         sizeof(std::int64_t),
+              "every RayCounters field is a row of RBSIM_RAY_COUNTERS");
 
 struct PatchHit {
   bool hit = false;
@@ -144,24 +205,26 @@ int sort_hit_quadrants(const RayBoxHit (&hits)[4], std::array<int, 4>& order);
 class Units {
  public:
   virtual ~Units() = default;
-  // Subdivision unit (Fig. 8): three bisections giving the four quadrants. subdivide and
-  // restore add their bisections to counters.bisections and, by the kernels' report, to
-  // the fast-path counters (count_kernel_paths).
-  virtual void subdivide(const RationalPatch& patch, Quad& out, RayCounters& counters);
+  // The operations the algorithm calls. Each counts its work in `counters` here, for every
+  // model alike (the golden kernels and the chip's timed units: the same counts by
+  // construction), then runs the model's do_* below.
+  // Subdivision unit (Fig. 8): three bisections giving the four quadrants; the
+  // bisections are also counted on the fast paths the kernels report taking.
+  void subdivide(const RationalPatch& patch, Quad& out, RayCounters& counters);
   // Restores quadrant `digit` of `patch` (two bisections), for a patch popped from the
   // path stack whose control points are not on chip.
-  virtual void restore(const RationalPatch& patch, int digit, RationalPatch& out,
-                       RayCounters& counters);
+  void restore(const RationalPatch& patch, int digit, RationalPatch& out,
+               RayCounters& counters);
   // FactorRemedy::stage_division: the postponed division R / f of a patch reaching a
   // stage boundary (Fig. 4 push_cp), before it is pushed and subdivided.
-  virtual void divide(const RationalPatch& patch, RationalPatch& out, RayCounters& counters);
-  // Box unit + ray-box unit for one subpatch.
-  virtual RayBoxHit box_test(const RationalPatch& patch, const RayBoxTester& tester,
-                             RayCounters& counters);
+  void divide(const RationalPatch& patch, RationalPatch& out, RayCounters& counters);
+  // Box unit + ray-box unit for one subpatch (the root's).
+  RayBoxHit box_test(const RationalPatch& patch, const RayBoxTester& tester,
+                     RayCounters& counters);
   // The four quadrants of the last subdivision, one box/ray-box pair each (Fig. 8: the
-  // pairs work in parallel); hits by quadrant digit. Default: box_test per digit.
-  virtual void test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4],
-                         RayCounters& counters);
+  // pairs work in parallel); hits by quadrant digit.
+  void test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4],
+                 RayCounters& counters);
   // Stack traffic hooks (the stacks themselves live in the algorithm).
   virtual void on_cp_push(const RationalPatch& /*patch*/) {}
   virtual void on_cp_pop() {}
@@ -181,14 +244,18 @@ class Units {
   int workspace = 0;
 
  protected:
+  // A model's operations (default: the golden kernels), counted by the callers above.
+  // do_subdivide and do_restore return the kernel path their bisections took
+  // (SubdivisionWork): every bisection of one call takes the path of its input.
+  virtual KernelPath do_subdivide(const RationalPatch& patch, Quad& out);
+  virtual KernelPath do_restore(const RationalPatch& patch, int digit, RationalPatch& out);
+  virtual void do_divide(const RationalPatch& patch, RationalPatch& out);
+  virtual RayBoxHit do_box_test(const RationalPatch& patch, const RayBoxTester& tester);
+  // Default: do_box_test per digit.
+  virtual void do_test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4]);
+
   RationalPatch scratch_;
 };
-
-// Adds `bisections` bisections to the fast-path counters of `counters`
-// (polynomial_bisections, bezier_bisections) when the kernel call reports (SubdivisionWork)
-// it took those paths: every bisection of one subdivision or restore takes the path of its
-// input (halves inherit the property).
-void count_kernel_paths(const KernelPath& path, int bisections, RayCounters& counters);
 
 // Conservative box margin of a format (box.h RayBoxTester::margin): a bound on how far
 // the control points of a subpatch at `max_depth`, subdivided in options.arith's format,
