@@ -17,6 +17,11 @@
 #include "tlm/host_interface.h"
 #include "tlm/stacks/control_point_stack.h"
 #include "tlm/stacks/path_stack.h"
+#include "tlm/subdivision/bisecting_unit.h"
+#include "tlm/subdivision/box_unit.h"
+#include "tlm/subdivision/ray_box_unit.h"
+#include "tlm/subdivision/sorter.h"
+#include "tlm/subdivision/subdivision_unit.h"
 
 namespace rbsim::tlm {
 
@@ -42,12 +47,23 @@ double ratio(int bits, int reference) { return static_cast<double>(bits) / refer
 constexpr double kUm2PerMm2 = 1e6;
 constexpr double kPjPerUj = 1e6;
 
-// Arithmetic of one unit kind: functional units and register numbers it instantiates.
-struct Units {
-  double multipliers = 0, adders = 0, dividers = 0, comparators = 0;
-  double register_numbers = 0;  // numbers of storage_bits each
-  double register_bits = 0;     // further register bits (digits, control)
-};
+// Arithmetic of one unit kind: what the module declares (its static resources()).
+using Units = sim::Resources;
+
+// "6 mul, 6 add, 11 cmp, 14 register numbers each": a unit's declared resources; with
+// `zeros`, the functional units it lacks are listed too ("0 div").
+std::string describe(const Units& u, bool zeros) {
+  std::string out;
+  const auto item = [&](double count, const char* what) {
+    if (count == 0 && !zeros) return;
+    out += std::to_string(static_cast<int>(count)) + " " + what + ", ";
+  };
+  item(u.multipliers, "mul");
+  item(u.adders, "add");
+  item(u.dividers, "div");
+  item(u.comparators, "cmp");
+  return out + std::to_string(static_cast<int>(u.register_numbers)) + " register numbers each";
+}
 
 double units_um2(const Units& u, const TechParams& t, int op_bits, int store_bits) {
   const double w = ratio(op_bits, t.reference_bits);
@@ -160,36 +176,14 @@ CostModel cost_model(const ArchParams& arch, const TechParams& tech, const RunSh
   const double n = arch.intersection_units;
   const int factor = shape.postponed_division ? 1 : 0;  // f_i beside R_i (Fig. 6)
 
-  // Bisecting units (Figs. 9-12): the functional units of every CU, each `lanes` wide
-  // (a lane computes one coordinate of R), the unit's final divider when division is not
-  // postponed, and the register field of max_order slots (R_i's 4 coordinates, f_i).
-  datapath::DatapathParams dp = arch.subdivision.bisecting_unit.datapath;
-  dp.postponed_division = shape.postponed_division;
-  const datapath::DatapathParams resolved = datapath::resolve(dp, arch.max_order);
-  Units bisect;
-  for (const datapath::FuPool& pool : datapath::fu_pools(resolved)) {
-    const double count = pool.count * (pool.kind == datapath::FuKind::comparator ? 1 : resolved.lanes);
-    switch (pool.kind) {
-      case datapath::FuKind::multiplier: bisect.multipliers += count; break;
-      case datapath::FuKind::adder: bisect.adders += count; break;
-      case datapath::FuKind::divider: bisect.dividers += count; break;
-      case datapath::FuKind::comparator: bisect.comparators += count; break;
-      case datapath::FuKind::port: break;  // wiring, no arithmetic
-    }
-  }
-  bisect.register_numbers = static_cast<double>(resolved.register_fields) * arch.max_order * (4 + factor);
-  constexpr int kBisectingUnits = 3;  // bisect_u, bisect_v0, bisect_v1 (Fig. 8)
-  // Box unit: P = p.xyz / p.w (three dividers: one point per cycle), min and max per axis
-  // (six comparators), the point in and the box out.
-  const Units box{0, 0, 3, 6, 4 + 6, 0};
-  // Ray-box unit (box.h slab test): (lo - o), (hi - o) per axis, times 1/d, min/max of
-  // each slab's pair, t_near = max of three, t_far = min of three, t_near <= t_far
-  // (6 + 4 + 1 comparators); the box, the ray's origin and reciprocal direction, t_near
-  // and t_far.
-  const Units ray_box{6, 6, 0, 11, 6 + 6 + 2, 0};
-  // Sorter: the 4-input network's five compare-exchanges on t_near, four keys with their
-  // 2-bit quadrant digits.
-  const Units sorter{0, 0, 0, 5, 4, 4 * 2};
+  // What each module declares it instantiates (its static resources(); the stacks' entry
+  // sizes, the host interface's register bank), times the units the architecture has.
+  const Units bisect = BisectingUnit::resources(arch.subdivision.bisecting_unit, arch.max_order,
+                                                shape.postponed_division);
+  constexpr int kBisectingUnits = SubdivisionUnit::kBisectingUnits;
+  constexpr Units box = BoxUnit::resources();
+  constexpr Units ray_box = RayBoxUnit::resources();
+  constexpr Units sorter = Sorter::resources();
   // Stack entries on chip sized from the register limits (docs/tlm.md: the largest entry is
   // a max_order x max_order patch of max_net x max_net points).
   RationalPatch largest;
@@ -198,30 +192,22 @@ CostModel cost_model(const ArchParams& arch, const TechParams& tech, const RunSh
   const double cp_bits = 8.0 * static_cast<double>(cp_entry_bytes(largest, shape.postponed_division, shape.format));
   const double path_bits =
       8.0 * static_cast<double>(path_entry_bytes(shape.path_length, shape.max_depth, shape.format));
-  // Host-interface register bank per intersection unit (docs/tlm.md register map, the
-  // registers a chip has): 7 words of id, control, status, orders, counts, flags; cone 2,
-  // ray 8, result 4, counters 5 binary64; knots, points (4 each) and factors of a
-  // max_order x max_net patch in binary64.
-  const double knots = 2.0 * (arch.max_net + arch.max_order);
-  const double points = static_cast<double>(arch.max_net) * arch.max_net;
-  const double patch_bits = 64.0 * (knots + 5 * points);
-  const double host_bits = 7 * 32 + 64.0 * (2 + 8 + 4 + 5) + patch_bits;
+  const double patch_bits = HostInterface::patch_bits(arch.max_order, arch.max_net);
+  const double host_bits = HostInterface::bank_bits(arch.max_order, arch.max_net);
 
   const double per_sub_box = box_units_per_subdivision(arch);
   const double per_sub_ray_box = ray_box_units_per_subdivision(arch);
   const auto& a = tech.area_um2;
   m.area = {
       {"bisecting_units", n * kBisectingUnits * units_um2(bisect, tech, ob, sb),
-       "3 per intersection unit: " + std::to_string(static_cast<int>(bisect.multipliers)) + " mul, " +
-           std::to_string(static_cast<int>(bisect.adders)) + " add, " +
-           std::to_string(static_cast<int>(bisect.dividers)) + " div, " +
-           std::to_string(static_cast<int>(bisect.comparators)) + " cmp, " +
-           std::to_string(static_cast<int>(bisect.register_numbers)) + " register numbers each"},
+       std::to_string(kBisectingUnits) + " per intersection unit: " + describe(bisect, true)},
       {"box_units", n * per_sub_box * units_um2(box, tech, ob, sb),
-       std::to_string(static_cast<int>(per_sub_box)) + " per intersection unit: 3 div, 6 cmp, 10 register numbers each"},
+       std::to_string(static_cast<int>(per_sub_box)) + " per intersection unit: " + describe(box, false)},
       {"ray_box_units", n * per_sub_ray_box * units_um2(ray_box, tech, ob, sb),
-       std::to_string(static_cast<int>(per_sub_ray_box)) + " per intersection unit: 6 mul, 6 add, 11 cmp, 14 register numbers each"},
-      {"sorters", n * units_um2(sorter, tech, ob, sb), "1 per intersection unit: 5 cmp, 4 keys"},
+       std::to_string(static_cast<int>(per_sub_ray_box)) + " per intersection unit: " + describe(ray_box, false)},
+      {"sorters", n * units_um2(sorter, tech, ob, sb),
+       "1 per intersection unit: " + std::to_string(static_cast<int>(sorter.comparators)) + " cmp, " +
+           std::to_string(static_cast<int>(sorter.register_numbers)) + " keys"},
       {"cp_stack", n * arch.control_point_stack.onchip_entries * cp_bits * a.sram_bit,
        std::to_string(arch.control_point_stack.onchip_entries) + " on-chip entries of " +
            std::to_string(static_cast<long>(cp_bits)) + " bits"},
@@ -241,9 +227,13 @@ CostModel cost_model(const ArchParams& arch, const TechParams& tech, const RunSh
       {"bisecting_units", "divides", div_pj},
       {"bisecting_units", "bisect_points", (4 + factor) * reg_number_pj},
       {"box_units", "box_divisions", div_pj},
-      {"box_units", "box_points", 6 * cmp_pj + 4 * reg_number_pj},
-      {"ray_box_units", "ray_box_tests", 6 * add_pj + 6 * mul_pj + 11 * cmp_pj + 6 * reg_number_pj},
-      {"sorters", "sorts", 5 * cmp_pj},
+      // Per point: the min/max comparators and the point read (4 numbers).
+      {"box_units", "box_points", box.comparators * cmp_pj + 4 * reg_number_pj},
+      // Per test: every operator once and the box read (6 numbers).
+      {"ray_box_units", "ray_box_tests",
+       ray_box.adders * add_pj + ray_box.multipliers * mul_pj + ray_box.comparators * cmp_pj +
+           6 * reg_number_pj},
+      {"sorters", "sorts", sorter.comparators * cmp_pj},
       {"cp_stack", "cp_accesses", cp_bits * e.sram_bit},
       {"path_stack", "path_accesses", path_bits * e.sram_bit},
       {"host_registers", "host_bytes", 8 * e.register_bit},

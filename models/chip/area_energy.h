@@ -1,8 +1,8 @@
 // Area and energy of an architecture (docs/area_energy.md): a relative model for ranking
-// designs, not a prediction of mm^2. Area counts what ArchParams instantiates (the
-// functional units and registers of every computational unit of every bisecting unit, the
-// box and ray-box units, the sorter, the on-chip stack entries, the host-interface
-// registers) times arch.intersection_units; energy counts the operations a run performed
+// designs, not a prediction of mm^2. Area sums what the modules declare they instantiate
+// (each unit's static resources(), sim/resources.h: the functional units and registers of
+// the bisecting units' CUs, the box and ray-box units, the sorter; the stacks' entry sizes;
+// the host interface's register bank) times the units ArchParams has of each; energy counts the operations a run performed
 // (the units' kernel counts in the stats) and its register, stack and off-chip traffic.
 // The per-component numbers come from a technology file (configs/tech/*.yaml, arch.tech),
 // scaled by the run's operand width: multipliers and dividers with bits^2, adders and

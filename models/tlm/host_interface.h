@@ -71,6 +71,16 @@ class ChipRegistersIf : public virtual sc_core::sc_interface {
 class HostInterface : public sc_core::sc_module, public ChipRegistersIf {
  public:
   static constexpr const char* kRole = "host_interface";  // its stats group's role
+  // What one bank instantiates for a max_order x max_net patch (the area model): the
+  // registers a chip has of the register map above, 7 words of id, control, status, orders,
+  // counts, flags; cone 2, ray 8, result 4, counters 5 binary64; and the patch's knots,
+  // points (4 each) and factors in binary64 (patch_bits, also one patch-cache entry).
+  static constexpr double patch_bits(int max_order, int max_net) {
+    return 64.0 * (2.0 * (max_net + max_order) + 5.0 * max_net * max_net);
+  }
+  static constexpr double bank_bits(int max_order, int max_net) {
+    return 7 * 32 + 64.0 * (2 + 8 + 4 + 5) + patch_bits(max_order, max_net);
+  }
   // banks: one register bank per intersection unit (ArchParams::intersection_units).
   HostInterface(sc_core::sc_module_name name, const HostInterfaceParams& params,
                 sc_core::sc_time clock_period, int banks = 1);

@@ -18,6 +18,28 @@ BisectingUnit::BisectingUnit(sc_core::sc_module_name name, const BisectingUnitPa
   params_.datapath.postponed_division = false;
 }
 
+sim::Resources BisectingUnit::resources(const BisectingUnitParams& params, int max_order,
+                                       bool postponed_division) {
+  datapath::DatapathParams dp = params.datapath;
+  dp.postponed_division = postponed_division;
+  const datapath::DatapathParams resolved = datapath::resolve(dp, max_order);
+  sim::Resources r;
+  for (const datapath::FuPool& pool : datapath::fu_pools(resolved)) {
+    const double count =
+        pool.count * (pool.kind == datapath::FuKind::comparator ? 1 : resolved.lanes);
+    switch (pool.kind) {
+      case datapath::FuKind::multiplier: r.multipliers += count; break;
+      case datapath::FuKind::adder: r.adders += count; break;
+      case datapath::FuKind::divider: r.dividers += count; break;
+      case datapath::FuKind::comparator: r.comparators += count; break;
+      case datapath::FuKind::port: break;  // wiring, no arithmetic
+    }
+  }
+  r.register_numbers =
+      static_cast<double>(resolved.register_fields) * max_order * (4 + (postponed_division ? 1 : 0));
+  return r;
+}
+
 void BisectingUnit::check_options(const BisectingUnitParams& params,
                                   const SubdivisionOptions& options, const std::string& who) {
   const bool classic_cu = params.datapath.unit == datapath::UnitKind::classic;

@@ -16,6 +16,7 @@
 #include "config/arch_params.h"
 #include "datapath/schedule.h"
 #include "golden/subdivide.h"
+#include "sim/resources.h"
 #include "sim/target_unit.h"
 
 namespace rbsim::tlm {
@@ -49,6 +50,12 @@ class BisectingUnit : public sim::TargetUnit<BisectingUnitParams> {
   // The check configure makes, usable before elaboration; `who` prefixes the message.
   static void check_options(const BisectingUnitParams& params, const SubdivisionOptions& options,
                             const std::string& who);
+  // What one unit instantiates (Figs. 9-12): the functional units of every CU, each
+  // `lanes` wide (a lane computes one coordinate of R), the final divider when division is
+  // not postponed, and the register field of max_order slots (R_i's 4 coordinates, f_i
+  // beside them when division is postponed, Fig. 6).
+  static sim::Resources resources(const BisectingUnitParams& params, int max_order,
+                                  bool postponed_division);
   const SubdivisionOptions& options() const { return options_; }
   // Cycles of a stage division of `points` control points: one division per coordinate
   // lane (4 per point, ceil(4 / lanes) passes of the unit's `lanes` dividers), of

@@ -10,6 +10,7 @@
 
 #include "config/arch_params.h"
 #include "golden/box.h"
+#include "sim/resources.h"
 #include "sim/target_unit.h"
 
 namespace rbsim::tlm {
@@ -25,6 +26,9 @@ struct BoxRequest {
 class BoxUnit : public sim::TargetUnit<BoxUnitParams> {
  public:
   using TargetUnit::TargetUnit;
+  // P = p.xyz / p.w (three dividers: one point per cycle), min and max per axis (six
+  // comparators), the point in and the box out (4 + 6 register numbers).
+  static constexpr sim::Resources resources() { return {0, 0, 3, 6, 4 + 6, 0}; }
   // The run's number format and skip.polynomial (box_of(patch, format, polynomial)).
   void configure(const ArithFormat& format, bool polynomial);
   // Whether this patch passes the divider (box_divides).

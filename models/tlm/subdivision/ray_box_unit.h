@@ -7,6 +7,7 @@
 
 #include "config/arch_params.h"
 #include "golden/box.h"
+#include "sim/resources.h"
 #include "sim/target_unit.h"
 
 namespace rbsim::tlm {
@@ -31,6 +32,10 @@ inline void assign_hit(RayBoxHit& to, const RayBoxHit& from) {
 class RayBoxUnit : public sim::TargetUnit<RayBoxUnitParams> {
  public:
   using TargetUnit::TargetUnit;
+  // The slab test of box.h: (lo - o), (hi - o) per axis, times 1/d, min/max of each slab's
+  // pair, t_near = max of three, t_far = min of three, t_near <= t_far (6 + 4 + 1
+  // comparators); the box, the ray's origin and reciprocal direction, t_near and t_far.
+  static constexpr sim::Resources resources() { return {6, 6, 0, 11, 6 + 6 + 2, 0}; }
   std::int64_t cycles() const { return params_.cycles; }
 
  private:

@@ -11,6 +11,7 @@
 #include "config/arch_params.h"
 #include "golden/box.h"
 #include "golden/intersect.h"
+#include "sim/resources.h"
 #include "sim/target_unit.h"
 
 namespace rbsim::tlm {
@@ -27,6 +28,9 @@ inline constexpr int kSortCompares = 5;
 class Sorter : public sim::TargetUnit<SorterParams> {
  public:
   using TargetUnit::TargetUnit;
+  // The 4-input network's five compare-exchanges on t_near, four keys with their 2-bit
+  // quadrant digits.
+  static constexpr sim::Resources resources() { return {0, 0, 0, kSortCompares, 4, 4 * 2}; }
 
  private:
   void b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) override;

@@ -53,6 +53,7 @@ struct SubdivisionRequest {
 
 class SubdivisionUnit : public sc_core::sc_module, public sim::DirectTarget {
  public:
+  static constexpr int kBisectingUnits = 3;  // bisect_u, bisect_v0, bisect_v1 (Fig. 8)
   using InitiatorSocket = sim::UnitSocket<SubdivisionUnit>;
 
   SC_HAS_PROCESS(SubdivisionUnit);
