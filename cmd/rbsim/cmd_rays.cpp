@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 
 #include "chip/chip_engine.h"
+#include "chip/run_setup.h"
 #include "engine/trace_engine.h"
 #include "commands.h"
 #include "scene/input_error.h"
@@ -127,33 +128,22 @@ int run_rays(const RaysOptions& o) {
       throw InputError("rays", "--scene, --rays and --out are required");
     }
     const bool chip = o.model != "golden";
-    const tlm::TimingMode mode = o.model == "at" ? tlm::TimingMode::at : tlm::TimingMode::lt;
     if (!o.stats.empty() && !chip)
       throw InputError("--stats " + o.stats, "statistics come from the chip: use --model lt or at");
-    // Every input problem is found before any output exists.
-    tlm::ArchParams arch;
-    try {
-      if (chip || !o.arch.empty() || !arch_sets.empty())
-        arch = tlm::resolve_arch(o.arch.empty() ? "baseline" : o.arch, arch_sets);
-    } catch (const tlm::ArchError& e) {
-      throw tlm::input_error(e);
-    }
-    // Golden and chip trace the same chip-sized pieces (chip_fit.h); `patch` names the
-    // input patch.
-    fit_scene_to_chip(scene, ChipLimits{arch.max_order, arch.max_net}, o.scene);
+    // The settings the engine sees: the model is --model's.
+    Settings engine_settings = settings;
+    engine_settings.render.model = o.model == "golden" ? RenderModel::golden
+                                   : o.model == "at"   ? RenderModel::at
+                                                       : RenderModel::lt;
+    const std::string arch_spec = o.arch.empty() ? "baseline" : o.arch;
+    // Every input problem is found before any output exists. Golden and chip trace the same
+    // chip-sized pieces (chip_fit.h); `patch` names the input patch.
+    const tlm::ArchParams arch = tlm::prepare_scene(scene, o.scene, engine_settings, arch_spec,
+                                                    arch_sets, "--model " + o.model);
     const std::vector<Ray> rays = load_rays_csv(o.rays);
     // After every input is read: --out must be none of them (scene, CAD files, arch, rays).
     check_output_path(o.out, {o.scene, o.rays}, kRaysOutputPrefix, o.force);
     if (!o.stats.empty()) check_stats_folder(o.stats, o.force);
-    if (chip) {
-      try {
-        tlm::check_chip_run(scene, settings.intersect, arch, mode);
-      } catch (const std::invalid_argument& e) {
-        throw InputError("--model " + o.model, e.what());
-      } catch (const tlm::ArchError& e) {
-        throw tlm::input_error(e);
-      }
-    }
 
     const auto start = std::chrono::steady_clock::now();
     AtomicOutputFile out(o.out);
@@ -170,12 +160,7 @@ int run_rays(const RaysOptions& o) {
     };
     // The one door to every model, as `rbsim run` takes it: the engine registry
     // (golden built in, lt/at registered by the chip), one batch of every ray.
-    Settings engine_settings = settings;
-    engine_settings.render.model = o.model == "golden" ? RenderModel::golden
-                                   : o.model == "at"   ? RenderModel::at
-                                                       : RenderModel::lt;
-    const EngineSetup setup{scene, engine_settings, o.arch.empty() ? "baseline" : o.arch, "",
-                            arch_sets};
+    const EngineSetup setup{scene, engine_settings, arch_spec, "", arch_sets};
     RenderModel used = RenderModel::golden;
     const std::unique_ptr<TraceEngine> engine = make_trace_engine(setup, used);
     if (used != engine_settings.render.model)

@@ -16,6 +16,7 @@
 #include <fmt/format.h>
 
 #include "chip/chip_engine.h"
+#include "chip/run_setup.h"
 #include "commands.h"
 #include "engine/trace_engine.h"
 #include "render/frame_run.h"
@@ -79,13 +80,9 @@ int run_run(const RunOptions& o) {
       throw InputError(out_dir, "exists and is not an rbsim run folder (no report.json); "
                                 "--force replaces only run folders");
     }
-    // Golden and chip trace the same chip-sized pieces (chip_fit.h).
-    fit_run_to_chip(config, tlm::chip_limits(config.arch, config.arch_sets));
-    // A bad architecture or a run the chip cannot do is found before the run folder exists.
-    const tlm::ArchParams arch =
-        tlm::check_chip_engine(config.scene, config.settings, config.arch, config.arch_sets);
-    if (config.settings.render.model != RenderModel::golden || !config.arch_sets.empty())
-      config.arch_resolved_yaml = tlm::arch_yaml(arch);
+    // Golden and chip trace the same chip-sized pieces (chip_fit.h); a bad architecture or
+    // a run the chip cannot do is found before the run folder exists.
+    tlm::prepare_run(config);
   } catch (const InputError& e) {
     std::cerr << "rbsim: error: " << e.what() << "\n";
     return kExitBadInput;

@@ -302,30 +302,6 @@ ChipLimits chip_limits(const std::string& arch, const std::vector<std::string>& 
   }
 }
 
-ArchParams check_chip_engine(const Scene& scene, const Settings& settings,
-                             const std::string& arch,
-                             const std::vector<std::string>& arch_sets) {
-  ArchParams params;
-  try {
-    if (settings.render.model == RenderModel::golden) {
-      if (!arch_sets.empty()) params = resolve_arch(arch, arch_sets);
-      return params;
-    }
-    params = resolve_arch(arch, arch_sets);
-  } catch (const ArchError& e) {
-    throw input_error(e);
-  }
-  const TimingMode mode = timing_mode(settings.render.model);
-  try {
-    check_chip_run(scene, settings.intersect, params, mode);
-  } catch (const ArchError& e) {
-    throw input_error(e);
-  } catch (const std::invalid_argument& e) {
-    throw InputError(std::string("render.model=") + to_string(mode), e.what());
-  }
-  return params;
-}
-
 void register_chip_engines() {
   for (const RenderModel model : {RenderModel::lt, RenderModel::at}) {
     // --jobs: the workers' statistics merge into those of one process tracing every ray

@@ -67,18 +67,11 @@ class ChipEngine : public TraceEngine {
   std::vector<HitPolicy> policies_;
 };
 
-// For commands that must refuse a run before creating outputs: when settings.render.model
-// is lt or at, resolves `arch` with `arch_sets` (resolve_arch's overrides) and checks the
-// chip can run the scene with these settings; golden resolves only when there are
-// overrides (a bad key is an error whatever the model). Returns the resolved architecture.
-// Throws InputError ("FILE:LINE: problem", "--set arch.K=V: problem", "render.model=at: ...").
 // The register limits of `arch` with `arch_sets` (arch.max_order, arch.max_net), which
-// every model of a run (golden too) splits the scene to. Throws InputError as below.
+// every model of a run (golden too) splits the scene to. Throws InputError
+// ("FILE:LINE: problem", "--set arch.K=V: problem"). The commands reach it through
+// run_setup.h.
 ChipLimits chip_limits(const std::string& arch, const std::vector<std::string>& arch_sets);
-
-ArchParams check_chip_engine(const Scene& scene, const Settings& settings,
-                             const std::string& arch,
-                             const std::vector<std::string>& arch_sets = {});
 
 // Registers the lt and at factories with the renderer (register_trace_engine). Called
 // explicitly by the rbsim executable: a static registrar in a static library is dropped by

@@ -11,6 +11,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "chip/chip_engine.h"
+#include "chip/run_setup.h"
 #include "scene/input_error.h"
 #include "render/run_config.h"
 #include "scene/scene.h"
@@ -111,14 +112,9 @@ class Resolver {
       RunConfig config = with_run_sets(run_files(text), sets);
       config.arch_sets.insert(config.arch_sets.end(), arch_sets.begin(), arch_sets.end());
       if (!arch.empty()) config.arch = arch;
-      // As `rbsim run` does: the point's scene is split to its chip's registers first.
-      fit_run_to_chip(config, tlm::chip_limits(config.arch, config.arch_sets));
-      const tlm::ArchParams params =
-          tlm::check_chip_engine(config.scene, config.settings, config.arch, config.arch_sets);
-      // As `rbsim run` writes it, so the point folder's config.resolved.yaml is this text.
-      if (config.settings.render.model != RenderModel::golden || !config.arch_sets.empty()) {
-        config.arch_resolved_yaml = tlm::arch_yaml(params);
-      }
+      // Through the door `rbsim run` takes, so the point folder's config.resolved.yaml is
+      // this text.
+      const tlm::ArchParams params = tlm::prepare_run(config);
       p.config_text = resolved_config_yaml(config);
       // The first line names the source, the same file for every point.
       p.id = point_id(p.config_text.substr(p.config_text.find('\n') + 1));
