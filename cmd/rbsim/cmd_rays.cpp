@@ -18,6 +18,7 @@
 #include "chip/run_setup.h"
 #include "engine/trace_engine.h"
 #include "commands.h"
+#include "render/run_config.h"
 #include "scene/input_error.h"
 #include "scene/output_file.h"
 #include "scene/query.h"
@@ -69,7 +70,7 @@ void write_text(const std::string& path, const std::string& text) {
 // is an earlier --stats output and is replaced without --force.
 constexpr const char* kStatsFiles[] = {"stats.json", "stats.txt", "config.json",
                                        "config.resolved.yaml"};
-constexpr const char* kStatsConfigPrefix = "# rbsim rays --model";
+constexpr const char* kStatsConfigHeader = "rbsim rays --model";  // after "# "
 
 void check_stats_folder(const std::string& dir, bool force) {
   std::error_code ec;
@@ -91,7 +92,7 @@ void check_stats_folder(const std::string& dir, bool force) {
     std::ifstream in(fs::path(dir) / "config.resolved.yaml");
     std::string first;
     std::getline(in, first);
-    ours = first.rfind(kStatsConfigPrefix, 0) == 0;
+    ours = first.rfind(std::string("# ") + kStatsConfigHeader, 0) == 0;
   }
   if (!ours) {
     throw InputError("--stats " + dir, "exists and is not an rbsim --stats folder; use --force "
@@ -183,11 +184,12 @@ int run_rays(const RaysOptions& o) {
         whole.emplace();  // from the stats folder's creation to the commit of both outputs
         stats = std::make_unique<OutputFolder>(o.stats);
         engine->write_stats(stats->path());
+        // The writer `rbsim run` uses (render.model is --model's).
         write_text((fs::path(stats->path()) / "config.resolved.yaml").string(),
-                   fmt::format("{} {}: settings and architecture of the run\n"
-                               "model: {}\n{}arch:\n{}",
-                               kStatsConfigPrefix, o.model, o.model, registry.to_yaml(settings),
-                               tlm::arch_yaml(arch, 2)));
+                   resolved_inputs_yaml(fmt::format("{} {}: resolved configuration of {}",
+                                                    kStatsConfigHeader, o.model, o.scene),
+                                        arch_spec, arch_sets, tlm::arch_yaml(arch),
+                                        fmt::format("scene: {}\n", o.scene), engine_settings));
       }
     }
     out.write(buffer);

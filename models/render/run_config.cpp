@@ -344,30 +344,38 @@ RunConfig load_run_config(const std::string& path, const std::vector<std::string
   return parse_run_config(read_text_file(path), path, sets);
 }
 
-std::string resolved_config_yaml(const RunConfig& c) {
-  std::string out = fmt::format("# rbsim run: resolved configuration of {}\n", c.source);
-  out += fmt::format("arch: {}\n", c.arch);
-  if (!c.arch_sets.empty()) {
+std::string resolved_inputs_yaml(const std::string& header, const std::string& arch,
+                                 const std::vector<std::string>& arch_sets,
+                                 const std::string& arch_resolved_yaml,
+                                 const std::string& scene_yaml, const Settings& settings) {
+  std::string out = "# " + header + "\n";
+  out += fmt::format("arch: {}\n", arch);
+  if (!arch_sets.empty()) {
     // Later overrides of a key win, as when they were applied.
     std::map<std::string, std::string> sets;
-    for (const std::string& s : c.arch_sets) {
+    for (const std::string& s : arch_sets) {
       const std::size_t eq = s.find('=');
       sets[s.substr(0, eq)] = eq == std::string::npos ? "" : s.substr(eq + 1);
     }
     out += "arch_set:\n";
     for (const auto& [key, value] : sets) out += fmt::format("  {}: {}\n", key, value);
   }
-  if (!c.arch_resolved_yaml.empty()) {
+  if (!arch_resolved_yaml.empty()) {
     out += "# resolved architecture (arch with arch_set applied):\n";
-    std::istringstream lines(c.arch_resolved_yaml);
+    std::istringstream lines(arch_resolved_yaml);
     for (std::string line; std::getline(lines, line);) out += "#   " + line + "\n";
   }
-  if (!c.scene_path.empty()) {
-    out += fmt::format("scene: {}\n", c.scene_path);
-  } else {
-    out += c.inline_shapes_yaml;
-  }
-  out += settings_registry().to_yaml(c.settings);
+  out += scene_yaml;
+  out += settings_registry().to_yaml(settings);
+  return out;
+}
+
+std::string resolved_config_yaml(const RunConfig& c) {
+  std::string out = resolved_inputs_yaml(
+      fmt::format("rbsim run: resolved configuration of {}", c.source), c.arch, c.arch_sets,
+      c.arch_resolved_yaml,
+      c.scene_path.empty() ? c.inline_shapes_yaml : fmt::format("scene: {}\n", c.scene_path),
+      c.settings);
   out += c.lights.empty() ? "lights: []\n" : "lights:\n";
   for (const Light& l : c.lights) {
     if (l.kind == Light::Kind::point) {

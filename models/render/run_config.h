@@ -94,7 +94,17 @@ RunConfig with_run_sets(RunConfig config, const std::vector<std::string>& sets);
 RunConfig load_run_config(const std::string& path, const std::vector<std::string>& sets = {});
 
 // The fully resolved config (every key with its value); parse_run_config accepts it back
-// and renders the same frame.
+// and renders the same frame. resolved_inputs_yaml, then the lights and materials.
 std::string resolved_config_yaml(const RunConfig& config);
+
+// The part of config.resolved.yaml that every command running a model writes (`rbsim run`
+// and sweep points through resolved_config_yaml, `rbsim rays --stats`): `header` as the
+// first line (a comment), the architecture (its spec, the arch_set overrides, the resolved
+// architecture as comments when not empty), the scene (`scene_yaml`: "scene: PATH\n" or the
+// inline shapes) and every setting.
+std::string resolved_inputs_yaml(const std::string& header, const std::string& arch,
+                                 const std::vector<std::string>& arch_sets,
+                                 const std::string& arch_resolved_yaml,
+                                 const std::string& scene_yaml, const Settings& settings);
 
 }  // namespace rbsim
