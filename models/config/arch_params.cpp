@@ -31,7 +31,7 @@ namespace {
 
 [[noreturn]] void fail_at(const std::string& file, const YAML::Node& at,
                           const std::string& problem) {
-  throw ArchError(file + ":" + std::to_string(at.Mark().line + 1) + ": " + problem);
+  fail_at_as<ArchError>(file, at, problem);
 }
 
 template <class T>

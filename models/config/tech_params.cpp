@@ -18,7 +18,7 @@ namespace {
 
 [[noreturn]] void fail_at(const std::string& file, const YAML::Node& at,
                           const std::string& problem) {
-  throw TechError(file + ":" + std::to_string(at.Mark().line + 1) + ": " + problem);
+  fail_at_as<TechError>(file, at, problem);
 }
 
 double read_amount(const YAML::Node& v, const std::string& key, const std::string& file) {

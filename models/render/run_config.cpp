@@ -21,33 +21,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
-
-int line_of(const YAML::Node& node) { return node.Mark().line >= 0 ? node.Mark().line + 1 : 0; }
-
 // One config file being read: strict keys, FILE:LINE errors.
 class Reader {
  public:
   explicit Reader(std::string source) : source_(std::move(source)) {}
   [[noreturn]] void fail(const YAML::Node& node, const std::string& problem) const {
-    throw InputError::at(source_, line_of(node), problem);
+    throw InputError::at(source_, yaml_line(node), problem);
   }
   const std::string& source() const { return source_; }
 
-  // Checks map-ness, duplicate keys and unknown keys against `allowed`.
+  // Checks map-ness, duplicate keys and unknown keys against `allowed` (yaml_input.h).
   void check_map(const YAML::Node& map, const std::string& what,
                  const std::vector<std::string>& allowed) const {
-    if (map.IsNull()) return;
-    if (!map.IsMap()) fail(map, what + ": expected a map");
-    std::set<std::string> seen;
-    for (const auto& kv : map) {
-      const std::string key = kv.first.Scalar();
-      if (!seen.insert(key).second) fail(kv.first, fmt::format("{}: duplicate key '{}'", what, key));
-      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-        std::string list;
-        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(kv.first, fmt::format("{}: unknown key '{}' (expected {})", what, key, list));
-      }
-    }
+    rbsim::check_map(map, source_, what, allowed);
   }
   double number(const YAML::Node& node, const std::string& what, double lo, double hi) const {
     double v = 0.0;
@@ -208,7 +194,7 @@ class ConfigLoader {
       const std::string key = kv.first.Scalar();
       if (settings_registry().has_group(key)) {
         read_settings_group(key, kv.second, source, config_.settings);
-        if (key == "camera") camera_where = InputError::at(source, line_of(kv.first), "").where();
+        if (key == "camera") camera_where = InputError::at(source, yaml_line(kv.first), "").where();
       }
     }
     if (const YAML::Node a = root["arch"]) {

@@ -22,22 +22,6 @@
 namespace rbsim {
 namespace {
 
-// 1-based line of a node; 0 (no line) for nodes yaml-cpp gave no mark.
-int line_of(const YAML::Node& node) {
-  return node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
-}
-
-const char* kind_name(const YAML::Node& node) {
-  switch (node.Type()) {
-    case YAML::NodeType::Null: return "nothing";
-    case YAML::NodeType::Scalar: return "a scalar";
-    case YAML::NodeType::Sequence: return "a list";
-    case YAML::NodeType::Map: return "a map";
-    case YAML::NodeType::Undefined: return "nothing";
-  }
-  return "?";
-}
-
 // Errors of one scene file. `fallback` is the line used for nodes without a mark (a
 // missing key reports the line of the map that lacks it).
 class Parser {
@@ -48,7 +32,7 @@ class Parser {
     throw InputError::at(source_, line, problem);
   }
   [[noreturn]] void fail(const YAML::Node& node, const std::string& problem) const {
-    fail(line_of(node), problem);
+    fail(yaml_line(node), problem);
   }
 
   double number(const YAML::Node& node, const std::string& what) const {
@@ -96,7 +80,7 @@ class Parser {
  private:
   static std::string describe(const YAML::Node& node) {
     if (node.IsScalar()) return "'" + node.Scalar() + "'";
-    return kind_name(node);
+    return yaml_kind(node);
   }
   std::string source_;
 };
@@ -108,17 +92,7 @@ class MapReader {
   // `line` is reported for a missing key (the line of the key that names this map).
   MapReader(const Parser& parser, const YAML::Node& map, std::string what, int line)
       : parser_(parser), map_(map), what_(std::move(what)), line_(line) {
-    if (map.IsNull()) return;  // `teapot:` alone reads as an empty map
-    if (!map.IsMap()) {
-      parser.fail(map, fmt::format("{}: expected a map, got {}", what_, kind_name(map)));
-    }
-    std::set<std::string> seen;
-    for (const auto& kv : map) {
-      if (!kv.first.IsScalar()) parser.fail(kv.first, what_ + ": keys must be names");
-      if (!seen.insert(kv.first.Scalar()).second) {
-        parser.fail(kv.first, fmt::format("{}: duplicate key '{}'", what_, kv.first.Scalar()));
-      }
-    }
+    check_map(map, parser.source(), what_);  // `teapot:` alone reads as an empty map
   }
 
   bool has(const std::string& key) const { return !map_.IsNull() && map_[key].IsDefined(); }
@@ -162,7 +136,7 @@ glm::dmat4 read_transform(const Parser& parser, const YAML::Node& node, int line
   if (t.has("translate")) m = glm::translate(m, parser.vec3(t.take("translate"), "translate"));
   if (t.has("rotate")) {
     const YAML::Node rotate = t.take("rotate");
-    MapReader r(parser, rotate, "rotate", line_of(rotate));
+    MapReader r(parser, rotate, "rotate", yaml_line(rotate));
     const Vec3 axis = parser.direction(r.take("axis"), "rotate.axis");
     const double degrees = parser.number(r.take("degrees"), "rotate.degrees");
     r.finish();
@@ -351,12 +325,14 @@ ShapePatches read_shape(const Parser& parser, ShapeKind kind, MapReader& s) {
   return {};
 }
 
+// Every shape kind, in the order errors list them.
+constexpr ShapeKind kShapeKinds[] = {ShapeKind::sphere,   ShapeKind::cylinder, ShapeKind::torus,
+                                     ShapeKind::cone,     ShapeKind::bilinear, ShapeKind::teapot,
+                                     ShapeKind::teacup,   ShapeKind::teaspoon, ShapeKind::patch,
+                                     ShapeKind::obj,      ShapeKind::iges,     ShapeKind::step};
+
 bool shape_kind_of(const std::string& name, ShapeKind& kind) {
-  static const ShapeKind kinds[] = {ShapeKind::sphere,   ShapeKind::cylinder, ShapeKind::torus,
-                                    ShapeKind::cone,     ShapeKind::bilinear, ShapeKind::teapot,
-                                    ShapeKind::teacup,   ShapeKind::teaspoon, ShapeKind::patch,
-                                    ShapeKind::obj,      ShapeKind::iges,     ShapeKind::step};
-  for (ShapeKind k : kinds) {
+  for (ShapeKind k : kShapeKinds) {
     if (name == to_string(k)) {
       kind = k;
       return true;
@@ -394,18 +370,18 @@ void read_shapes(const Parser& parser, const YAML::Node& shapes, Scene& scene) {
     const std::string name = kv.first.Scalar();
     ShapeKind kind{};
     if (!shape_kind_of(name, kind)) {
-      parser.fail(kv.first, fmt::format("unknown shape '{}' (sphere, cylinder, torus, cone, "
-                                        "bilinear, teapot, teacup, teaspoon, patch, obj, iges, step)",
-                                        name));
+      std::vector<std::string> kinds;
+      for (ShapeKind k : kShapeKinds) kinds.emplace_back(to_string(k));
+      parser.fail(kv.first, fmt::format("unknown shape '{}' ({})", name, name_list(kinds)));
     }
-    const int line = line_of(kv.first);
+    const int line = yaml_line(kv.first);
     MapReader reader(parser, kv.second, name, line);
     ShapePatches shape;
     try {
       shape = read_shape(parser, kind, reader);
       if (reader.has("transform")) {
         const YAML::Node transform = reader.take("transform");
-        const glm::dmat4 m = read_transform(parser, transform, line_of(transform));
+        const glm::dmat4 m = read_transform(parser, transform, yaml_line(transform));
         // Trims live in (u, v): a transform of the surface leaves them as they are.
         for (RationalPatch& p : shape.patches) {
           transform_patch(p, m);
@@ -460,7 +436,7 @@ void read_settings_map(const Parser& parser, const std::string& group, const YAM
       value = kv.second.Scalar();
     } else {
       parser.fail(kv.second, fmt::format("{}: expected a value, got {}", key,
-                                         kind_name(kv.second)));
+                                         yaml_kind(kv.second)));
     }
     try {
       registry.set(settings, key, value);
@@ -477,7 +453,7 @@ Scene parse_scene(const std::string& text, const std::string& source_name, Setti
   const YAML::Node root = load_yaml(text, source_name);
   if (root.IsNull()) parser.fail(1, "empty scene (expected a map with `shapes:`)");
   if (!root.IsMap()) {
-    parser.fail(root, fmt::format("expected a map with `shapes:`, got {}", kind_name(root)));
+    parser.fail(root, fmt::format("expected a map with `shapes:`, got {}", yaml_kind(root)));
   }
   Settings scratch;
   Settings& target = settings != nullptr ? *settings : scratch;

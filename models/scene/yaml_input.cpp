@@ -3,7 +3,9 @@
 #include <yaml-cpp/eventhandler.h>
 
 #include <cstdint>
+#include <algorithm>
 #include <limits>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -13,6 +15,41 @@
 namespace rbsim {
 
 int yaml_line(const YAML::Node& node) { return node.Mark().line >= 0 ? node.Mark().line + 1 : 0; }
+
+const char* yaml_kind(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Null: return "nothing";
+    case YAML::NodeType::Scalar: return "a scalar";
+    case YAML::NodeType::Sequence: return "a list";
+    case YAML::NodeType::Map: return "a map";
+    case YAML::NodeType::Undefined: return "nothing";
+  }
+  return "?";
+}
+
+std::string name_list(const std::vector<std::string>& names) {
+  std::string list;
+  for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+  return list;
+}
+
+void check_map(const YAML::Node& map, const std::string& source, const std::string& what,
+               const std::vector<std::string>& known, bool null_is_empty) {
+  const auto fail = [&](const YAML::Node& at, const std::string& problem) {
+    throw InputError::at(source, yaml_line(at), what + ": " + problem);
+  };
+  if (null_is_empty && map.IsNull()) return;
+  if (!map.IsMap()) fail(map, std::string("expected a map, got ") + yaml_kind(map));
+  std::set<std::string> seen;
+  for (const auto& kv : map) {
+    if (!kv.first.IsScalar()) fail(kv.first, "keys must be names");
+    const std::string& key = kv.first.Scalar();
+    if (!seen.insert(key).second) fail(kv.first, "duplicate key '" + key + "'");
+    if (!known.empty() && std::find(known.begin(), known.end(), key) == known.end()) {
+      fail(kv.first, "unknown key '" + key + "' (expected " + name_list(known) + ")");
+    }
+  }
+}
 
 namespace {
 

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <set>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -12,6 +11,7 @@
 
 #include "scene/input_error.h"
 #include "scene/settings.h"
+#include "scene/yaml_input.h"
 
 namespace rbsim::sweep {
 namespace {
@@ -21,33 +21,22 @@ namespace fs = std::filesystem;
 // More points than this is a mistake in the file (a grid of many long axes), not a sweep.
 constexpr std::size_t kMaxPoints = 100000;
 
-int line_of(const YAML::Node& node) { return node.Mark().line >= 0 ? node.Mark().line + 1 : 0; }
-
 class Reader {
  public:
   explicit Reader(std::string path) : path_(std::move(path)), dir_(fs::path(path_).parent_path()) {}
   [[noreturn]] void fail(const YAML::Node& node, const std::string& problem) const {
-    throw InputError::at(path_, line_of(node), problem);
+    throw InputError::at(path_, yaml_line(node), problem);
   }
   [[noreturn]] void fail_line(int line, const std::string& problem) const {
     throw InputError::at(path_, line, problem);
   }
   const std::string& path() const { return path_; }
 
+  // Map-ness (null is not a map here), duplicate keys and, unless `allowed` is empty,
+  // unknown keys (yaml_input.h).
   void check_map(const YAML::Node& map, const std::string& what,
                  const std::vector<std::string>& allowed) const {
-    if (!map.IsMap()) fail(map, what + ": expected a map");
-    std::set<std::string> seen;
-    for (const auto& kv : map) {
-      const std::string key = kv.first.Scalar();
-      if (!seen.insert(key).second) fail(kv.first, fmt::format("{}: duplicate key '{}'", what, key));
-      if (allowed.empty()) continue;
-      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-        std::string list;
-        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(kv.first, fmt::format("{}: unknown key '{}' (expected {})", what, key, list));
-      }
-    }
+    rbsim::check_map(map, path_, what, allowed, false);
   }
 
   // A point key: checked by name here, by value where it is known (settings now, arch
@@ -56,7 +45,7 @@ class Reader {
                         const std::string& what) const {
     Assignment a;
     a.key = key.Scalar();
-    a.line = line_of(value);
+    a.line = yaml_line(value);
     if (value.IsSequence()) {  // a vec3 setting: "[x, y, z]"
       std::string text;
       for (const auto& item : value) {
@@ -157,7 +146,7 @@ struct Range {
 Range read_range(const Reader& r, const YAML::Node& key, const YAML::Node& value) {
   Range range;
   range.key = key.Scalar();
-  range.line = line_of(value);
+  range.line = yaml_line(value);
   const std::string what = "random: ranges: " + range.key;
   if (!value.IsSequence() || value.size() != 2 || !value[0].IsScalar() || !value[1].IsScalar()) {
     r.fail(value, what + ": expected [LO, HI]");
@@ -210,12 +199,8 @@ SweepFile parse_sweep_text(const std::string& text, const std::string& path_in) 
   sweep.path = fs::absolute(path_in).lexically_normal().string();
   sweep.text = text;
   const Reader r(path_in);
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError::at(path_in, e.mark.line + 1, "YAML syntax: " + e.msg);
-  }
+  // The strict reader's guards: one document, aliases expanded within the node limit.
+  const YAML::Node root = load_yaml(text, path_in);
   if (root.IsNull()) throw InputError(path_in, "empty sweep file (expected run: and grid:, points: or random:)");
   r.check_map(root, "sweep", {"run", "set", "grid", "points", "random", "reference", "slurm"});
 
@@ -267,7 +252,7 @@ SweepFile parse_sweep_text(const std::string& text, const std::string& path_in) 
       }
       std::reverse(point.begin(), point.end());
       sweep.points.push_back(std::move(point));
-      sweep.point_lines.push_back(line_of(grid));
+      sweep.point_lines.push_back(yaml_line(grid));
     }
   }
 
@@ -281,7 +266,7 @@ SweepFile parse_sweep_text(const std::string& text, const std::string& path_in) 
         add_axis(sweep, kv.first.Scalar());
       }
       sweep.points.push_back(std::move(point));
-      sweep.point_lines.push_back(line_of(item));
+      sweep.point_lines.push_back(yaml_line(item));
     }
   }
 
@@ -312,7 +297,7 @@ SweepFile parse_sweep_text(const std::string& text, const std::string& path_in) 
       std::vector<Assignment> point;
       for (const Range& range : list) point.push_back({range.key, draw(range, state), range.line});
       sweep.points.push_back(std::move(point));
-      sweep.point_lines.push_back(line_of(random));
+      sweep.point_lines.push_back(yaml_line(random));
     }
   }
   if (sweep.points.size() > kMaxPoints) {
@@ -322,7 +307,7 @@ SweepFile parse_sweep_text(const std::string& text, const std::string& path_in) 
   if (const YAML::Node reference = root["reference"]) {
     r.check_map(reference, "reference", {});
     sweep.has_reference = true;
-    sweep.reference_line = line_of(reference);
+    sweep.reference_line = yaml_line(reference);
     for (const auto& kv : reference) sweep.reference.push_back(r.assignment(kv.first, kv.second, "reference"));
   }
 

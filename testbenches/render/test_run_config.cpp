@@ -56,6 +56,19 @@ TEST_F(RunConfigFiles, UnknownKeysAndBadValuesNameFileAndLine) {
   EXPECT_NE(error_of(none).find("no scene"), std::string::npos) << error_of(none);
 }
 
+// The shared strict reader (scene/yaml_input.h): map-ness names the node's kind, a key's
+// list names the known keys, a second document is refused at its line.
+TEST_F(RunConfigFiles, StrictReaderChecksAreTheSharedOnes) {
+  const std::string list = write("list.yaml", "- 1\n");
+  EXPECT_EQ(error_of(list), list + ":1: run config: expected a map, got a list");
+  const std::string point = write("point.yaml", std::string(kSphere) + "lights: [{point: [1, 2, 3]}]\n");
+  EXPECT_EQ(error_of(point), point + ":2: point: expected a map, got a list");
+  const std::string two = write("two.yaml", std::string(kSphere) + "---\ncamera: {width: 3}\n");
+  EXPECT_EQ(error_of(two), two + ":3: a second YAML document: a file holds one (remove the '---' line)");
+  const std::string known = write("known.yaml", std::string(kSphere) + "lights: [{point: {positon: [1, 2, 3]}}]\n");
+  EXPECT_EQ(error_of(known), known + ":2: point: unknown key 'positon' (expected position, color, intensity)");
+}
+
 TEST_F(RunConfigFiles, IncludesLoadFirstAndLaterKeysOverride) {
   write("base.yaml", std::string(kSphere) +
                          "camera: {width: 10, height: 7}\n"

@@ -2,6 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
 #include <string>
 
 #include <glm/geometric.hpp>
@@ -10,6 +14,7 @@
 #include "scene/query.h"
 #include "scene/rays_csv.h"
 #include "scene/scene.h"
+#include "scene/yaml_input.h"
 
 namespace rbsim {
 namespace {
@@ -270,6 +275,63 @@ TEST(SceneQuery, NearestAcrossPatchesAndEarlyExit) {
   EXPECT_FALSE(m.hit);
   EXPECT_EQ(m.patch, -1);
   EXPECT_EQ(m.t, -1.0);
+}
+
+// The strict reader's shared helpers (scene/yaml_input.h), which every config reader uses.
+TEST(YamlInput, LineKindAndStrictMapChecks) {
+  const YAML::Node root = load_yaml("a: 1\nb:\n  - x\nc: {d: 2}\n", "y.yaml");
+  EXPECT_EQ(yaml_line(root["a"]), 1);
+  EXPECT_EQ(yaml_line(root["b"]), 3);
+  EXPECT_EQ(yaml_line(YAML::Node()), 0);  // no mark: InputError::at names the file alone
+  EXPECT_STREQ(yaml_kind(root["a"]), "a scalar");
+  EXPECT_STREQ(yaml_kind(root["b"]), "a list");
+  EXPECT_STREQ(yaml_kind(root["c"]), "a map");
+  EXPECT_STREQ(yaml_kind(YAML::Node()), "nothing");
+  const auto problem = [](const std::string& text, const std::vector<std::string>& known,
+                          bool null_is_empty = true) -> std::string {
+    try {
+      check_map(load_yaml(text, "m.yaml"), "m.yaml", "what", known, null_is_empty);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(problem("a: 1\nb: 2\n", {"a", "b"}), "");
+  EXPECT_EQ(problem("a: 1\nc: 2\n", {"a", "b"}), "m.yaml:2: what: unknown key 'c' (expected a, b)");
+  EXPECT_EQ(problem("a: 1\nzz: 2\n", {}), "");  // no known list: any name
+  EXPECT_EQ(problem("a: 1\na: 2\n", {}), "m.yaml:2: what: duplicate key 'a'");
+  EXPECT_EQ(problem("a: 1\n[x]: 2\n", {}), "m.yaml:2: what: keys must be names");
+  EXPECT_EQ(problem("- 1\n", {}), "m.yaml:1: what: expected a map, got a list");
+  EXPECT_EQ(problem("", {}), "");
+  EXPECT_EQ(problem("", {}, false), "m.yaml: what: expected a map, got nothing");
+}
+
+// One line helper and one loader: no config reader computes a node's line itself or parses
+// YAML past load_yaml's guards.
+TEST(YamlInput, EveryReaderUsesTheOneLineHelperAndLoader) {
+  namespace fs = std::filesystem;
+  const fs::path root(RBSIM_SOURCE_DIR);
+  const std::regex own_line(R"(Mark\(\)\.line\s*(\+\s*1|>=))");
+  for (const char* dir : {"models", "cmd"}) {
+    for (const auto& entry : fs::recursive_directory_iterator(root / dir)) {
+      const std::string ext = entry.path().extension().string();
+      if (ext != ".cpp" && ext != ".h") continue;
+      if (entry.path().filename() == "yaml_input.cpp") continue;
+      std::ifstream in(entry.path());
+      std::stringstream text;
+      text << in.rdbuf();
+      EXPECT_FALSE(std::regex_search(text.str(), own_line)) << entry.path() << " has a line helper";
+    }
+  }
+  for (const char* reader : {"models/scene/scene.cpp", "models/scene/settings.cpp",
+                             "models/render/run_config.cpp", "models/sweep/sweep_file.cpp",
+                             "models/config/arch_params.cpp", "models/config/tech_params.cpp"}) {
+    std::ifstream in(root / reader);
+    std::stringstream text;
+    text << in.rdbuf();
+    EXPECT_FALSE(text.str().empty()) << reader;
+    EXPECT_EQ(text.str().find("YAML::Load("), std::string::npos) << reader << " bypasses load_yaml";
+  }
 }
 
 }  // namespace

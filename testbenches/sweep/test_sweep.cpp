@@ -140,6 +140,26 @@ TEST(SweepPlan, InlineRunConfigErrorsNameTheSweepFilesLines) {
             "");
 }
 
+// A sweep file is read by the strict reader every config file goes through
+// (scene/yaml_input.h): a second document and aliases that never end are FILE:LINE errors.
+TEST(SweepFile, SecondDocumentAndEndlessAliasAreFileLineErrors) {
+  const std::string head = "run: " + kQuick + "\n";
+  EXPECT_EQ(error_of(head + "grid: {intersect.max_depth: [4]}\n---\ngrid: {intersect.max_depth: [5]}\n"),
+            kHere + ":4: a second YAML document: a file holds one (remove the '---' line)");
+  const std::string endless = error_of(head + "set: &s {a: *s}\ngrid: {intersect.max_depth: [4]}\n");
+  EXPECT_EQ(endless.rfind(kHere + ":2: an alias inside the node its anchor names", 0), 0u) << endless;
+  // An alias that expands within the limit is fine.
+  EXPECT_EQ(parse_sweep_text(head + "grid:\n  intersect.max_depth: &d [4, 5]\n"
+                                   "  intersect.newton_iterations: *d\n",
+                             kHere)
+                .points.size(),
+            4u);
+  // The shared strict-map check: map-ness with the node's kind, names and known keys.
+  EXPECT_EQ(error_of(head + "grid: [4]\n"), kHere + ":2: grid: expected a map, got a list");
+  EXPECT_EQ(error_of(head + "random: {count: 2, sed: 1, ranges: {render.ambient: [0, 1]}}\n"),
+            kHere + ":2: random: unknown key 'sed' (expected count, seed, ranges)");
+}
+
 // A manifest names each point's kind by the same table as to_string(PointKind), and reads
 // every kind back.
 TEST(SweepLayout, ManifestKeepsEveryPointKind) {
