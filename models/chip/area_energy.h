@@ -42,11 +42,13 @@ int storage_bits(const ArithFormat& format);
 
 // What a run fixes of the hardware's sizes: the number format, whether factors are stored
 // (postponed division), and the path stack's entry (path_length, max_depth).
+// A RunShape{} is the paper's Fig. 6 design: postponed division (factors stored), unlike
+// the run's default intersect.postpone_division = false; run_shape() takes the run's.
 struct RunShape {
   ArithFormat format;
   bool postponed_division = true;
-  int path_length = 4;
-  int max_depth = 12;
+  int path_length = kDefaultPathLength;
+  int max_depth = kDefaultMaxDepth;
 };
 RunShape run_shape(const IntersectParams& params);
 

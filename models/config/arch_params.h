@@ -16,6 +16,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "datapath/schedule.h"
+#include "scene/chip_fit.h"
 #include "sim/timing.h"
 
 namespace rbsim::tlm {
@@ -103,7 +104,7 @@ struct SubdivisionUnitParams {
 
 struct ArchParams {
   std::string name = "baseline";
-  double clock_mhz = 20.0;  // a 1987 2-µm CMOS process
+  double clock_mhz = datapath::kDefaultClockMhz;  // a 1987 2-µm CMOS process
   // The bytes per number of stack entries follow the run's arith.format
   // (EntryNumbers, swap_stack.h); the host registers stay binary64.
   // LT: the quantum keeper's global quantum. LT units share no timed resource, so no cycle
@@ -116,8 +117,8 @@ struct ArchParams {
   // sufficient"): patches of order <= max_order with <= max_net points per direction. The
   // host splits larger nets by knot insertion (models/scene/chip_fit.h); the register map
   // (docs/tlm.md) and the control point stack's entries are sized from these.
-  int max_order = 5;
-  int max_net = 5;
+  int max_order = kDefaultMaxOrder;
+  int max_net = kDefaultMaxNet;
   // Technology file of the area and energy model (area_energy.h): a built-in name
   // (configs/tech/NAME.yaml) or a YAML file.
   std::string tech = "cmos40";

@@ -33,6 +33,9 @@ enum class UnitKind { serial, parallel, classic };
 enum class LoadPath { through_cu, direct };
 enum class Accounting { paper, cycles };
 
+// The chip's clock unless an architecture sets arch.clock_mhz (ArchParams uses it too).
+inline constexpr double kDefaultClockMhz = 20.0;  // a 1987 2-um CMOS process
+
 // Resources and timing of one bisecting unit. Latencies are in clock cycles.
 struct DatapathParams {
   BisectionAlgorithm algorithm = BisectionAlgorithm::serial;
@@ -43,13 +46,15 @@ struct DatapathParams {
   int div_latency = 12;
   int cmp_latency = 1;  // knot-interval search (tau_mu <= t_j < tau_mu+1)
   bool pipelined = true;  // initiation interval 1 (else the unit is busy for its latency)
-  double clock_mhz = 20.0;
+  double clock_mhz = kDefaultClockMhz;
   int lanes = 4;  // coordinates of R = (x, y, z, w) one unit processes per pass, 1..4
   // Coordinates of R the unit computes: 4 = (w·x, w·y, w·z, w); 3 = skip.polynomial (all
   // weights equal: the w lane is known and not computed). With lanes >= coords both take
   // one pass per op; with fewer lanes the 3-coordinate point needs fewer passes.
   int coords = 4;
-  // Fig. 6 (*): skip d_j = R_mu / f_mu and carry f_mu into the next subdivision.
+  // Fig. 6 (*): skip d_j = R_mu / f_mu and carry f_mu into the next subdivision. True here
+  // (the paper's Table 1 schedule), unlike the run's intersect.postpone_division (false,
+  // subdivide.h): the chip's BisectingUnit sets it from the run's arithmetic.
   bool postponed_division = true;
   // A bisection inserts a fixed midpoint, so a, b, c come from a small table; false means
   // the three knot differences per update are subtracted on the CU's adders and mu is

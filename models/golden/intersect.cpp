@@ -638,9 +638,10 @@ PatchHit intersect_patch(const RationalPatch& patch, const Ray& ray,
                                 ", expected >= 0");
   }
   // Path digits are 2 bits each in a 64-bit word.
-  if (params.path_length < 1 || params.path_length > kMaxPathLength) {
+  if (!valid_path_length(params.path_length)) {
     throw std::invalid_argument("path_length: " + std::to_string(params.path_length) +
-                                ", expected 1..32");
+                                ", expected " + std::to_string(kMinPathLength) + ".." +
+                                std::to_string(kMaxPathLength));
   }
   thread_local Units golden;
   Units* dp = units;

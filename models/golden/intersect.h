@@ -47,12 +47,18 @@ enum class NewtonDomain {
   leaf   // only inside the leaf's cell; leaving it falls back to the box estimate
 };
 
-// Fig. 4's path_length: at most 32 levels of 2-bit quadrant digits in a 64-bit path word.
+// Fig. 4's path_length, declared once for the intersect.path_length key, the traversal's
+// check, the path stack's entries and the area model's RunShape: 1 to 32 levels of 2-bit
+// quadrant digits in a 64-bit path word, 4 by default; max_depth's default likewise.
+inline constexpr int kMinPathLength = 1;
 inline constexpr int kMaxPathLength = 32;
+inline constexpr int kDefaultPathLength = 4;
+inline constexpr int kDefaultMaxDepth = 12;
+constexpr bool valid_path_length(int n) { return n >= kMinPathLength && n <= kMaxPathLength; }
 
 struct IntersectParams {
-  int max_depth = 12;    // subdivisions from the root patch to a leaf
-  int path_length = 4;   // Fig. 4: control points are pushed every path_length levels (1..kMaxPathLength)
+  int max_depth = kDefaultMaxDepth;      // subdivisions from the root patch to a leaf
+  int path_length = kDefaultPathLength;  // Fig. 4: control points are pushed every path_length levels
   HitPolicy hit = HitPolicy::nearest;
   LeafEstimate leaf = LeafEstimate::newton;
   Traversal algorithm = Traversal::staged;
@@ -263,7 +269,7 @@ class Units {
 // In fixed point it also grows with 1/f, the knot-difference factors a step divides by
 // (path_length: the stage length over which stage_division postpones).
 double format_box_margin(const RationalPatch& root, const SubdivisionOptions& options,
-                         int max_depth, int path_length = 4);
+                         int max_depth, int path_length = kDefaultPathLength);
 
 // Intersects one ray with one root patch. `units` may be null (golden kernels with
 // params.subdivision); given units use its own `options`. Throws

@@ -22,6 +22,8 @@ struct SubdivisionOptions {
   OsloVariant oslo = OsloVariant::modified;
   // Fig. 6 note: do not perform d_j = R_mu / f_mu; carry f_mu into the next subdivision
   // (stored in RationalPatch::factors). Only meaningful with OsloVariant::modified.
+  // The run's default (intersect.postpone_division); the datapath schedule's own default
+  // (DatapathParams, Table 1) and a bare RunShape (area model) are the postponed design.
   bool postpone_division = false;
   // skip.bezier: Bézier patches (one span, clamped, no carried factors) take the midpoint
   // de Casteljau path: adds and halvings only. Off means every patch goes through the Oslo

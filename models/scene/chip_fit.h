@@ -22,9 +22,13 @@
 
 namespace rbsim {
 
+// The paper's registers, the defaults of arch.max_order and arch.max_net too.
+inline constexpr int kDefaultMaxOrder = 5;
+inline constexpr int kDefaultMaxNet = 5;
+
 struct ChipLimits {
-  int max_order = 5;  // k, l <= max_order
-  int max_net = 5;    // count_u, count_v <= max_net (>= max_order)
+  int max_order = kDefaultMaxOrder;  // k, l <= max_order
+  int max_net = kDefaultMaxNet;      // count_u, count_v <= max_net (>= max_order)
 };
 
 // Pieces of `patch` with at most limits.max_net points per direction, in (u, v) order

@@ -230,7 +230,8 @@ SettingRegistry make_registry() {
   r.add(int_setting("intersect.max_depth", "subdivisions from a root patch to a leaf", 0, 40,
                     [](Settings& s) -> int& { return s.intersect.max_depth; }));
   r.add(int_setting("intersect.path_length",
-                    "Fig. 4: control points are pushed every path_length levels", 1, kMaxPathLength,
+                    "Fig. 4: control points are pushed every path_length levels", kMinPathLength,
+                    kMaxPathLength,
                     [](Settings& s) -> int& { return s.intersect.path_length; }));
   r.add(choice_setting<HitPolicy>(
       "intersect.hit", "first leaf in sorted order, nearest hit, or any hit (shadow rays)",

@@ -17,7 +17,7 @@ constexpr int kDeclinedBit = 0x80;
 }  // namespace
 
 std::size_t path_entry_bytes(int path_length, int max_depth, const ArithFormat& format) {
-  if (path_length < 1 || path_length > kMaxPathLength)
+  if (!valid_path_length(path_length))
     throw std::invalid_argument("path stack: path_length " + std::to_string(path_length) +
                                 " outside the " + std::to_string(kMaxPathLength) +
                                 " digits of an entry");
