@@ -1,52 +1,11 @@
 # Baseline datapath with tiny on-chip stacks so that deep subdivisions spill to and
-# fill from off-chip memory (exercises the swap model of §6). Otherwise as baseline.yaml.
+# fill from off-chip memory (exercises the swap model of §6). Every other key is
+# baseline.yaml's.
+base: baseline
 name: small_stack
-clock_mhz: 20          # a 1987 2-um CMOS process
-quantum_ns: 100000     # LT quantum keeper (no LT result depends on it: docs/tlm.md)
-intersection_units: 1  # copies of controller + stacks + subdivision unit (1..16)
-max_order: 5            # register capacity: order k, l <= 5 (paper §5)
-max_net: 5              # and 5 x 5 control points; larger nets are split by the host
-host_interface:
-  bus_bytes: 4
-  access_cycles: 2
-controller:
-  state_cycles: 1
-subdivision:
-  bisecting_unit:
-    algorithm: serial  # Table 1 row: one CU (Fig. 10)
-    unit: parallel     # Table 1 column: Fig. 11 CU
-    cus: 0             # 0 = resolved: 1 CU for the serial algorithm, k for the parallel
-    lanes: 4
-    mul_latency: 3
-    add_latency: 1
-    div_latency: 12
-    cmp_latency: 1
-    pipelined: true
-    precomputed_knots: true   # bisection inserts a fixed midpoint: a, b, c from a table
-    load_path: through_cu     # round 0 loads go through the CU (the paper's accounting)
-    move_cycles: 1            # a copied control point is a register move
-    accounting: cycles        # time bisections by the cycle schedule (or paper steps)
-  box_unit:
-    divide_cycles: 12
-    compare_cycles: 1
-    pipelined: true
-  ray_box_unit:
-    cycles: 6
-  sorter:
-    cycles_per_compare: 1
-control_point_stack:
-  onchip_entries: 2
-  block_entries: 1
-  high_watermark: 2
-  low_watermark: 0
-  offchip_base: 0
+control_point_stack: {onchip_entries: 2, block_entries: 1, high_watermark: 2}
 path_stack:
   onchip_entries: 8
   block_entries: 4
   high_watermark: 8
   low_watermark: 2    # prefetch a block when fewer than 2 entries remain on chip
-  offchip_base: 8388608
-offchip_memory:
-  size_bytes: 16777216
-  latency_cycles: 20
-  bytes_per_cycle: 4

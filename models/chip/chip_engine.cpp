@@ -23,15 +23,9 @@ namespace {
 namespace fs = std::filesystem;
 
 
-const std::string* builtin_text(const std::string& name) {
-  for (const auto& [n, text] : builtin_arch_configs())
-    if (n == name) return &text;
-  return nullptr;
-}
-
 std::string read_arch_text(const std::string& spec, const std::string& source) {
   if (!is_file_spec(spec)) {
-    if (const std::string* text = builtin_text(spec)) return *text;
+    if (const std::string* text = builtin_arch_text(spec)) return *text;
     if (!fs::exists(spec)) {
       std::string names;
       for (const auto& [n, text] : builtin_arch_configs()) names += (names.empty() ? "" : ", ") + n;
@@ -177,7 +171,7 @@ std::vector<std::string> take_arch_sets(std::vector<std::string>& sets) {
 }
 
 std::string arch_source_name(const std::string& spec) {
-  if (!is_file_spec(spec) && builtin_text(spec)) return "configs/arch/" + spec + ".yaml";
+  if (!is_file_spec(spec) && builtin_arch_text(spec)) return "configs/arch/" + spec + ".yaml";
   return spec;
 }
 
@@ -189,7 +183,10 @@ ArchParams resolve_arch_text(const std::string& text, const std::string& source,
   if (overrides.empty()) return params;
   // All overrides together first: a rule across keys (a stack's high_watermark within its
   // onchip_entries) holds for the result, not after each one (a sweep sets both keys).
-  YAML::Node all = YAML::Load(text);
+  // They overlay the file's resolved keys (its `base:` chain applied), so a base named
+  // relative to the file is not read again from elsewhere.
+  const std::string resolved = arch_yaml(params);
+  YAML::Node all = YAML::Load(resolved);
   try {
     for (const std::string& o : overrides) {
       const std::size_t eq = o.find('=');
@@ -202,7 +199,7 @@ ArchParams resolve_arch_text(const std::string& text, const std::string& source,
   } catch (const ArchError&) {
     // One at a time, so that the error names the override that breaks it.
   }
-  YAML::Node root = YAML::Load(text);  // parsed above, so it loads
+  YAML::Node root = YAML::Load(resolved);  // written by arch_yaml, so it loads
   for (std::size_t k = 0; k < overrides.size(); ++k) {
     const std::string& o = overrides[k];
     const std::string where = "--set arch." + o;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <functional>
 #include <map>
@@ -15,12 +16,15 @@
 
 #include "golden/patch.h"
 #include "scene/input_error.h"
+#include "scene/settings.h"
 #include "scene/yaml_input.h"
 #include "config/tech_params.h"
 
 namespace rbsim::tlm {
 
 namespace {
+
+namespace fs = std::filesystem;
 
 // ---------------------------------------------------------------------------------------
 // The key table: every ArchParams key declared once, as the settings registry declares the
@@ -341,6 +345,7 @@ void read_map(const YAML::Node& node, const std::string& path, const std::string
     const std::string name = it->first.Scalar();
     const std::string key = path.empty() ? name : path + "." + name;
     if (!seen.insert(name).second) fail_at(file, it->first, "duplicate key '" + key + "'");
+    if (key == "base") continue;  // read first, by read_arch
     if (const KeyDecl* d = find_key(key)) {
       d->read(p, it->second, file);
     } else if (is_section(key)) {
@@ -393,14 +398,79 @@ void emit_json(YAML::Emitter& out, const nlohmann::json& j) {
   }
 }
 
+// The name a file is known by in a chain of bases: its canonical path when it exists.
+std::string chain_name(const std::string& source) {
+  std::error_code ec;
+  if (!fs::exists(source, ec)) return source;
+  const fs::path canonical = fs::weakly_canonical(source, ec);
+  return ec ? source : canonical.string();
+}
+
+// Where a base is read from: configs/arch/NAME.yaml for a built-in, else the file (relative
+// to the folder of `source`); `chain` is the name the cycle check knows it by.
+struct BaseText {
+  std::string source, text, chain;
+};
+
+BaseText base_text(const YAML::Node& base, const std::string& source) {
+  if (!base.IsScalar() || base.Scalar().empty())
+    fail_at(source, base, "base: expected a built-in architecture name or an arch YAML file");
+  const std::string spec = base.Scalar();
+  if (!is_file_spec(spec)) {
+    const std::string name = "configs/arch/" + spec + ".yaml";
+    if (const std::string* text = builtin_arch_text(spec)) return {name, *text, name};
+    std::vector<std::string> names;
+    for (const auto& [n, text] : builtin_arch_configs()) names.push_back(n);
+    fail_at(source, base, "base: unknown architecture '" + spec + "' (built in: " +
+                              name_list(names) + "; or an arch YAML file)");
+  }
+  const fs::path path = fs::path(spec).is_absolute() ? fs::path(spec)
+                                                     : fs::path(source).parent_path() / spec;
+  BaseText b{path.lexically_normal().string(), "", ""};
+  try {
+    b.text = read_text_file(b.source);
+  } catch (const InputError& e) {
+    fail_at(source, base, std::string("base: ") + e.what());
+  }
+  b.chain = chain_name(b.source);
+  return b;
+}
+
+// `text` with its chain of bases; `chain` holds the files being read (cycle check).
+ArchParams read_arch(const std::string& text, const std::string& source,
+                     std::vector<std::string>& chain) {
+  const YAML::Node root = load_yaml_as<ArchError>(text, source);
+  ArchParams p;
+  if (!root.IsDefined() || root.IsNull()) return p;
+  if (root.IsMap()) {
+    if (const YAML::Node base = root["base"]) {
+      const BaseText b = base_text(base, source);
+      if (std::find(chain.begin(), chain.end(), b.chain) != chain.end()) {
+        std::string cycle;
+        for (const std::string& c : chain) cycle += c + " -> ";
+        fail_at(source, base, "base cycle: " + cycle + b.chain);
+      }
+      chain.push_back(b.chain);
+      p = read_arch(b.text, b.source, chain);
+      chain.pop_back();
+    }
+  }
+  read_map(root, "", source, p);
+  return p;
+}
+
 }  // namespace
+
+const std::string* builtin_arch_text(const std::string& name) {
+  for (const auto& [n, text] : builtin_arch_configs())
+    if (n == name) return &text;
+  return nullptr;
+}
 
 ArchParams parse_arch_params(const std::string& yaml_text, const std::string& source_name,
                              bool cross_checks) {
-  const YAML::Node root = load_yaml_as<ArchError>(yaml_text, source_name);
-  ArchParams p;
-  if (!root.IsDefined() || root.IsNull()) return p;
-  read_map(root, "", source_name, p);
+  std::vector<std::string> chain = {chain_name(source_name)};
+  ArchParams p = read_arch(yaml_text, source_name, chain);
   if (cross_checks) validate(p, source_name);
   return p;
 }

@@ -133,9 +133,19 @@ struct ArchParams {
   double clock_period_ns() const { return 1000.0 / clock_mhz; }
 };
 
+// configs/arch/*.yaml as they were at build time, compiled in so that a run finds its
+// architecture from any working directory: {name (file stem), YAML text}, sorted by name.
+const std::vector<std::pair<std::string, std::string>>& builtin_arch_configs();
+// The text of the built-in architecture NAME, or nullptr.
+const std::string* builtin_arch_text(const std::string& name);
+
 // Loads and validates FILE (throws ArchError "FILE:LINE: problem").
 ArchParams load_arch_params(const std::string& file);
 // Same from YAML text; `source_name` stands for FILE in messages.
+// A top-level `base: NAME` starts from another architecture (a built-in name, or a YAML file
+// relative to this one's folder), itself read the same way; this file's keys then
+// override the base's key by key. An unknown base, one that cannot be read or a chain of
+// bases that comes back to a file it passed is an ArchError at the `base:` line.
 // `cross_checks` false skips validate() (the overrides of resolve_arch, checked once all
 // are applied: `--set arch.max_order=9 --set arch.max_net=9` passes through 9 > 5).
 ArchParams parse_arch_params(const std::string& yaml_text, const std::string& source_name,
@@ -163,9 +173,5 @@ struct ArchKey {
 std::vector<ArchKey> arch_keys();
 // arch_keys() as docs/usage/arch.md's Markdown table (`rbsim rays --list-arch-keys`).
 std::string arch_keys_markdown();
-
-// configs/arch/*.yaml as they were at build time, compiled in so that a run finds its
-// architecture from any working directory: {name (file stem), YAML text}, sorted by name.
-const std::vector<std::pair<std::string, std::string>>& builtin_arch_configs();
 
 }  // namespace rbsim::tlm

@@ -1,7 +1,11 @@
 // ArchParams YAML: the shipped configs load, and every kind of bad input is one
 // "FILE:LINE: problem" error.
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -145,6 +149,131 @@ TEST(ArchParams, CrossFieldChecks) {
             "arch.yaml: control_point_stack and path_stack share one offchip_base");
   // Retired: stack entries take the bytes of arith.format (EntryNumbers::bytes_of).
   EXPECT_EQ(error_of("number_bytes: 4\n"), "arch.yaml:1: unknown key 'number_bytes'");
+}
+
+// Each variant is `base: baseline` and what differs, under 15 lines; resolved, it differs
+// from the baseline in exactly those keys (the values the full files had).
+TEST(ArchParams, VariantsAreTheBaselinePlusTheirDifferences) {
+  struct Case {
+    const char* file;
+    std::vector<std::pair<std::string, nlohmann::json>> differences;  // JSON pointer, value
+  };
+  const std::string bu = "/subdivision/bisecting_unit/";
+  const Case cases[] = {
+      {"classic_oslo", {{"/name", "classic_oslo"}, {bu + "unit", "classic"}}},
+      {"parallel_parallel", {{"/name", "parallel_parallel"}, {bu + "algorithm", "parallel"}}},
+      {"parallel_serial",
+       {{"/name", "parallel_serial"}, {bu + "algorithm", "parallel"}, {bu + "unit", "serial"}}},
+      {"serial_serial", {{"/name", "serial_serial"}, {bu + "unit", "serial"}}},
+      {"small_stack",
+       {{"/name", "small_stack"},
+        {"/control_point_stack/onchip_entries", 2},
+        {"/control_point_stack/block_entries", 1},
+        {"/control_point_stack/high_watermark", 2},
+        {"/path_stack/onchip_entries", 8},
+        {"/path_stack/block_entries", 4},
+        {"/path_stack/high_watermark", 8},
+        {"/path_stack/low_watermark", 2}}},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.file);
+    std::ifstream in(config(c.file));
+    std::string line, text;
+    int lines = 0;
+    while (std::getline(in, line)) {
+      text += line + "\n";
+      ++lines;
+    }
+    EXPECT_LT(lines, 15);
+    EXPECT_NE(text.find("\nbase: baseline\n"), std::string::npos);
+    nlohmann::json expected = to_json(ArchParams{});
+    for (const auto& [pointer, value] : c.differences) {
+      ASSERT_TRUE(expected.contains(nlohmann::json::json_pointer(pointer))) << pointer;
+      expected[nlohmann::json::json_pointer(pointer)] = value;
+    }
+    EXPECT_EQ(to_json(load_arch_params(config(c.file))), expected);
+  }
+}
+
+// A scratch folder of arch files for a base: test (one per test: ctest runs them at once).
+class ArchFiles {
+ public:
+  explicit ArchFiles(const std::string& test)
+      : dir_(std::filesystem::path(RBSIM_BINARY_DIR) / ("arch_base_" + test)) {
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_ / "sub");
+  }
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(dir_ / name) << text;
+    return path(name);
+  }
+  std::string path(const std::string& name) const {
+    return std::filesystem::weakly_canonical(dir_ / name).string();
+  }
+  std::string error_of(const std::string& name) const {
+    try {
+      load_arch_params(path(name));
+    } catch (const ArchError& e) {
+      return e.what();
+    }
+    return "no error";
+  }
+
+ private:
+  std::filesystem::path dir_;
+};
+
+TEST(ArchParams, BaseChainOverridesKeyByKey) {
+  const ArchFiles files("chain");
+  // a.yaml -> sub/b.yaml (relative to a's folder) -> built-in small_stack -> baseline.
+  files.write("a.yaml", "clock_mhz: 30\nbase: sub/b.yaml\npath_stack: {low_watermark: 1}\n");
+  files.write("sub/b.yaml", "base: small_stack\nquantum_ns: 5\nclock_mhz: 10\n");
+  const ArchParams a = load_arch_params(files.path("a.yaml"));
+  const ArchParams small = load_arch_params(config("small_stack"));
+  EXPECT_EQ(a.name, "small_stack");
+  EXPECT_EQ(a.clock_mhz, 30.0);  // a's own key wins over b's
+  EXPECT_EQ(a.quantum_ns, 5.0);  // b's
+  EXPECT_EQ(a.path_stack.low_watermark, 1);  // one key of a section; its others stay
+  EXPECT_EQ(a.path_stack.onchip_entries, small.path_stack.onchip_entries);
+  EXPECT_EQ(to_json(a)["control_point_stack"], to_json(small)["control_point_stack"]);
+  // The baseline's own keys came through the chain; `base` is not a key of the result.
+  EXPECT_EQ(to_json(a)["subdivision"], to_json(ArchParams{})["subdivision"]);
+  EXPECT_FALSE(to_json(a).contains("base"));
+  // A base's bad key names the base's own file and line.
+  files.write("bad.yaml", "name: x\nbase: sub/worse.yaml\n");
+  files.write("sub/worse.yaml", "name: y\nclok_mhz: 3\n");
+  EXPECT_EQ(files.error_of("bad.yaml"), files.path("sub/worse.yaml") + ":2: unknown key 'clok_mhz'");
+  // Cross-key checks are the result's: a base may break one its child mends.
+  files.write("mend.yaml", "base: sub/half.yaml\npath_stack: {high_watermark: 32}\n");
+  files.write("sub/half.yaml", "path_stack: {onchip_entries: 32}\n");
+  EXPECT_EQ(load_arch_params(files.path("mend.yaml")).path_stack.onchip_entries, 32);
+}
+
+TEST(ArchParams, UnknownOrUnreadableBaseIsAnErrorAtItsLine) {
+  EXPECT_EQ(error_of("clock_mhz: 20\nbase: nosuch\n"),
+            "arch.yaml:2: base: unknown architecture 'nosuch' (built in: baseline, classic_oslo, "
+            "parallel_parallel, parallel_serial, serial_serial, small_stack; or an arch YAML "
+            "file)");
+  EXPECT_EQ(error_of("base: [baseline]\n"),
+            "arch.yaml:1: base: expected a built-in architecture name or an arch YAML file");
+  const std::string missing = error_of("name: x\nbase: /nonexistent/arch.yaml\n");
+  EXPECT_EQ(missing.rfind("arch.yaml:2: base: /nonexistent/arch.yaml: ", 0), 0u) << missing;
+  EXPECT_EQ(error_of("base: baseline\nbase: small_stack\n"), "arch.yaml:2: duplicate key 'base'");
+  // Only the document's top level has a base.
+  EXPECT_EQ(error_of("path_stack:\n  base: baseline\n"), "arch.yaml:2: unknown key 'path_stack.base'");
+}
+
+TEST(ArchParams, BaseCycleIsAnErrorNamingTheChain) {
+  const ArchFiles files("cycle");
+  files.write("self.yaml", "name: x\nbase: self.yaml\n");
+  EXPECT_EQ(files.error_of("self.yaml"), files.path("self.yaml") + ":2: base cycle: " +
+                                             files.path("self.yaml") + " -> " +
+                                             files.path("self.yaml"));
+  files.write("a.yaml", "base: sub/b.yaml\n");
+  files.write("sub/b.yaml", "base: ../a.yaml\n");
+  EXPECT_EQ(files.error_of("a.yaml"), files.path("sub/b.yaml") + ":1: base cycle: " +
+                                          files.path("a.yaml") + " -> " + files.path("sub/b.yaml") +
+                                          " -> " + files.path("a.yaml"));
 }
 
 TEST(ArchParams, MissingFileIsAnError) {

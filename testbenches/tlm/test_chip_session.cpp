@@ -245,6 +245,25 @@ TEST(ArchResolve, BuiltinConfigsAreTheFilesAndBaselineIsTheDefault) {
   EXPECT_EQ(to_json(resolve_arch(path)), to_json(resolve_arch("small_stack")));
 }
 
+// Overrides apply to the file's resolved keys: a base named relative to the file is found
+// from any working directory, with or without --set arch.
+TEST(ArchResolve, OverridesOfAFileWithARelativeBase) {
+  const fs::path dir = fs::path(RBSIM_BINARY_DIR) / "arch_resolve_relative_base";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "sub");
+  std::ofstream(dir / "sub" / "b.yaml") << "base: small_stack\nname: bee\n";
+  std::ofstream(dir / "a.yaml") << "base: sub/b.yaml\nclock_mhz: 30\n";
+  const std::string a = (dir / "a.yaml").string();
+  const ArchParams plain = resolve_arch(a);
+  const ArchParams set = resolve_arch(a, {"quantum_ns=7", "path_stack.low_watermark=1"});
+  EXPECT_EQ(plain.name, "bee");
+  EXPECT_EQ(set.name, "bee");
+  EXPECT_EQ(set.clock_mhz, 30.0);
+  EXPECT_EQ(set.quantum_ns, 7.0);
+  EXPECT_EQ(set.path_stack.low_watermark, 1);
+  EXPECT_EQ(set.path_stack.onchip_entries, resolve_arch("small_stack").path_stack.onchip_entries);
+}
+
 TEST(ArchResolve, OverridesOverlayTheYamlTree) {
   const ArchParams a = resolve_arch(
       "small_stack", {"path_stack.onchip_entries=80", "path_stack.high_watermark=80",
