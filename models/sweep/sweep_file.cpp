@@ -60,9 +60,7 @@ class Reader {
     }
     check_key(a, key, what);
     if (a.key == "arch") {
-      const bool is_path = a.value.find('/') != std::string::npos ||
-                           fs::path(a.value).extension() == ".yaml";
-      if (is_path) a.value = absolute(a.value);
+      if (is_file_spec(a.value)) a.value = absolute(a.value);  // a name stays a name
     } else if (a.key == "scene") {
       a.value = absolute(a.value);
     }

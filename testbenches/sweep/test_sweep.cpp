@@ -160,6 +160,19 @@ TEST(SweepFile, SecondDocumentAndEndlessAliasAreFileLineErrors) {
             kHere + ":2: random: unknown key 'sed' (expected count, seed, ranges)");
 }
 
+// An arch value is a file by the rule of --arch and a run config's arch: (is_file_spec):
+// made absolute against the sweep file's folder; a built-in name stays a name.
+TEST(SweepFile, ArchValuesAreFilesByTheOneSpecRule) {
+  const SweepFile s = parse_sweep_text(
+      "run: " + kQuick + "\ngrid: {arch: [small_stack, mine.yml, sub/a.yaml, b.yaml]}\n", kHere);
+  ASSERT_EQ(s.points.size(), 4u);
+  const std::string dir = std::string(RBSIM_BINARY_DIR) + "/";
+  EXPECT_EQ(s.points[0][0].value, "small_stack");
+  EXPECT_EQ(s.points[1][0].value, dir + "mine.yml");
+  EXPECT_EQ(s.points[2][0].value, dir + "sub/a.yaml");
+  EXPECT_EQ(s.points[3][0].value, dir + "b.yaml");
+}
+
 // A manifest names each point's kind by the same table as to_string(PointKind), and reads
 // every kind back.
 TEST(SweepLayout, ManifestKeepsEveryPointKind) {
