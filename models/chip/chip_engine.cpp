@@ -71,6 +71,10 @@ void overlay(YAML::Node& root, const std::string& key, const std::string& value,
   }
   for (const std::string& p : parts)
     if (p.empty()) throw ArchError(where + ": empty key component in '" + key + "'");
+  // The overrides apply to the resolved keys, where a base would change nothing.
+  if (key == "base")
+    throw ArchError(where + ": base names a file's starting architecture, not a key (choose "
+                            "the architecture with --arch or a run config's arch:)");
   if (!root.IsMap()) root = YAML::Node(YAML::NodeType::Map);
   YAML::Node node = root;
   std::string path;

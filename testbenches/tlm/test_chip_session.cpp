@@ -291,6 +291,9 @@ TEST(ArchResolve, OverridesOverlayTheYamlTree) {
   EXPECT_EQ(message({"clock_mhz.x=1"}), "--set arch.clock_mhz.x=1: 'clock_mhz' is a value, not a section");
   EXPECT_EQ(message({"clock_mhz"}), "--set arch.clock_mhz: expected arch.KEY=VALUE");
   EXPECT_EQ(message({"a..b=1"}), "--set arch.a..b=1: empty key component in 'a..b'");
+  EXPECT_EQ(message({"base=small_stack"}),
+            "--set arch.base=small_stack: base names a file's starting architecture, not a key "
+            "(choose the architecture with --arch or a run config's arch:)");
 }
 
 TEST(ArchResolve, EveryKeyHasAMeaningAndAcceptsItsDefault) {
