@@ -339,21 +339,19 @@ bool is_section(const std::string& path) {
 // or a section of them, once.
 void read_map(const YAML::Node& node, const std::string& path, const std::string& file,
               ArchParams& p) {
-  if (!node.IsMap()) fail_at(file, node, (path.empty() ? "document" : path) + " must be a mapping");
-  std::set<std::string> seen;
-  for (auto it = node.begin(); it != node.end(); ++it) {
-    const std::string name = it->first.Scalar();
-    const std::string key = path.empty() ? name : path + "." + name;
-    if (!seen.insert(name).second) fail_at(file, it->first, "duplicate key '" + key + "'");
-    if (key == "base") continue;  // read first, by read_arch
+  const std::string subject = path.empty() ? "document" : path;
+  read_dotted_map<ArchError>(node, file, subject, path,
+                             [&](const YAML::Node& name, const YAML::Node& value,
+                                 const std::string& key) {
+    if (key == "base") return;  // read first, by read_arch
     if (const KeyDecl* d = find_key(key)) {
-      d->read(p, it->second, file);
+      d->read(p, value, file);
     } else if (is_section(key)) {
-      read_map(it->second, key, file, p);
+      read_map(value, key, file, p);
     } else {
-      fail_at(file, it->first, "unknown key '" + key + "'");
+      fail_at(file, name, "unknown key '" + key + "'");
     }
-  }
+  });
 }
 
 void validate_stack(const StackParams& s, const std::string& name, const ArchParams& p,

@@ -37,18 +37,15 @@ double read_amount(const YAML::Node& v, const std::string& key, const std::strin
 // Reads the mapping `node` whose keys must be exactly those of `fields` (each once).
 void read_section(const YAML::Node& key_node, const YAML::Node& node, const std::string& section,
                   const std::string& file, const std::vector<std::pair<const char*, double*>>& fields) {
-  if (!node.IsMap()) fail_at(file, node, section + " must be a mapping");
-  std::set<std::string> seen;
-  for (auto it = node.begin(); it != node.end(); ++it) {
-    const std::string name = it->first.Scalar();
-    const std::string key = section + "." + name;
-    if (!seen.insert(name).second) fail_at(file, it->first, "duplicate key '" + key + "'");
-    double* field = nullptr;
-    for (const auto& [n, f] : fields)
-      if (name == n) field = f;
-    if (field == nullptr) fail_at(file, it->first, "unknown key '" + key + "'");
-    *field = read_amount(it->second, key, file);
-  }
+  const std::set<std::string> seen = read_dotted_map<TechError>(
+      node, file, section, section,
+      [&](const YAML::Node& name, const YAML::Node& value, const std::string& key) {
+        double* field = nullptr;
+        for (const auto& [n, f] : fields)
+          if (name.Scalar() == n) field = f;
+        if (field == nullptr) fail_at(file, name, "unknown key '" + key + "'");
+        *field = read_amount(value, key, file);
+      });
   for (const auto& [n, f] : fields)
     if (!seen.count(n)) fail_at(file, key_node, section + "." + n + ": missing (every number is required)");
 }
@@ -65,12 +62,7 @@ TechParams parse_tech(const std::string& yaml_text, const std::string& source_na
   const YAML::Node root = load_yaml_as<TechError>(yaml_text, source_name);
   TechParams t;
   t.source = source_name;
-  if (!root.IsMap()) fail_at(source_name, root, "a technology file must be a mapping");
-  std::set<std::string> seen;
-  for (auto it = root.begin(); it != root.end(); ++it) {
-    const std::string key = it->first.Scalar();
-    const YAML::Node v = it->second;
-    if (!seen.insert(key).second) fail_at(source_name, it->first, "duplicate key '" + key + "'");
+  const auto read = [&](const YAML::Node& name, const YAML::Node& v, const std::string& key) {
     if (key == "name") {
       if (!v.IsScalar()) fail_at(source_name, v, "name: expected a string");
       t.name = v.Scalar();
@@ -81,20 +73,22 @@ TechParams parse_tech(const std::string& yaml_text, const std::string& source_na
       t.reference_bits = static_cast<int>(bits);
     } else if (key == "area_um2") {
       auto& a = t.area_um2;
-      read_section(it->first, v, key, source_name,
+      read_section(name, v, key, source_name,
                    {{"adder", &a.adder}, {"multiplier", &a.multiplier}, {"divider", &a.divider},
                     {"comparator", &a.comparator}, {"register_bit", &a.register_bit},
                     {"sram_bit", &a.sram_bit}});
     } else if (key == "energy_pj") {
       auto& e = t.energy_pj;
-      read_section(it->first, v, key, source_name,
+      read_section(name, v, key, source_name,
                    {{"add", &e.add}, {"multiply", &e.multiply}, {"divide", &e.divide},
                     {"compare", &e.compare}, {"register_bit", &e.register_bit},
                     {"sram_bit", &e.sram_bit}, {"offchip_byte", &e.offchip_byte}});
     } else {
-      fail_at(source_name, it->first, "unknown key '" + key + "'");
+      fail_at(source_name, name, "unknown key '" + key + "'");
     }
-  }
+  };
+  const std::set<std::string> seen =
+      read_dotted_map<TechError>(root, source_name, "a technology file", "", read);
   for (const char* required : {"name", "reference_bits", "area_um2", "energy_pj"})
     if (!seen.count(required))
       fail_at(source_name, root, std::string(required) + ": missing (every section is required)");

@@ -5,6 +5,7 @@
 // and a map's keys (scalar, each once, each known).
 #pragma once
 
+#include <set>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,26 @@ template <class Error>
 [[noreturn]] void fail_at_as(const std::string& source, const YAML::Node& node,
                              const std::string& problem) {
   throw Error(InputError::at(source, yaml_line(node), problem).what());
+}
+
+// The key loop of the readers whose keys are dotted paths (arch, tech): checks that `map`
+// is a map ("SUBJECT must be a mapping") and that no key repeats ("duplicate key 'PATH'"),
+// and calls read(key node, value node, PATH) for each key in order, PATH being
+// "PREFIX.key" (or "key" for an empty prefix). Returns the names seen. Errors are
+// "FILE:LINE: problem" thrown as `Error`.
+template <class Error, class Read>
+std::set<std::string> read_dotted_map(const YAML::Node& map, const std::string& source,
+                                      const std::string& subject, const std::string& prefix,
+                                      Read read) {
+  if (!map.IsMap()) fail_at_as<Error>(source, map, subject + " must be a mapping");
+  std::set<std::string> seen;
+  for (auto it = map.begin(); it != map.end(); ++it) {
+    const std::string name = it->first.Scalar();
+    const std::string path = prefix.empty() ? name : prefix + "." + name;
+    if (!seen.insert(name).second) fail_at_as<Error>(source, it->first, "duplicate key '" + path + "'");
+    read(it->first, it->second, path);
+  }
+  return seen;
 }
 
 }  // namespace rbsim
