@@ -245,6 +245,25 @@ TEST(ArchResolve, BuiltinConfigsAreTheFilesAndBaselineIsTheDefault) {
   EXPECT_EQ(to_json(resolve_arch(path)), to_json(resolve_arch("small_stack")));
 }
 
+// Overrides apply to the file's resolved keys: a base named relative to the file is found
+// from any working directory, with or without --set arch.
+TEST(ArchResolve, OverridesOfAFileWithARelativeBase) {
+  const fs::path dir = fs::path(RBSIM_BINARY_DIR) / "arch_resolve_relative_base";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "sub");
+  std::ofstream(dir / "sub" / "b.yaml") << "base: small_stack\nname: bee\n";
+  std::ofstream(dir / "a.yaml") << "base: sub/b.yaml\nclock_mhz: 30\n";
+  const std::string a = (dir / "a.yaml").string();
+  const ArchParams plain = resolve_arch(a);
+  const ArchParams set = resolve_arch(a, {"quantum_ns=7", "path_stack.low_watermark=1"});
+  EXPECT_EQ(plain.name, "bee");
+  EXPECT_EQ(set.name, "bee");
+  EXPECT_EQ(set.clock_mhz, 30.0);
+  EXPECT_EQ(set.quantum_ns, 7.0);
+  EXPECT_EQ(set.path_stack.low_watermark, 1);
+  EXPECT_EQ(set.path_stack.onchip_entries, resolve_arch("small_stack").path_stack.onchip_entries);
+}
+
 TEST(ArchResolve, OverridesOverlayTheYamlTree) {
   const ArchParams a = resolve_arch(
       "small_stack", {"path_stack.onchip_entries=80", "path_stack.high_watermark=80",
@@ -272,6 +291,9 @@ TEST(ArchResolve, OverridesOverlayTheYamlTree) {
   EXPECT_EQ(message({"clock_mhz.x=1"}), "--set arch.clock_mhz.x=1: 'clock_mhz' is a value, not a section");
   EXPECT_EQ(message({"clock_mhz"}), "--set arch.clock_mhz: expected arch.KEY=VALUE");
   EXPECT_EQ(message({"a..b=1"}), "--set arch.a..b=1: empty key component in 'a..b'");
+  EXPECT_EQ(message({"base=small_stack"}),
+            "--set arch.base=small_stack: base names a file's starting architecture, not a key "
+            "(choose the architecture with --arch or a run config's arch:)");
 }
 
 TEST(ArchResolve, EveryKeyHasAMeaningAndAcceptsItsDefault) {
