@@ -14,8 +14,11 @@ namespace rbsim {
 
 // The shape of a STEP or IGES file (TransferRoots + OneShape), OCCT's messages silenced.
 // `name`: the product or file name (empty when the file has none); `untransferred`: roots
-// OCCT could not transfer. Throws InputError "FILE: problem".
-TopoDS_Shape read_brep_shape(const std::string& path, std::string& name, int& untransferred);
+// OCCT could not transfer, and `untransferred_types` (when given) them by type, "TYPE ×n,
+// ...". An IGES file's structure is checked first (check_iges_structure), a STEP file must
+// end with END-ISO-10303-21;. Throws InputError "FILE: problem" or "FILE:LINE: problem".
+TopoDS_Shape read_brep_shape(const std::string& path, std::string& name, int& untransferred,
+                             std::string* untransferred_types = nullptr);
 
 // One face as load_brep converts it. `nurbs` is the face after BRepBuilderAPI_NurbsConvert
 // (its (u, v) are the patch's, except that a reversed face's patch has u' = u_sum - u);

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <set>
 
 #include <fmt/format.h>
 
 #include "scene/input_error.h"
+#include "scene/iges_reader.h"
 
 #ifdef RBSIM_WITH_OCCT
 #include "scene/cad_occt.h"
@@ -20,7 +22,11 @@
 #include <IFSelect_ReturnStatus.hxx>
 #include <IGESControl_Reader.hxx>
 #include <IGESData_GlobalSection.hxx>
+#include <IGESData_IGESEntity.hxx>
 #include <IGESData_IGESModel.hxx>
+#include <Interface_Check.hxx>
+#include <Interface_CheckIterator.hxx>
+#include <Interface_InterfaceModel.hxx>
 #include <Interface_Static.hxx>
 #include <Message.hxx>
 #include <Message_Messenger.hxx>
@@ -28,12 +34,18 @@
 #include <STEPControl_Reader.hxx>
 #include <StepBasic_Product.hxx>
 #include <StepData_StepModel.hxx>
+#include <StepGeom_GeometricRepresentationItem.hxx>
+#include <StepShape_TopologicalRepresentationItem.hxx>
 #include <Standard_Failure.hxx>
 #include <TCollection_HAsciiString.hxx>
 #include <TopExp_Explorer.hxx>
 #include <TopoDS.hxx>
 #include <TopoDS_Edge.hxx>
 #include <TopoDS_Face.hxx>
+#include <Transfer_TransientProcess.hxx>
+#include <TransferBRep.hxx>
+#include <XSControl_TransferReader.hxx>
+#include <XSControl_WorkSession.hxx>
 #endif
 
 namespace rbsim {
@@ -162,9 +174,79 @@ std::string product_name(const STEPControl_Reader& reader) {
   return {};
 }
 
+// A STEP file ends with END-ISO-10303-21; (ISO 10303-21, 5.2): one without it was cut
+// short, and OCCT would read the part before the cut. LINE: the last non-blank line.
+void check_step_end(const std::string& text, const std::string& path) {
+  static const std::string kEnd = "END-ISO-10303-21;";
+  const std::size_t first = text.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos || text.compare(first, 13, "ISO-10303-21;") != 0) {
+    return;  // not a STEP file at all: OCCT's read refuses it
+  }
+  const std::size_t last = text.find_last_not_of(" \t\r\n");
+  if (last + 1 >= kEnd.size() &&
+      text.compare(last + 1 - kEnd.size(), kEnd.size(), kEnd) == 0) {
+    return;
+  }
+  int line = 1;
+  for (std::size_t k = 0; k < last; ++k) {
+    // LF, CRLF and a lone CR each end one line.
+    if (text[k] == '\n' || (text[k] == '\r' && text[k + 1] != '\n')) ++line;
+  }
+  throw InputError::at(path, line, "the file ends without END-ISO-10303-21;: cut short?");
+}
+
+// Entities OpenCASCADE read with a fail or made no shape of: roots whose transfer gave no
+// face (STEP) or no shape (IGES, whose roots include curves and annotations), and geometric
+// or topological entities with a fail in the read or transfer checks (a face whose surface
+// is missing: the shape lacks it). Fails on styles, names and the like are not counted.
+// Returns how many; `types` lists them "TYPE ×n, ..." (STEP names, IGES entity numbers).
+int lost_entities(XSControl_Reader& reader, bool step, std::string& types) {
+  const Handle(XSControl_WorkSession) ws = reader.WS();
+  const Handle(Transfer_TransientProcess) tp = ws->TransferReader()->TransientProcess();
+  const Handle(Interface_InterfaceModel) model = ws->Model();
+  auto type_of = [&](const Handle(Standard_Transient)& e) -> std::string {
+    if (step) return model.IsNull() ? "unknown" : model->TypeName(e, Standard_False);
+    const Handle(IGESData_IGESEntity) iges = Handle(IGESData_IGESEntity)::DownCast(e);
+    return iges.IsNull() ? "unknown" : fmt::format("entity {}", iges->TypeNumber());
+  };
+  auto geometric = [&](const Handle(Standard_Transient)& e) {
+    if (step) {
+      return e->IsKind(STANDARD_TYPE(StepGeom_GeometricRepresentationItem)) ||
+             e->IsKind(STANDARD_TYPE(StepShape_TopologicalRepresentationItem));
+    }
+    const Handle(IGESData_IGESEntity) iges = Handle(IGESData_IGESEntity)::DownCast(e);
+    const int n = iges.IsNull() ? 0 : iges->TypeNumber();
+    return (n >= 100 && n < 200) || (n >= 500 && n < 600);  // geometry, B-rep topology
+  };
+  std::set<const Standard_Transient*> seen;
+  std::map<std::string, int> by_type;
+  auto add = [&](const Handle(Standard_Transient)& e) {
+    if (seen.insert(e.get()).second) ++by_type[type_of(e)];
+  };
+  auto add_fails = [&](Interface_CheckIterator checks) {
+    for (checks.Start(); checks.More(); checks.Next()) {
+      const Handle(Interface_Check)& c = checks.Value();
+      if (c->HasFailed() && !c->Entity().IsNull() && geometric(c->Entity())) add(c->Entity());
+    }
+  };
+  add_fails(ws->ModelCheckList());
+  if (!tp.IsNull()) add_fails(tp->CheckList(Standard_False));
+  for (int i = 1; i <= reader.NbRootsForTransfer(); ++i) {
+    const Handle(Standard_Transient) root = reader.RootForTransfer(i);
+    const TopoDS_Shape shape = tp.IsNull() ? TopoDS_Shape() : TransferBRep::ShapeResult(tp, root);
+    if (shape.IsNull() || (step && !TopExp_Explorer(shape, TopAbs_FACE).More())) add(root);
+  }
+  types.clear();
+  for (const auto& [type, n] : by_type) {
+    types += fmt::format("{}{} \u00d7{}", types.empty() ? "" : ", ", type, n);
+  }
+  return static_cast<int>(seen.size());
+}
+
 }  // namespace
 
-TopoDS_Shape read_brep_shape(const std::string& path, std::string& name, int& untransferred) {
+TopoDS_Shape read_brep_shape(const std::string& path, std::string& name, int& untransferred,
+                             std::string* untransferred_types) {
   silence_occt();
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
@@ -176,16 +258,23 @@ TopoDS_Shape read_brep_shape(const std::string& path, std::string& name, int& un
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "cannot read: no such file");
   }
+  // Damage OCCT would read past (a cut, a stray line) is refused before it reads the file.
+  const std::string text = read_text_file(path);
+  if (step) {
+    check_step_end(text, path);
+  } else {
+    check_iges_structure(text, path);
+  }
   TopoDS_Shape shape;
-  int roots = 0, transferred = 0;
+  std::string types;
   try {
     if (step) {
       STEPControl_Reader reader;
       if (reader.ReadFile(path.c_str()) != IFSelect_RetDone) {
         throw InputError(path, "not a readable STEP file (OpenCASCADE could not parse it)");
       }
-      roots = reader.NbRootsForTransfer();
-      transferred = reader.TransferRoots();
+      reader.TransferRoots();
+      untransferred = lost_entities(reader, true, types);
       if (reader.NbShapes() > 0) shape = reader.OneShape();
       name = product_name(reader);
     } else {
@@ -193,8 +282,8 @@ TopoDS_Shape read_brep_shape(const std::string& path, std::string& name, int& un
       if (reader.ReadFile(path.c_str()) != IFSelect_RetDone) {
         throw InputError(path, "not a readable IGES file (OpenCASCADE could not parse it)");
       }
-      roots = reader.NbRootsForTransfer();
-      transferred = reader.TransferRoots();
+      reader.TransferRoots();
+      untransferred = lost_entities(reader, false, types);
       if (reader.NbShapes() > 0) shape = reader.OneShape();
       const Handle(IGESData_IGESModel) m = reader.IGESModel();
       if (!m.IsNull() && !m->GlobalSection().FileName().IsNull()) {
@@ -207,8 +296,14 @@ TopoDS_Shape read_brep_shape(const std::string& path, std::string& name, int& un
     throw InputError(path, fmt::format("OpenCASCADE failed to read it: {}", e.GetMessageString()));
   }
   if (name.empty()) name = std::filesystem::path(path).stem().string();
-  untransferred = std::max(0, roots - transferred);
-  if (shape.IsNull()) throw InputError(path, "no shape could be read from the file");
+  if (untransferred_types != nullptr) *untransferred_types = types;
+  if (shape.IsNull()) {
+    throw InputError(path, untransferred > 0
+                               ? fmt::format("no shape could be read from the file: {} entities "
+                                             "not transferred ({})",
+                                             untransferred, types)
+                               : "no shape could be read from the file");
+  }
   return shape;
 }
 
@@ -237,7 +332,8 @@ ConvertedFace convert_face(const TopoDS_Face& face) {
 BrepModel load_brep(const std::string& path) {
   BrepModel model;
   int untransferred = 0;
-  const TopoDS_Shape shape = read_brep_shape(path, model.name, untransferred);
+  std::string types;
+  const TopoDS_Shape shape = read_brep_shape(path, model.name, untransferred, &types);
 
   int missing_curves = 0, not_converted = 0;
   for (TopExp_Explorer ex(shape, TopAbs_FACE); ex.More(); ex.Next()) {
@@ -256,15 +352,18 @@ BrepModel load_brep(const std::string& path) {
     }
   }
   model.unsupported = untransferred + not_converted;
+  const std::string lost =
+      untransferred > 0 ? fmt::format("{} entities not transferred ({})", untransferred, types)
+                        : "";
   if (model.patches.empty()) {
-    throw InputError(path, model.faces == 0 ? "the file holds no faces"
-                                            : "no face could be converted to a B-spline");
+    const std::string problem = model.faces == 0 ? "the file holds no faces"
+                                                 : "no face could be converted to a B-spline";
+    throw InputError(path, lost.empty() ? problem : problem + ": " + lost);
   }
-  if (model.unsupported > 0) {
-    model.warnings.push_back(fmt::format(
-        "{}: {} unsupported entities skipped ({} roots not transferred, {} faces not "
-        "converted)",
-        path, model.unsupported, untransferred, not_converted));
+  if (!lost.empty()) model.warnings.push_back(fmt::format("{}: {}", path, lost));
+  if (not_converted > 0) {
+    model.warnings.push_back(fmt::format("{}: {} faces not converted to a B-spline (skipped)",
+                                         path, not_converted));
   }
   if (missing_curves > 0) {
     model.warnings.push_back(fmt::format("{}: {} trim edges without a curve on their face "

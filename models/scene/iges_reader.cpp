@@ -53,6 +53,169 @@ std::string strip_blanks(std::string_view s) {
   return out;
 }
 
+[[noreturn]] void fail_at(const std::string& source, int line, const std::string& problem) {
+  throw InputError::at(source, line, problem);
+}
+
+// Integer field `index` (1-based, 8 columns each) of a D line; blank = the default 0.
+int d_field(const Line& l, int index, const char* name, const std::string& source) {
+  const std::string text = strip_blanks(std::string_view(l.text).substr(8 * (index - 1), 8));
+  long long value = 0;
+  if (text.empty()) return 0;
+  if (!parse_integer(text, value) || value < -99999999 || value > 99999999) {
+    fail_at(source, l.number,
+            fmt::format("D entry field {} ({}, columns {}-{}): expected an integer, got '{}'",
+                        index, name, 8 * (index - 1) + 1, 8 * index, text));
+  }
+  return static_cast<int>(value);
+}
+
+struct IgesSections {
+  std::vector<Line> start, global, directory, parameters, terminate;
+};
+
+// The file's physical lines: LF or CRLF ends, the last line with or without one, trailing
+// blank lines dropped.
+std::vector<Line> physical_lines(const std::string& text) {
+  std::vector<Line> lines;
+  std::size_t pos = 0;
+  int number = 0;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    std::string row = text.substr(pos, end - pos);
+    if (!row.empty() && row.back() == '\r') row.pop_back();
+    lines.push_back({row, ++number});
+    pos = end + 1;
+  }
+  while (!lines.empty() && strip_blanks(lines.back().text).empty()) lines.pop_back();
+  return lines;
+}
+
+// Every line: at most 80 columns (padded to 80), a section letter in column 73, sections in
+// the order S, G, D, P, T, sequence numbers 1, 2, 3, ... within each section.
+IgesSections sort_lines(std::vector<Line> lines, const std::string& source) {
+  static const std::string kOrder = "SGDPT";
+  IgesSections out;
+  std::vector<Line>* targets[] = {&out.start, &out.global, &out.directory, &out.parameters,
+                                  &out.terminate};
+  std::size_t section = 0;
+  for (Line& l : lines) {
+    while (l.text.size() > kColumns && l.text.back() == ' ') l.text.pop_back();
+    if (l.text.size() > kColumns) fail_at(source, l.number, "line longer than 80 columns");
+    if (l.text.size() <= kSectionColumn) {
+      fail_at(source, l.number,
+              fmt::format("line of {} columns: columns 73-80 must hold the section letter and "
+                          "sequence number",
+                          l.text.size()));
+    }
+    l.text.resize(kColumns, ' ');
+    const char letter = l.text[kSectionColumn];
+    if (letter == 'C' || letter == 'B' || letter == 'F') {
+      fail_at(source, l.number,
+              "compressed or binary IGES is not supported (ASCII fixed format only)");
+    }
+    const std::size_t rank = kOrder.find(letter);
+    if (rank == std::string::npos) {
+      fail_at(source, l.number,
+              fmt::format("column 73: expected a section letter S, G, D, P or T, got '{}'",
+                          letter));
+    }
+    if (rank < section) {
+      fail_at(source, l.number,
+              fmt::format("{} line after the {} section (order is S, G, D, P, T)", letter,
+                          kOrder[section]));
+    }
+    section = rank;
+    std::vector<Line>& target = *targets[rank];
+    long long seq = 0;
+    const std::string field = strip_blanks(std::string_view(l.text).substr(73, 7));
+    if (!parse_integer(field, seq) || seq != static_cast<long long>(target.size()) + 1) {
+      fail_at(source, l.number,
+              fmt::format("{} section sequence number '{}', expected {}", letter, field,
+                          target.size() + 1));
+    }
+    target.push_back(std::move(l));
+  }
+  return out;
+}
+
+// The T line's four counts (columns 1-32: S0000001G0000003D0000034P0000052) against the
+// sections' lengths.
+void check_counts(const IgesSections& s, const std::string& source) {
+  const Line& t = s.terminate.front();
+  const std::pair<char, std::size_t> sections[] = {{'S', s.start.size()},
+                                                   {'G', s.global.size()},
+                                                   {'D', s.directory.size()},
+                                                   {'P', s.parameters.size()}};
+  for (std::size_t k = 0; k < 4; ++k) {
+    const auto [letter, lines] = sections[k];
+    const std::string field = t.text.substr(8 * k, 8);
+    long long count = 0;
+    if (field[0] != letter || !parse_integer(strip_blanks(field.substr(1)), count)) {
+      fail_at(source, t.number,
+              fmt::format("T section columns {}-{}: expected '{}' and the {} section's line "
+                          "count, got '{}'",
+                          8 * k + 1, 8 * k + 8, letter, letter, field));
+    }
+    if (count != static_cast<long long>(lines)) {
+      fail_at(source, t.number,
+              fmt::format("T section counts {} {} lines, the file has {}{}", count, letter, lines,
+                          lines < static_cast<std::size_t>(count) ? " (cut short?)" : ""));
+    }
+  }
+}
+
+// Every D entry's parameter data inside the P section, each of its P lines pointing back at
+// it (columns 66-72).
+void check_pointers(const IgesSections& s, const std::string& source) {
+  if (s.directory.size() % 2 != 0) {
+    fail_at(source, s.directory.back().number,
+            "D section ends in the middle of an entry (two lines each)");
+  }
+  const int n = static_cast<int>(s.parameters.size());
+  for (std::size_t k = 0; k < s.directory.size(); k += 2) {
+    const Line& a = s.directory[k];
+    const int sequence = static_cast<int>(k) + 1;
+    const int p_start = d_field(a, 2, "parameter data", source);
+    const int p_count = d_field(s.directory[k + 1], 4, "parameter line count", source);
+    if (p_start < 1 || p_count < 1 || p_start + p_count - 1 > n) {
+      fail_at(source, a.number,
+              fmt::format("D entry {}: parameter data lines {}..{} outside the P section (1..{})",
+                          sequence, p_start, p_start + p_count - 1, n));
+    }
+    for (int p = p_start; p < p_start + p_count; ++p) {
+      const Line& l = s.parameters[static_cast<std::size_t>(p - 1)];
+      long long owner = 0;
+      const std::string field = strip_blanks(std::string_view(l.text).substr(65, 7));
+      if (!parse_integer(field, owner) || owner != sequence) {
+        fail_at(source, l.number,
+                fmt::format("P line belongs to D entry '{}', expected {} (columns 66-72)", field,
+                            sequence));
+      }
+    }
+  }
+}
+
+// The checks of iges_reader.h's check_iges_structure, in file order where they can be.
+IgesSections iges_sections(const std::string& text, const std::string& source) {
+  std::vector<Line> lines = physical_lines(text);
+  if (lines.empty()) fail_at(source, 0, "empty file");
+  const int last = lines.back().number;
+  IgesSections s = sort_lines(std::move(lines), source);
+  if (s.global.empty()) fail_at(source, 0, "no G (global) section");
+  if (s.directory.empty()) fail_at(source, 0, "no D (directory entry) section");
+  if (s.terminate.empty()) {
+    fail_at(source, last, "the file ends without the T (terminate) section: cut short?");
+  }
+  if (s.terminate.size() > 1) {
+    fail_at(source, s.terminate[1].number, "more than one T (terminate) line");
+  }
+  check_pointers(s, source);
+  check_counts(s, source);
+  return s;
+}
+
 class IgesReader {
  public:
   explicit IgesReader(std::string source) : source_(std::move(source)) {}
@@ -97,61 +260,10 @@ class IgesReader {
 
   // ---- sections -------------------------------------------------------------------------
   void split_sections(const std::string& text) {
-    static const std::string kOrder = "SGDPT";
-    std::vector<Line> lines;
-    std::size_t pos = 0;
-    int number = 0;
-    while (pos < text.size()) {
-      std::size_t end = text.find('\n', pos);
-      if (end == std::string::npos) end = text.size();
-      std::string row = text.substr(pos, end - pos);
-      if (!row.empty() && row.back() == '\r') row.pop_back();
-      lines.push_back({row, ++number});
-      pos = end + 1;
-    }
-    while (!lines.empty() && strip_blanks(lines.back().text).empty()) lines.pop_back();
-    if (lines.empty()) fail(0, "empty file");
-    std::size_t section = 0;
-    for (Line& l : lines) {
-      while (l.text.size() > kColumns && l.text.back() == ' ') l.text.pop_back();
-      if (l.text.size() > kColumns) fail(l.number, "line longer than 80 columns");
-      if (l.text.size() <= kSectionColumn) {
-        fail(l.number, fmt::format("line of {} columns: columns 73-80 must hold the section "
-                                   "letter and sequence number",
-                                   l.text.size()));
-      }
-      l.text.resize(kColumns, ' ');
-      const char letter = l.text[kSectionColumn];
-      if (letter == 'C' || letter == 'B' || letter == 'F') {
-        fail(l.number, "compressed or binary IGES is not supported (ASCII fixed format only)");
-      }
-      const std::size_t rank = kOrder.find(letter);
-      if (rank == std::string::npos) {
-        fail(l.number, fmt::format("column 73: expected a section letter S, G, D, P or T, got "
-                                   "'{}'",
-                                   letter));
-      }
-      if (rank < section) {
-        fail(l.number, fmt::format("{} line after the {} section (order is S, G, D, P, T)", letter,
-                                   kOrder[section]));
-      }
-      section = rank;
-      std::vector<Line>& target = letter == 'G' ? global_ : letter == 'D' ? directory_
-                                  : letter == 'P'                         ? parameters_
-                                                                          : other_;
-      if (letter == 'D' || letter == 'P') {
-        // Pointers are sequence numbers: they must count 1, 2, 3, ...
-        long long seq = 0;
-        const std::string field = strip_blanks(std::string_view(l.text).substr(73, 7));
-        if (!parse_integer(field, seq) || seq != static_cast<long long>(target.size()) + 1) {
-          fail(l.number, fmt::format("{} section sequence number '{}', expected {}", letter,
-                                     field, target.size() + 1));
-        }
-      }
-      target.push_back(l);
-    }
-    if (global_.empty()) fail(0, "no G (global) section");
-    if (directory_.empty()) fail(0, "no D (directory entry) section");
+    IgesSections sections = iges_sections(text, source_);
+    global_ = std::move(sections.global);
+    directory_ = std::move(sections.directory);
+    parameters_ = std::move(sections.parameters);
   }
 
   // G fields 1 and 2: the delimiters every free-format record uses.
@@ -201,21 +313,10 @@ class IgesReader {
 
   // ---- directory ------------------------------------------------------------------------
   int field(const Line& l, int index, const char* name) const {
-    const std::string text = strip_blanks(std::string_view(l.text).substr(8 * (index - 1), 8));
-    long long value = 0;
-    if (text.empty()) return 0;  // a blank field is the default 0
-    if (!parse_integer(text, value) || value < -99999999 || value > 99999999) {
-      fail(l.number, fmt::format("D entry field {} ({}, columns {}-{}): expected an integer, got "
-                                 "'{}'",
-                                 index, name, 8 * (index - 1) + 1, 8 * index, text));
-    }
-    return static_cast<int>(value);
+    return d_field(l, index, name, source_);
   }
 
   void read_directory() {
-    if (directory_.size() % 2 != 0) {
-      fail(directory_.back().number, "D section ends in the middle of an entry (two lines each)");
-    }
     for (std::size_t k = 0; k < directory_.size(); k += 2) {
       const Line& a = directory_[k];
       const Line& b = directory_[k + 1];
@@ -246,22 +347,11 @@ class IgesReader {
   // ---- parameter data -------------------------------------------------------------------
   // The free-format parameters of one entity; the first is its type number.
   std::vector<Param> params(const DEntry& d) const {
-    const int n = static_cast<int>(parameters_.size());
-    if (d.p_start < 1 || d.p_count < 1 || d.p_start + d.p_count - 1 > n) {
-      fail(d.line, fmt::format("D entry {}: parameter data lines {}..{} outside the P section "
-                               "(1..{})",
-                               d.sequence, d.p_start, d.p_start + d.p_count - 1, n));
-    }
+    // iges_sections checked the range and every line's owner.
     std::string text;
     std::vector<int> line_of;
     for (int k = d.p_start; k < d.p_start + d.p_count; ++k) {
       const Line& l = parameters_[static_cast<std::size_t>(k - 1)];
-      long long owner = 0;
-      const std::string field = strip_blanks(std::string_view(l.text).substr(65, 7));
-      if (!parse_integer(field, owner) || owner != d.sequence) {
-        fail(l.number, fmt::format("P line belongs to D entry '{}', expected {} (columns 66-72)",
-                                   field, d.sequence));
-      }
       text += l.text.substr(0, kDataColumns);
       line_of.insert(line_of.end(), kDataColumns, l.number);
     }
@@ -474,7 +564,7 @@ class IgesReader {
   }
 
   std::string source_;
-  std::vector<Line> global_, directory_, parameters_, other_;
+  std::vector<Line> global_, directory_, parameters_;
   std::vector<DEntry> entries_;
   char param_delim_ = ',';
   char record_delim_ = ';';
@@ -484,6 +574,10 @@ class IgesReader {
 
 IgesSurfaces parse_iges(const std::string& text, const std::string& source_name) {
   return IgesReader(source_name).read(text);
+}
+
+void check_iges_structure(const std::string& text, const std::string& source_name) {
+  iges_sections(text, source_name);
 }
 
 IgesSurfaces load_iges(const std::string& path) {

@@ -42,7 +42,17 @@ struct IgesSurfaces {
   std::vector<std::string> warnings;
 };
 
-// Parses IGES text; `source_name` names it in errors and warnings. Throws InputError,
+// The file's structure, checked before anything reads its entities (this parser or
+// OpenCASCADE): every line at most 80 columns with its section letter in column 73 (LF or
+// CRLF ends, trailing blank lines ignored), the sections in the order S, G, D, P, T with G,
+// D and exactly one T line, sequence numbers (columns 74-80) 1, 2, 3, ... in each section,
+// D entries in pairs whose parameter data (line 1 field 2, line 2 field 4) lies inside the
+// P section with every one of its P lines pointing back at the entry (columns 66-72), and
+// the T line's S, G, D and P counts equal to the sections' lengths. Throws InputError
+// "FILE:LINE: problem" at the first bad line (a missing T section: the last line).
+void check_iges_structure(const std::string& text, const std::string& source_name);
+
+// Parses IGES text (after check_iges_structure); `source_name` names it in errors and warnings. Throws InputError,
 // also when the file holds no entity 128.
 IgesSurfaces parse_iges(const std::string& text, const std::string& source_name);
 IgesSurfaces load_iges(const std::string& path);

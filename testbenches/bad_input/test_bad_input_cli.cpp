@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -59,6 +60,20 @@ class BadInput : public rbsim::cli_test::CliTest {
     ASSERT_EQ(lines.size(), 1u) << r.err;
     EXPECT_TRUE(std::regex_search(lines[0], std::regex("^rbsim: error: " + pattern)))
         << lines[0] << "\n  expected: rbsim: error: " << pattern;
+  }
+
+  // A scene whose one shape is `kind: {file: NAME}`, through `rbsim run` (kTinyRun's
+  // lights and camera) and `rbsim rays`: each one error matching `pattern`, nothing written.
+  void expect_cad_refused(const std::string& kind, const std::string& name,
+                          const std::string& pattern) {
+    const std::string shape = "shapes:\n  - " + kind + ": {file: " + name + "}\n";
+    write("run.yaml", shape + std::string(kTinyRun).substr(std::string(kTinyRun).find("lights:")));
+    expect_error(rbsim("run run.yaml --no-html --no-progress --out out"), pattern);
+    EXPECT_FALSE(fs::exists(dir_ / "out"));
+    write("s.yaml", shape);
+    write("r.csv", kRays);
+    expect_error(rbsim("rays --scene s.yaml --rays r.csv --out o.csv"), pattern);
+    expect_only({name, "run.yaml", "s.yaml", "r.csv"});
   }
 
   bool has_entry(const std::string& fragment) const {
@@ -260,16 +275,54 @@ TEST_F(BadInput, BrokenStepFilesAreOneErrorNamingTheFile) {
                    "ENDSEC;\nDATA;\nENDSEC;\nEND-ISO-10303-21;\n"}};
   for (const auto& [what, text] : cases) {
     SCOPED_TRACE(what);
+    // A cut file: the line where it ends (OpenCASCADE would read the part before the cut).
+    const std::string where =
+        what == "truncated"
+            ? ":" + std::to_string(std::count(text.begin(), text.end(), '\n') + 1) +
+                  ": the file ends without END-ISO-10303-21;: cut short\\?"
+            : ": ";
     write("bad.step", text);
-    // kTinyRun's shapes replaced by the STEP file.
-    write("run.yaml", "shapes:\n  - step: {file: bad.step}\n" +
-                          std::string(kTinyRun).substr(std::string(kTinyRun).find("lights:")));
-    expect_error(rbsim("run run.yaml --no-html --no-progress --out out"), ".*bad\\.step: ");
-    EXPECT_FALSE(fs::exists(dir_ / "out"));
-    write("s.yaml", "shapes:\n  - step: {file: bad.step}\n");
-    write("r.csv", kRays);
-    expect_error(rbsim("rays --scene s.yaml --rays r.csv --out o.csv"), ".*bad\\.step: ");
-    expect_only({"bad.step", "run.yaml", "s.yaml", "r.csv"});
+    expect_cad_refused("step", "bad.step", ".*bad\\.step" + where);
+  }
+}
+
+// ---- row: damaged IGES read through OpenCASCADE, rendered from what survived, exit 0. The
+// three damages of issue 23 made from a real B-rep file; each is one error at the first bad
+// line, exit 2, nothing written (OpenCASCADE or not: both readers check the structure first).
+
+TEST_F(BadInput, DamagedIgesIsRefusedAtItsFirstBadLine) {
+  const std::string real = slurp(fs::path(RBSIM_SOURCE_DIR) / "data/cad/bearing.iges");
+  std::vector<std::string> lines;
+  for (std::size_t pos = 0; pos < real.size();) {
+    const std::size_t end = real.find('\n', pos);
+    lines.push_back(real.substr(pos, end - pos));
+    pos = end + 1;
+  }
+  std::size_t d = 0, p = 0, t = 0;
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    const char c = lines[k].size() > 72 ? lines[k][72] : ' ';
+    if (c == 'D' && d == 0) d = k;
+    if (c == 'P' && p == 0) p = k;
+    if (c == 'T') t = k;
+  }
+  ASSERT_TRUE(d > 0 && p > d && t > p);
+  auto text = [](const std::vector<std::string>& ls, std::size_t n) {
+    std::string out;
+    for (std::size_t k = 0; k < n; ++k) out += ls[k] + "\n";
+    return out;
+  };
+  const std::size_t cut = p + 2 * (t - p) / 3;
+  std::vector<std::string> x = lines, g = lines;
+  x[d + 10][72] = 'X';
+  g.insert(g.begin() + static_cast<long>(p + 100), lines[d - 1]);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {text(lines, cut), std::to_string(cut) + ": the file ends without the T \\(terminate\\)"},
+      {text(x, x.size()), std::to_string(d + 11) + ": column 73: expected a section letter"},
+      {text(g, g.size()), std::to_string(p + 101) + ": G line after the P section"}};
+  for (const auto& [damaged, error] : cases) {
+    SCOPED_TRACE(error);
+    write("bad.igs", damaged);
+    expect_cad_refused("iges", "bad.igs", ".*bad\\.igs:" + error);
   }
 }
 

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "problem_of.h"
 #include "scene/bvh.h"
 #include "scene/input_error.h"
 #include "scene/resource_limits.h"
@@ -55,14 +56,7 @@ namespace {
 namespace fs = std::filesystem;
 using rbsim::InputError;
 
-std::string problem_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using rbsim::bad_input::problem_of;
 
 // An environment variable set for one scope.
 class ScopedEnv {
