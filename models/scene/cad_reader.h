@@ -27,7 +27,7 @@ struct BrepModel {
   std::vector<RationalPatch> patches;   // one per converted face, in model order
   std::vector<Trim> trims;              // one per patch; no chains: the face is untrimmed
   std::map<std::string, int> surface_types;  // faces by OCCT surface type before conversion
-  int unsupported = 0;                  // roots not transferred + faces not converted
+  int unsupported = 0;                  // entities not transferred + faces not converted
   std::vector<std::string> warnings;    // one line each, without "rbsim: warning: "
 };
 
