@@ -20,3 +20,9 @@ rbsim_add_fuzzer(rays LIBS rbsim::scene)
 rbsim_add_fuzzer(obj LIBS rbsim::scene)
 rbsim_add_fuzzer(iges LIBS rbsim::scene)
 rbsim_add_fuzzer(query LIBS rbsim::scene)
+# STEP files through OpenCASCADE (load_brep; step.options caps each input's time and memory).
+rbsim_add_fuzzer(step LIBS rbsim::scene)
+# The sweep-file parser alone: the rest of models/sweep links the SystemC chip.
+rbsim_add_fuzzer(sweep SOURCES ${PROJECT_SOURCE_DIR}/models/sweep/sweep_file.cpp
+  LIBS rbsim::scene yaml-cpp fmt::fmt)
+rbsim_add_fuzzer(tech LIBS rbsim::config)
