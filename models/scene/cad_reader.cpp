@@ -10,6 +10,8 @@
 #include "scene/iges_reader.h"
 
 #ifdef RBSIM_WITH_OCCT
+#include <signal.h>
+
 #include "scene/cad_occt.h"
 #include <BRepAdaptor_Surface.hxx>
 #include <BRepBuilderAPI_NurbsConvert.hxx>
@@ -31,6 +33,7 @@
 #include <Message.hxx>
 #include <Message_Messenger.hxx>
 #include <Message_Printer.hxx>
+#include <OSD.hxx>
 #include <STEPControl_Reader.hxx>
 #include <StepBasic_Product.hxx>
 #include <StepData_StepModel.hxx>
@@ -91,6 +94,32 @@ void silence_occt() {
   }();
   (void)done;
 }
+
+// OpenCASCADE's signal handlers for the scope of a read or conversion: a fault inside OCCT
+// (a hostile STEP file makes its transfer dereference a null point: fuzz/step/open/) becomes
+// a Standard_Failure, which OCCT's transfer counts as a root not transferred and rbsim turns
+// into a warning or an InputError, instead of killing rbsim. OSD::SetSignal replaces the
+// handlers of most signals (SIGINT and SIGTERM too): rbsim's own are put back on leaving.
+// OCCT throws out of its handler, so the signal stays blocked (no sigreturn): the mask is
+// put back too, else the next fault would kill the process outright.
+class OcctSignals {
+ public:
+  OcctSignals() {
+    pthread_sigmask(SIG_SETMASK, nullptr, &mask_);
+    for (int s = 1; s < NSIG; ++s) sigaction(s, nullptr, &saved_[s]);
+    OSD::SetSignal(Standard_False);  // false: floating-point exceptions stay off
+  }
+  ~OcctSignals() {
+    for (int s = 1; s < NSIG; ++s) sigaction(s, &saved_[s], nullptr);  // KILL, STOP: EINVAL
+    pthread_sigmask(SIG_SETMASK, &mask_, nullptr);
+  }
+  OcctSignals(const OcctSignals&) = delete;
+  OcctSignals& operator=(const OcctSignals&) = delete;
+
+ private:
+  sigset_t mask_{};
+  struct sigaction saved_[NSIG] = {};
+};
 
 RationalPatch patch_of(const Geom_BSplineSurface& s) {
   const TColStd_Array1OfReal& ku = s.UKnotSequence();
@@ -268,6 +297,7 @@ TopoDS_Shape read_brep_shape(const std::string& path, std::string& name, int& un
   TopoDS_Shape shape;
   std::string types;
   try {
+    const OcctSignals signals;
     if (step) {
       STEPControl_Reader reader;
       if (reader.ReadFile(path.c_str()) != IFSelect_RetDone) {
@@ -336,6 +366,7 @@ BrepModel load_brep(const std::string& path) {
   const TopoDS_Shape shape = read_brep_shape(path, model.name, untransferred, &types);
 
   int missing_curves = 0, not_converted = 0;
+  const OcctSignals signals;
   for (TopExp_Explorer ex(shape, TopAbs_FACE); ex.More(); ex.Next()) {
     const TopoDS_Face face = TopoDS::Face(ex.Current());
     ++model.faces;

@@ -5,6 +5,7 @@
 // OpenCASCADE could not transfer are counted by type. Every CAD file of data/ still loads.
 #include <gtest/gtest.h>
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -244,6 +245,20 @@ TEST_F(StepDamage, NoFaceSurvivingIsAnErrorNamingWhatWasLost) {
   EXPECT_TRUE(std::regex_search(problem, std::regex("^" + path + ": .*1 entities not transferred "
                                                     "\\(PRODUCT_DEFINITION \u00d71\\)$")))
       << problem;
+}
+
+TEST_F(StepDamage, AFaultInsideOpenCascadeIsAnErrorNotACrash) {
+  // Found by the step fuzz target: OCCT 7.6's transfer dereferences a null point (SIGSEGV)
+  // on this file; OcctSignals turns the fault into a failed root.
+  const std::string path =
+      write("fault.stp", slurp(fs::path(RBSIM_SOURCE_DIR) /
+                               "fuzz/step/corpus/crash-occt-null-cartesian-point.stp"));
+  const std::string problem = problem_of([&] { rbsim::load_brep(path); });
+  EXPECT_EQ(problem.rfind(path + ": no shape could be read from the file: ", 0), 0u) << problem;
+  // rbsim's own signal handlers are back: SIGINT is not OCCT's afterwards.
+  struct sigaction now = {};
+  sigaction(SIGINT, nullptr, &now);
+  EXPECT_EQ(now.sa_handler, SIG_DFL);
 }
 
 // ---- every CAD file of data/ ------------------------------------------------------------
