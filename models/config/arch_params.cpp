@@ -254,7 +254,7 @@ std::vector<KeyDecl> make_table() {
   t.push_back(number_key<int>(bu + "cus", 0, kMaxOrder, "",
                               "computational units; 0 = 1 (serial) or k (parallel)",
                               [dp](ArchParams& p) -> int& { return dp(p).cus; }));
-  t.push_back(number_key<int>(bu + "lanes", 1, 4, "", "coordinate lanes computed side by side",
+  t.push_back(number_key<int>(bu + "lanes", 1, datapath::kMaxLanes, "", "coordinate lanes computed side by side",
                               [dp](ArchParams& p) -> int& { return dp(p).lanes; }));
   t.push_back(number_key<int>(bu + "mul_latency", 1, 1000, "cycle", "multiplier latency",
                               [dp](ArchParams& p) -> int& { return dp(p).mul_latency; }));

@@ -42,8 +42,9 @@ void validate(const DatapathParams& p, int order) {
   require(p.move_cycles >= 0 && p.move_cycles <= kMaxLatency,
           "move_cycles must be 0.." + std::to_string(kMaxLatency) + ", got " +
               std::to_string(p.move_cycles));
-  require(p.lanes >= 1 && p.lanes <= 4,
-          "lanes must be 1..4 coordinates per pass, got " + std::to_string(p.lanes));
+  require(p.lanes >= 1 && p.lanes <= kMaxLanes,
+          "lanes must be 1.." + std::to_string(kMaxLanes) + " coordinates per pass, got " +
+              std::to_string(p.lanes));
   require(p.coords == 3 || p.coords == 4,
           "coords must be 3 (polynomial: no w lane) or 4, got " + std::to_string(p.coords));
   require(p.register_fields >= 1 && p.register_fields <= 4,

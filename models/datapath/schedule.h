@@ -36,6 +36,9 @@ enum class Accounting { paper, cycles };
 // The chip's clock unless an architecture sets arch.clock_mhz (ArchParams uses it too).
 inline constexpr double kDefaultClockMhz = 20.0;  // a 1987 2-um CMOS process
 
+// A CU computes 1..4 coordinates of R = (x, y, z, w) per pass (DatapathParams::lanes).
+inline constexpr int kMaxLanes = 4;
+
 // Resources and timing of one bisecting unit. Latencies are in clock cycles.
 struct DatapathParams {
   BisectionAlgorithm algorithm = BisectionAlgorithm::serial;
@@ -47,7 +50,7 @@ struct DatapathParams {
   int cmp_latency = 1;  // knot-interval search (tau_mu <= t_j < tau_mu+1)
   bool pipelined = true;  // initiation interval 1 (else the unit is busy for its latency)
   double clock_mhz = kDefaultClockMhz;
-  int lanes = 4;  // coordinates of R = (x, y, z, w) one unit processes per pass, 1..4
+  int lanes = kMaxLanes;  // coordinates of R = (x, y, z, w) one unit processes per pass, 1..4
   // Coordinates of R the unit computes: 4 = (w·x, w·y, w·z, w); 3 = skip.polynomial (all
   // weights equal: the w lane is known and not computed). With lanes >= coords both take
   // one pass per op; with fewer lanes the 3-coordinate point needs fewer passes.

@@ -203,6 +203,9 @@ class ArchFiles {
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_ / "sub");
   }
+  ~ArchFiles() { std::filesystem::remove_all(dir_); }
+  ArchFiles(const ArchFiles&) = delete;
+  ArchFiles& operator=(const ArchFiles&) = delete;
   std::string write(const std::string& name, const std::string& text) const {
     std::ofstream(dir_ / name) << text;
     return path(name);

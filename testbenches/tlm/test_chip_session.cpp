@@ -262,6 +262,7 @@ TEST(ArchResolve, OverridesOfAFileWithARelativeBase) {
   EXPECT_EQ(set.quantum_ns, 7.0);
   EXPECT_EQ(set.path_stack.low_watermark, 1);
   EXPECT_EQ(set.path_stack.onchip_entries, resolve_arch("small_stack").path_stack.onchip_entries);
+  fs::remove_all(dir);
 }
 
 TEST(ArchResolve, OverridesOverlayTheYamlTree) {
