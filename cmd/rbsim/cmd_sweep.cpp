@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -18,6 +19,7 @@
 #include "scene/input_error.h"
 #include "sweep/executor.h"
 #include "sweep/layout.h"
+#include "sweep/lock.h"
 #include "sweep/plan.h"
 #include "sweep/results.h"
 #include "sweep/sweep_file.h"
@@ -112,7 +114,9 @@ int run_sweep(const SweepOptions& o) {
     out = fs::absolute(out).lexically_normal();
     std::error_code ec;
     if (fs::exists(out, ec) && !fs::is_directory(out, ec)) throw InputError(out.string(), "exists and is not a folder");
-    if (fs::is_directory(out, ec) && !fs::is_empty(out, ec) && !fs::exists(out / "sweep.json", ec)) {
+    // A folder with only a lock is a sweep that has just started (its own lock says so below).
+    if (fs::is_directory(out, ec) && !fs::is_empty(out, ec) && !fs::exists(out / "sweep.json", ec) &&
+        !fs::exists(out / kLockFile, ec)) {
       throw InputError(out.string(), "folder exists and is not a sweep folder (no sweep.json); "
                                      "give another --out");
     }
@@ -157,6 +161,14 @@ int run_sweep(const SweepOptions& o) {
   }
 
   install_sweep_stop_handlers();
+  fs::create_directories(out);
+  std::optional<SweepLock> lock;
+  try {
+    lock.emplace(out);  // removed on every return (a stop is a return) and on an error
+  } catch (const std::runtime_error& e) {
+    std::cerr << "rbsim: error: " << e.what() << "\n";
+    return kExitFailure;
+  }
   write_plan(layout, plan, sweep);
   std::cerr << "rbsim sweep: " << counts << " -> " << out.string() << "/\n";
   ProgressLine progress(!o.no_progress, isatty(STDERR_FILENO) != 0);
@@ -181,6 +193,7 @@ int run_sweep(const SweepOptions& o) {
       return kExitOk;
     }
   } else {
+    remove_dead_temporaries(layout);  // (run_slurm does it once earlier jobs have ended)
     const int parallel = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     completed = run_local(todo, runner, parallel, &progress);
   }

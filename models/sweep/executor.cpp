@@ -4,6 +4,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -116,27 +117,73 @@ struct Child {
   Clock::time_point term_sent;
 };
 
-pid_t spawn(const std::vector<std::string>& args, const fs::path& out_file, const fs::path& err_file,
-            bool own_group, bool search_path = false) {
+// A point: its own process group (a terminal's Ctrl-C reaches the sweep alone), stdout and
+// stderr into `log`, and SIGKILL when the sweep dies (PR_SET_PDEATHSIG): after a kill -9
+// of the sweep no point goes on writing into the folder the rerun resumes. fork, since
+// posix_spawn cannot set the death signal; the child calls only async-signal-safe functions.
+pid_t spawn_point(const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<std::string> copy = args;
+  std::vector<char*> argv;
+  for (std::string& a : copy) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t parent = ::getpid();
+  int report[2];  // the child's exec failure (errno) reaches the parent through this pipe
+  if (::pipe2(report, O_CLOEXEC) != 0) return -1;
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::close(report[0]);
+    int err = 0;
+    if (::prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || ::getppid() != parent) ::_exit(127);
+    ::setpgid(0, 0);
+    for (const int sig : {SIGINT, SIGTERM, SIGPIPE, SIGCHLD}) ::signal(sig, SIG_DFL);
+    sigset_t none;
+    sigemptyset(&none);
+    ::sigprocmask(SIG_SETMASK, &none, nullptr);
+    const int in = ::open("/dev/null", O_RDONLY);
+    const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (in < 0 || out < 0 || ::dup2(in, STDIN_FILENO) < 0 || ::dup2(out, STDOUT_FILENO) < 0 ||
+        ::dup2(out, STDERR_FILENO) < 0) {
+      err = errno;
+    } else {
+      ::execv(argv[0], argv.data());
+      err = errno;
+    }
+    [[maybe_unused]] const ssize_t n = ::write(report[1], &err, sizeof(err));
+    ::_exit(127);
+  }
+  ::close(report[1]);
+  if (pid < 0) {
+    ::close(report[0]);
+    return -1;
+  }
+  ::setpgid(pid, pid);  // also here: a kill(-pid) right after fork must find the group
+  int err = 0;
+  ssize_t n;
+  while ((n = ::read(report[0], &err, sizeof(err))) < 0 && errno == EINTR) {
+  }
+  ::close(report[0]);
+  if (n == static_cast<ssize_t>(sizeof(err))) {  // could not start: reap it, say why
+    while (::waitpid(pid, nullptr, 0) < 0 && errno == EINTR) {
+    }
+    errno = err;
+    return -1;
+  }
+  return pid;
+}
+
+// A command of the Slurm executor (sbatch, squeue, ...), found on PATH, stdout and stderr
+// into files.
+pid_t spawn_command(const std::vector<std::string>& args, const fs::path& out_file, const fs::path& err_file) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out_file.c_str(),
                                    O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (err_file == out_file) {
-    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  } else {
-    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_file.c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  }
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_file.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawnattr_t attr;
   posix_spawnattr_init(&attr);
-  short flags = POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK;
-  if (own_group) {
-    flags |= POSIX_SPAWN_SETPGROUP;
-    posix_spawnattr_setpgroup(&attr, 0);
-  }
-  posix_spawnattr_setflags(&attr, flags);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
   sigset_t def, mask;
   sigemptyset(&def);
   sigaddset(&def, SIGINT);
@@ -150,8 +197,7 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& out_file, cons
   for (std::string& a : copy) argv.push_back(a.data());
   argv.push_back(nullptr);
   pid_t pid = -1;
-  const int rc = search_path ? posix_spawnp(&pid, argv[0], &actions, &attr, argv.data(), environ)
-                             : posix_spawn(&pid, argv[0], &actions, &attr, argv.data(), environ);
+  const int rc = posix_spawnp(&pid, argv[0], &actions, &attr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attr);
   if (rc != 0) {
@@ -175,7 +221,7 @@ std::string describe_exit(int status) {
 int run_command(const std::vector<std::string>& args, const fs::path& scratch, std::string& out,
                 std::string& err) {
   const fs::path o = scratch.string() + ".out", e = scratch.string() + ".err";
-  const pid_t pid = spawn(args, o, e, false, true);
+  const pid_t pid = spawn_command(args, o, e);
   if (pid < 0) {
     err = fmt::format("cannot run {}: {}", args[0], std::strerror(errno));
     return -1;
@@ -250,12 +296,25 @@ bool run_local(const std::vector<Job>& jobs, const PointRunner& runner, int para
   parallel = std::max(1, parallel);
   const ChildWakeup wakeup;
   std::vector<Child> running;
+  // An error (a full disk or a read-only folder where a failure record or log goes) ends
+  // the sweep: its running points are killed with it, the finished ones stay.
+  struct KillOnError {
+    std::vector<Child>& running;
+    ~KillOnError() {
+      for (const Child& c : running) {
+        ::kill(-c.pid, SIGKILL);
+        while (::waitpid(c.pid, nullptr, 0) < 0 && errno == EINTR) {
+        }
+      }
+    }
+  } kill_on_error{running};
   std::size_t next = 0;
   Counts counts;
   counts.total = static_cast<int>(jobs.size());
   double busy_seconds = 0;  // summed wall time of the points finished here: the ETA's rate
   int measured = 0;
   bool stopping = false;
+  std::string no_room;  // a point could not write: the folder is full or read-only
   const auto eta = [&] {
     if (measured == 0) return -1.0;
     const double remaining = static_cast<double>(jobs.size() - next) + 0.5 * running.size();
@@ -276,7 +335,7 @@ bool run_local(const std::vector<Job>& jobs, const PointRunner& runner, int para
         c.killed = true;
       }
     }
-    while (!stopping && next < jobs.size() && static_cast<int>(running.size()) < parallel) {
+    while (!stopping && no_room.empty() && next < jobs.size() && static_cast<int>(running.size()) < parallel) {
       const Job& job = jobs[next++];
       std::error_code ignored;
       fs::remove(job.failed, ignored);
@@ -285,18 +344,19 @@ bool run_local(const std::vector<Job>& jobs, const PointRunner& runner, int para
       Child c;
       c.job = &job;
       c.start = Clock::now();
-      c.pid = spawn({runner.exe, "run", job.config.string(), "--out", job.out.string(), "--no-html",
-                     "--no-progress", "--force"},
-                    job.log, job.log, true);
+      c.pid = spawn_point({runner.exe, "run", job.config.string(), "--out", job.out.string(), "--no-html",
+                           "--no-progress", "--force"},
+                          job.log);
       if (c.pid < 0) {
-        write_failure(job, fmt::format("cannot start {}: {}", runner.exe, std::strerror(errno)));
+        write_failure(job, fmt::format("cannot start {} (log {}): {}", runner.exe, job.log.string(),
+                                       std::strerror(errno)));
         ++counts.failed;
         ++counts.done;
         continue;
       }
       running.push_back(c);
     }
-    if (running.empty() && (stopping || next >= jobs.size())) break;
+    if (running.empty() && (stopping || !no_room.empty() || next >= jobs.size())) break;
 
     bool reaped = false;
     for (auto it = running.begin(); it != running.end();) {
@@ -322,7 +382,7 @@ bool run_local(const std::vector<Job>& jobs, const PointRunner& runner, int para
       if (it->stopped) {
         // Stopped by the user: not a failure; a rerun runs it again.
       } else if (it->timed_out) {
-        write_failure(job, fmt::format("timeout: --point-timeout {} s (log: {})", runner.point_timeout,
+        write_failure(job, fmt::format("timed out after {} s (--point-timeout; log: {})", runner.point_timeout,
                                        job.log.string()));
         ++counts.failed;
       } else if (r > 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0 && finished(job.out)) {
@@ -333,6 +393,10 @@ bool run_local(const std::vector<Job>& jobs, const PointRunner& runner, int para
         if (error.empty()) error = r > 0 ? describe_exit(status) : "lost the point's process";
         write_failure(job, fmt::format("{} (log: {})", error, job.log.string()));
         ++counts.failed;
+        if (no_room.empty() && (error.find(std::strerror(ENOSPC)) != std::string::npos ||
+                                error.find(std::strerror(EROFS)) != std::string::npos)) {
+          no_room = error;  // every later point would fail the same way: start no more
+        }
       }
       if (!it->stopped) ++counts.done;
       it = running.erase(it);
@@ -343,6 +407,10 @@ bool run_local(const std::vector<Job>& jobs, const PointRunner& runner, int para
     if (!reaped) wakeup.wait(0.2);
   }
   if (progress != nullptr) progress->finish();
+  if (!no_room.empty()) {
+    throw std::runtime_error(no_room + "; the sweep stopped (the finished points are kept: rerun the "
+                                       "same command once the folder can be written)");
+  }
   return !stopping;
 }
 
@@ -424,16 +492,81 @@ bool job_active(const std::string& job, const fs::path& scratch, int& running) {
   return any;
 }
 
+// Why array task `index` of `job` ended without its marker: sacct's state (TIMEOUT,
+// OUT_OF_MEMORY, NODE_FAIL, ...) and exit code where the cluster keeps accounting, else
+// scontrol's JobState, Reason and ExitCode while the controller still knows the job;
+// empty when neither says.
+std::string task_failure_reason(const std::string& job, int index, const fs::path& scratch) {
+  const std::string task = fmt::format("{}_{}", job, index);
+  std::string out, err;
+  if (run_command({"sacct", "-n", "-X", "-P", "-j", task, "-o", "State,ExitCode"}, scratch, out, err) == 0) {
+    std::istringstream lines(out);
+    std::string line, last;
+    while (std::getline(lines, line)) {
+      if (!trim(line).empty()) last = trim(line);  // the latest attempt (a requeue adds one)
+    }
+    const std::size_t bar = last.find('|');
+    if (bar != std::string::npos) {
+      return fmt::format("Slurm state {} (exit {}; sacct)", last.substr(0, bar), last.substr(bar + 1));
+    }
+  }
+  if (run_command({"scontrol", "-o", "show", "job", task}, scratch, out, err) != 0) return "";
+  const auto field = [&](const std::string& key) {
+    const std::size_t at = out.find(" " + key + "=");
+    if (at == std::string::npos) return std::string();
+    const std::size_t b = at + key.size() + 2;
+    return out.substr(b, out.find_first_of(" \n", b) - b);
+  };
+  const std::string state = field("JobState");
+  if (state.empty()) return "";
+  const std::string reason = field("Reason");
+  return fmt::format("Slurm state {}{} (exit {}; scontrol, no accounting)", state,
+                     reason.empty() || reason == "None" ? "" : ", reason " + reason, field("ExitCode"));
+}
+
 fs::path done_marker(const fs::path& submission, int index) {
   return submission / fmt::format("task-{}.done", index);
 }
 
+// A controller that died (kill -9, a lost login session) leaves its job array running: the
+// rerun waits for the jobs of earlier submissions that squeue still lists, so that their
+// points finish once, then runs only what they left. False when stopped meanwhile.
+bool wait_for_earlier_jobs(const Layout& layout, const SlurmRequest& request) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(layout.dir() / "slurm", ec)) {
+    std::ifstream ids(e.path() / "jobs.txt");
+    for (std::string id, spec; ids >> id >> spec;) {
+      int running = 0;
+      bool told = false;
+      while (job_active(id, e.path() / "squeue", running)) {
+        if (!told) {
+          std::fprintf(stderr, "rbsim sweep: waiting for Slurm job %s of an earlier run (%s) to end\n",
+                       id.c_str(), e.path().c_str());
+          told = true;
+        }
+        for (int t = 0; t < 10; ++t) {
+          if (g_signals.load() > 0) return false;
+          std::this_thread::sleep_for(std::chrono::duration<double>(request.poll_seconds / 10));
+        }
+      }
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
-bool run_slurm(const Layout& layout, const std::vector<Job>& jobs, const PointRunner& runner,
+bool run_slurm(const Layout& layout, const std::vector<Job>& planned, const PointRunner& runner,
                const SlurmRequest& request, ProgressLine* progress, std::string& message) {
-  if (jobs.empty()) return true;
+  if (planned.empty()) return true;
   fs::create_directories(layout.dir() / "slurm");
+  if (!wait_for_earlier_jobs(layout, request)) return false;
+  remove_dead_temporaries(layout);
+  std::vector<Job> jobs;
+  for (const Job& j : planned) {
+    if (!finished(j.out)) jobs.push_back(j);
+  }
+  if (jobs.empty()) return true;
   int n = 1;
   while (fs::exists(layout.dir() / "slurm" / std::to_string(n))) ++n;
   const fs::path submission = layout.dir() / "slurm" / std::to_string(n);
@@ -521,10 +654,12 @@ bool run_slurm(const Layout& layout, const std::vector<Job>& jobs, const PointRu
   }
   if (progress != nullptr) progress->finish();
   for (const int i : pending) {
+    const std::string reason = task_failure_reason(submitted.back(), i, submission / "sacct");
     for (std::size_t p = static_cast<std::size_t>(i); p < jobs.size(); p += static_cast<std::size_t>(tasks)) {
       const Job& j = jobs[p];
       if (!finished(j.out) && !fs::exists(j.failed)) {
-        write_failure(j, fmt::format("Slurm task {} ended before this point finished, twice (log: {})", i,
+        write_failure(j, fmt::format("Slurm task {} ended before this point finished, twice{} (log: {})", i,
+                                     reason.empty() ? "" : ": " + reason,
                                      (submission / fmt::format("task-{}.out", i)).string()));
       }
     }

@@ -121,6 +121,18 @@ void write_plan(const Layout& layout, const SweepPlan& plan, const SweepFile& sw
   write_if_changed(layout.manifest(), manifest_json(plan, sweep).dump(1) + "\n");
 }
 
+void remove_dead_temporaries(const Layout& layout) {
+  for (const char* sub : {"points", "reference", "configs", "failed"}) {
+    std::error_code ec;
+    for (fs::directory_iterator it(layout.dir() / sub, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string name = it->path().filename().string();
+      if (name.find(".tmp-") == std::string::npos && name.find(".old-") == std::string::npos) continue;
+      std::error_code ignored;
+      fs::remove_all(it->path(), ignored);
+    }
+  }
+}
+
 std::vector<std::pair<const PlannedPoint*, Job>> runnable(const Layout& layout, const SweepPlan& plan) {
   std::vector<std::pair<const PlannedPoint*, Job>> jobs;
   if (!plan.reference_id.empty()) {

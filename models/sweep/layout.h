@@ -51,6 +51,13 @@ SweepPlan read_manifest(const fs::path& path);
 // that already hold the same text are left alone).
 void write_plan(const Layout& layout, const SweepPlan& plan, const SweepFile& sweep);
 
+// Removes what a killed sweep left half-written in the point, reference, config and
+// failure folders (`NAME.tmp-PID-*`, `NAME.old-PID-*` of the atomic outputs). Only the
+// holder of the folder's lock may call it, and only while no point of its own runs: every
+// temporary there is then a dead writer's (a killed sweep's points die with it), even
+// while that writer is still an unreaped zombie, which the outputs' own clean-up keeps.
+void remove_dead_temporaries(const Layout& layout);
+
 // The runnable points (no error) in run order: the reference first, then the rest.
 std::vector<std::pair<const PlannedPoint*, Job>> runnable(const Layout& layout, const SweepPlan& plan);
 

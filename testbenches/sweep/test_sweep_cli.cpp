@@ -187,7 +187,7 @@ TEST_F(SweepCli, FailingPointsAreRecordedAndTheRestFinish) {
   EXPECT_EQ(csv.rows[1].at("status"), "failed");
   EXPECT_NE(csv.rows[1].at("error").find("int_bits + arith.frac_bits"), std::string::npos) << csv.rows[1].at("error");
   EXPECT_EQ(csv.rows[2].at("status"), "failed");
-  EXPECT_NE(csv.rows[2].at("error").find("timeout"), std::string::npos) << csv.rows[2].at("error");
+  EXPECT_NE(csv.rows[2].at("error").find("timed out after 2 s"), std::string::npos) << csv.rows[2].at("error");
   EXPECT_EQ(csv.rows[2].at("cycles"), "");
   EXPECT_EQ(csv.rows[3].at("status"), "ok");
   EXPECT_NE(r.out.find("4 points: 2 ok, 2 failed, 0 not run"), std::string::npos) << r.out;
@@ -363,3 +363,167 @@ TEST_F(SweepCli, CollectRebuildsTheSameTablesAndCheckAtAddsLtError) {
 }
 
 }  // namespace
+
+// ---- Faults (docs/reliability.md, "Sweeps: faults tried and what survived") ----
+
+// results.csv without the wall-time column (the only one that differs between runs).
+std::vector<std::map<std::string, std::string>> rows_without_wall(const Csv& csv) {
+  std::vector<std::map<std::string, std::string>> rows = csv.rows;
+  for (auto& row : rows) row.erase("wall_s");
+  return rows;
+}
+
+// Starts `rbsim sweep ARGS` from dir and SIGKILLs it once `points` holds `finished`
+// finished points (0: after `delay_ms`); returns when it is reaped. Its points die with it
+// (PR_SET_PDEATHSIG).
+void sweep_and_kill(const fs::path& dir, const std::vector<std::string>& args, const fs::path& points,
+                    int finished, int delay_ms = 0) {
+  std::vector<std::string> all = {"sweep"};
+  all.insert(all.end(), args.begin(), args.end());
+  const pid_t pid = rbsim::cli_test::start_rbsim(dir, all);
+  if (finished == 0) std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+  for (int i = 0; i < 3000 && finished > 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    std::error_code ec;
+    int seen = 0;
+    for (const auto& e : fs::directory_iterator(points, ec)) seen += fs::exists(e.path() / "report.json") ? 1 : 0;
+    if (seen >= finished) break;
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+}
+
+TEST_F(SweepCli, KillNineThenTheSameCommandKeepsTheFinishedPointsAndGivesTheUninterruptedTables) {
+  write("s.yaml", head(false) + "grid: {intersect.max_depth: [3, 4, 5, 6, 7, 8]}\n");
+  const CommandResult whole = sweep("s.yaml --out whole --jobs 2 --no-html --no-progress");
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  const std::vector<std::string> args = {"s.yaml", "--out", "sw", "--jobs", "2", "--no-html", "--no-progress"};
+  // Killed after the first point finished, then during the rerun's start, then again.
+  sweep_and_kill(dir_, args, dir_ / "sw" / "points", 1);
+  ASSERT_TRUE(fs::exists(dir_ / "sw" / "sweep.lock")) << "a killed sweep leaves its lock";
+  const auto first = report_times("sw");
+  ASSERT_GE(first.size(), 1u);
+  sweep_and_kill(dir_, args, dir_ / "sw" / "points", 0, 30);
+  sweep_and_kill(dir_, args, dir_ / "sw" / "points", static_cast<int>(first.size()) + 1);
+
+  const CommandResult r = sweep("s.yaml --out sw --jobs 2 --no-html --no-progress");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("taking over a stale lock"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "sw" / "sweep.lock"));
+  const Csv a = read_csv(dir_ / "whole" / "results.csv"), b = read_csv(dir_ / "sw" / "results.csv");
+  EXPECT_EQ(a.header, b.header);
+  ASSERT_EQ(b.rows.size(), 6u);  // none lost, none twice
+  EXPECT_EQ(rows_without_wall(a), rows_without_wall(b));
+  for (const auto& [id, time] : first) {
+    EXPECT_EQ(report_times("sw").at(id), time) << "point " << id << " finished before the kill and ran again";
+  }
+  // No half-written folder is left beside the points.
+  std::size_t folders = 0;
+  for (const auto& e : fs::directory_iterator(dir_ / "sw" / "points")) {
+    ++folders;
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+  }
+  EXPECT_EQ(folders, 6u);
+}
+
+TEST_F(SweepCli, ASecondSweepIntoTheSameFolderIsRefusedWhileTheFirstRuns) {
+  // One slow point (320x240 through at: many seconds) keeps the first sweep running.
+  write("s.yaml", "run: " + kQuick + "\nset: {intersect.max_depth: 12, render.model: at}\n" +
+                      "points:\n  - {camera.width: 320, camera.height: 240}\n");
+  const pid_t pid = rbsim::cli_test::start_rbsim(dir_, {"sweep", "s.yaml", "--out", "sw", "--no-html", "--no-progress"});
+  for (int i = 0; i < 1000 && !fs::exists(dir_ / "sw" / "sweep.json"); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(fs::exists(dir_ / "sw" / "sweep.lock"));
+  const std::string lock = slurp(dir_ / "sw" / "sweep.lock");
+  EXPECT_NE(lock.find("pid " + std::to_string(pid) + "\n"), std::string::npos) << lock;
+  const CommandResult second = sweep("s.yaml --out sw --no-html --no-progress");
+  EXPECT_EQ(second.code, 1) << second.err;
+  EXPECT_NE(second.err.find("rbsim: error: " + (dir_ / "sw").string() +
+                            ": another rbsim sweep is writing into this folder (pid " + std::to_string(pid)),
+            std::string::npos)
+      << second.err;
+  // A dry run writes nothing and needs no lock.
+  EXPECT_EQ(sweep("s.yaml --out sw --dry-run").code, 0);
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 130);
+  EXPECT_FALSE(fs::exists(dir_ / "sw" / "sweep.lock")) << "a stopped sweep removes its lock";
+}
+
+// A tmpfs mounted for one test (root only), unmounted at the end.
+class Tmpfs {
+ public:
+  Tmpfs(const fs::path& at, const std::string& size) : at_(at) {
+    fs::create_directories(at);
+    mounted_ = geteuid() == 0 &&
+               std::system(("mount -t tmpfs -o size=" + size + " tmpfs '" + at.string() + "' 2>/dev/null").c_str()) == 0;
+  }
+  ~Tmpfs() {
+    for (auto it = binds_.rbegin(); it != binds_.rend(); ++it) std::system(("umount '" + it->string() + "'").c_str());
+    if (mounted_) std::system(("umount '" + at_.string() + "'").c_str());
+  }
+  Tmpfs(const Tmpfs&) = delete;
+  Tmpfs& operator=(const Tmpfs&) = delete;
+  bool mounted() const { return mounted_; }
+  // Makes `folder` (inside) read-only through a read-only bind mount of itself.
+  bool make_read_only(const fs::path& folder) {
+    const std::string f = "'" + folder.string() + "'";
+    if (std::system(("mount --bind " + f + " " + f).c_str()) != 0) return false;
+    binds_.push_back(folder);
+    return std::system(("mount -o remount,ro,bind " + f).c_str()) == 0;
+  }
+
+ private:
+  fs::path at_;
+  bool mounted_ = false;
+  std::vector<fs::path> binds_;
+};
+
+// Every folder under points/ is a whole, finished run (report.json without "partial",
+// frame.exr); returns how many.
+int expect_only_finished_points(const fs::path& points) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(points)) {
+    if (e.path().filename().string().find(".tmp-") != std::string::npos) continue;  // never renamed in place
+    const nlohmann::json j = nlohmann::json::parse(slurp(e.path() / "report.json"));
+    EXPECT_FALSE(j.value("partial", false)) << e.path();
+    EXPECT_TRUE(fs::exists(e.path() / "frame.exr")) << e.path();
+    ++n;
+  }
+  return n;
+}
+
+TEST_F(SweepCli, AFullDiskStopsTheSweepWithAClearErrorAndKeepsTheFinishedPoints) {
+  Tmpfs disk(dir_ / "disk", "200k");  // the plan and 1-2 points of 16x12 (about 66 kB each)
+  if (!disk.mounted()) GTEST_SKIP() << "needs root and mount -t tmpfs to provoke a full disk";
+  write("s.yaml", head(false) + "grid: {intersect.max_depth: [3, 4, 5, 6, 7, 8]}\n");
+  const CommandResult r = sweep("s.yaml --out disk/sw --jobs 1 --no-html --no-progress");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("rbsim: error: " + (dir_ / "disk" / "sw").string() + "/"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the sweep stopped"), std::string::npos) << r.err;
+  EXPECT_GE(expect_only_finished_points(dir_ / "disk" / "sw" / "points"), 1);
+  EXPECT_FALSE(fs::exists(dir_ / "disk" / "sw" / "sweep.lock"));
+}
+
+TEST_F(SweepCli, AReadOnlyFolderMidSweepIsAClearErrorAndKeepsTheFinishedPoints) {
+  // Root writes through chmod, so the points folder is made read-only by a bind mount.
+  Tmpfs disk(dir_ / "disk", "8m");
+  if (!disk.mounted()) GTEST_SKIP() << "needs root and mount -t tmpfs / mount --bind to provoke a read-only folder";
+  write("s.yaml", head(false) + "grid: {intersect.max_depth: [3, 4]}\n");
+  ASSERT_EQ(sweep("s.yaml --out disk/sw --jobs 1 --no-html --no-progress").code, 0);
+  const auto before = report_times("disk/sw");
+  if (!disk.make_read_only(dir_ / "disk" / "sw" / "points")) GTEST_SKIP() << "mount -o remount,ro,bind refused";
+  write("s.yaml", head(false) + "grid: {intersect.max_depth: [3, 4, 5, 6]}\n");
+  const CommandResult r = sweep("s.yaml --out disk/sw --jobs 1 --no-html --no-progress");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("rbsim: error: " + (dir_ / "disk" / "sw" / "points").string() + "/"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("Read-only file system"), std::string::npos) << r.err;
+  EXPECT_EQ(report_times("disk/sw"), before);
+  EXPECT_EQ(expect_only_finished_points(dir_ / "disk" / "sw" / "points"), 2);
+  EXPECT_FALSE(fs::exists(dir_ / "disk" / "sw" / "sweep.lock"));
+}
