@@ -492,36 +492,17 @@ bool job_active(const std::string& job, const fs::path& scratch, int& running) {
   return any;
 }
 
-// Why array task `index` of `job` ended without its marker: sacct's state (TIMEOUT,
-// OUT_OF_MEMORY, NODE_FAIL, ...) and exit code where the cluster keeps accounting, else
-// scontrol's JobState, Reason and ExitCode while the controller still knows the job;
-// empty when neither says.
+// Why array task `index` of `job` ended without its marker: sacct where the cluster keeps
+// accounting, else scontrol while the controller still knows the job; empty when neither says.
 std::string task_failure_reason(const std::string& job, int index, const fs::path& scratch) {
   const std::string task = fmt::format("{}_{}", job, index);
   std::string out, err;
   if (run_command({"sacct", "-n", "-X", "-P", "-j", task, "-o", "State,ExitCode"}, scratch, out, err) == 0) {
-    std::istringstream lines(out);
-    std::string line, last;
-    while (std::getline(lines, line)) {
-      if (!trim(line).empty()) last = trim(line);  // the latest attempt (a requeue adds one)
-    }
-    const std::size_t bar = last.find('|');
-    if (bar != std::string::npos) {
-      return fmt::format("Slurm state {} (exit {}; sacct)", last.substr(0, bar), last.substr(bar + 1));
-    }
+    const std::string reason = reason_from_sacct(out);
+    if (!reason.empty()) return reason;
   }
   if (run_command({"scontrol", "-o", "show", "job", task}, scratch, out, err) != 0) return "";
-  const auto field = [&](const std::string& key) {
-    const std::size_t at = out.find(" " + key + "=");
-    if (at == std::string::npos) return std::string();
-    const std::size_t b = at + key.size() + 2;
-    return out.substr(b, out.find_first_of(" \n", b) - b);
-  };
-  const std::string state = field("JobState");
-  if (state.empty()) return "";
-  const std::string reason = field("Reason");
-  return fmt::format("Slurm state {}{} (exit {}; scontrol, no accounting)", state,
-                     reason.empty() || reason == "None" ? "" : ", reason " + reason, field("ExitCode"));
+  return reason_from_scontrol(out);
 }
 
 fs::path done_marker(const fs::path& submission, int index) {
@@ -555,6 +536,32 @@ bool wait_for_earlier_jobs(const Layout& layout, const SlurmRequest& request) {
 }
 
 }  // namespace
+
+std::string reason_from_sacct(const std::string& out) {
+  std::istringstream lines(out);
+  std::string line, last;
+  while (std::getline(lines, line)) {
+    if (!trim(line).empty()) last = trim(line);  // the latest attempt (a requeue adds one)
+  }
+  const std::size_t bar = last.find('|');
+  if (bar == std::string::npos) return "";
+  return fmt::format("Slurm state {} (exit {}; sacct)", last.substr(0, bar), last.substr(bar + 1));
+}
+
+std::string reason_from_scontrol(const std::string& out) {
+  const std::string text = " " + out;  // every KEY=value then follows a space
+  const auto field = [&](const std::string& key) {
+    const std::size_t at = text.find(" " + key + "=");
+    if (at == std::string::npos) return std::string();
+    const std::size_t b = at + key.size() + 2;
+    return text.substr(b, text.find_first_of(" \n", b) - b);
+  };
+  const std::string state = field("JobState");
+  if (state.empty()) return "";
+  const std::string reason = field("Reason");
+  return fmt::format("Slurm state {}{} (exit {}; scontrol, no accounting)", state,
+                     reason.empty() || reason == "None" ? "" : ", reason " + reason, field("ExitCode"));
+}
 
 bool run_slurm(const Layout& layout, const std::vector<Job>& planned, const PointRunner& runner,
                const SlurmRequest& request, ProgressLine* progress, std::string& message) {

@@ -67,6 +67,13 @@ struct SlurmRequest {
 bool run_slurm(const Layout& layout, const std::vector<Job>& jobs, const PointRunner& runner,
                const SlurmRequest& request, ProgressLine* progress, std::string& message);
 
+// The failure reason of a Slurm task for the results' error column, from
+// `sacct -n -X -P -o State,ExitCode` ("Slurm state TIMEOUT (exit 0:0; sacct)", the last
+// attempt) or `scontrol -o show job` (JobState, Reason, ExitCode); empty when the text
+// has none.
+std::string reason_from_sacct(const std::string& out);
+std::string reason_from_scontrol(const std::string& out);
+
 // The body of one array task: runs the points listed on line `index` of
 // SUBMISSION/tasks.txt, then writes SUBMISSION/task-<index>.done. Returns the exit code.
 // RBSIM_SWEEP_TASK_FAULT=FILE (the Slurm test): the first task that creates FILE ends at

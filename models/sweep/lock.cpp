@@ -113,7 +113,7 @@ SweepLock::SweepLock(const fs::path& dir) : path_(dir / kLockFile) {
     // Stale: its owner is gone. Remove it only if it still names that owner, then retry once.
     const std::string stale = slurp(path_);
     std::cerr << fmt::format("rbsim sweep: note: {}: taking over a stale lock of pid {} on host {} "
-                             "(no such process: a sweep that was killed)\n",
+                             "(its process is gone: a sweep that was killed)\n",
                              path_.string(), owner.pid, owner.host);
     if (slurp(path_) == stale) ::unlink(path_.c_str());
   }

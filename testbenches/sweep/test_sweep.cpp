@@ -1,7 +1,12 @@
 // The sweep library in process: grid expansion order, explicit and random points, inline
 // run configs keeping the sweep file's line numbers, point ids (same settings, same id),
-// invalid combinations recorded rather than fatal, the Pareto front and CSV quoting.
+// invalid combinations recorded rather than fatal, the Pareto front and CSV quoting; the
+// sweep folder's lock (refused while its owner lives, taken over when it is gone) and the
+// Slurm failure reasons read from sacct and scontrol.
 #include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <string>
@@ -12,7 +17,9 @@
 #include <nlohmann/json.hpp>
 
 #include "scene/input_error.h"
+#include "sweep/executor.h"
 #include "sweep/layout.h"
+#include "sweep/lock.h"
 #include "sweep/plan.h"
 #include "sweep/results.h"
 #include "sweep/sweep_file.h"
@@ -224,6 +231,74 @@ TEST(SweepResults, CsvQuotesOnlyCellsThatNeedIt) {
   t.header = {"point", "error"};
   t.rows = {{"a", "x: 1, y"}, {"b", "say \"no\""}, {"c", ""}};
   EXPECT_EQ(csv_text(t), "point,error\na,\"x: 1, y\"\nb,\"say \"\"no\"\"\"\nc,\n");
+}
+
+namespace fs = std::filesystem;
+
+struct LockFolder : ::testing::Test {
+  fs::path dir = fs::path(RBSIM_BINARY_DIR) / ("lock-test-" + std::to_string(::getpid()));
+  void SetUp() override { fs::create_directories(dir); }
+  void TearDown() override { fs::remove_all(dir); }
+  void write_lock(long pid, const std::string& host) const {
+    std::ofstream(dir / kLockFile) << "pid " << pid << "\nhost " << host << "\nstart 1\n";
+  }
+  std::string error_taking() const {
+    try {
+      SweepLock lock(dir);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "";
+  }
+  std::string host() const {
+    char buf[256] = {};
+    ::gethostname(buf, sizeof(buf) - 1);
+    return buf;
+  }
+};
+
+TEST_F(LockFolder, HeldWhileTheSweepRunsAndRemovedAfter) {
+  {
+    const SweepLock lock(dir);
+    std::ifstream in(dir / kLockFile);
+    std::string key;
+    long pid = 0;
+    in >> key >> pid;
+    EXPECT_EQ(pid, ::getpid());
+    const std::string e = error_taking();  // a live owner (this process)
+    EXPECT_NE(e.find("another rbsim sweep is writing into this folder (pid " + std::to_string(::getpid())),
+              std::string::npos)
+        << e;
+  }
+  EXPECT_FALSE(fs::exists(dir / kLockFile));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 0);  // no temporaries
+}
+
+TEST_F(LockFolder, ADeadOwnersLockIsTakenOverAnotherHostsIsNot) {
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ::waitpid(child, nullptr, 0);  // a pid that no process has now
+  write_lock(child, host());
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(error_taking(), "");
+  EXPECT_NE(testing::internal::GetCapturedStderr().find("taking over a stale lock of pid " + std::to_string(child)),
+            std::string::npos);
+  write_lock(child, "some-other-host");  // its pid cannot be checked from here
+  EXPECT_NE(error_taking().find("on host some-other-host"), std::string::npos);
+  write_lock(::getppid(), host());  // alive, but started at another time than the lock says
+  EXPECT_EQ(error_taking(), "") << "a reused pid is not the owner";
+}
+
+TEST(SlurmExecutor, FailureReasonsFromSacctAndScontrol) {
+  EXPECT_EQ(reason_from_sacct("TIMEOUT|0:0\n"), "Slurm state TIMEOUT (exit 0:0; sacct)");
+  EXPECT_EQ(reason_from_sacct("NODE_FAIL|0:0\nOUT_OF_MEMORY|0:125\n"), "Slurm state OUT_OF_MEMORY (exit 0:125; sacct)");
+  EXPECT_EQ(reason_from_sacct(""), "");
+  EXPECT_EQ(reason_from_scontrol("JobId=7 ArrayJobId=6 ArrayTaskId=1 JobName=rbsim-sweep JobState=FAILED "
+                                 "Reason=NonZeroExitCode Dependency=(null) DerivedExitCode=0:0 ExitCode=1:0 Nice=0\n"),
+            "Slurm state FAILED, reason NonZeroExitCode (exit 1:0; scontrol, no accounting)");
+  EXPECT_EQ(reason_from_scontrol("JobId=7 JobState=TIMEOUT Reason=TimeLimit ExitCode=0:15"),
+            "Slurm state TIMEOUT, reason TimeLimit (exit 0:15; scontrol, no accounting)");
+  EXPECT_EQ(reason_from_scontrol("slurm_load_jobs error: Invalid job id specified\n"), "");
 }
 
 }  // namespace
