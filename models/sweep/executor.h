@@ -45,12 +45,16 @@ void install_sweep_stop_handlers();
 
 // Runs `jobs` with at most `parallel` at once (each in its own process group, so a
 // terminal's Ctrl-C reaches the sweep, which stops its points: they write partial frames,
-// which count as not run). A point that fails writes job.failed. Returns false when stopped
-// before every job ran.
+// which count as not run; they also die with the sweep, PR_SET_PDEATHSIG). A point that
+// fails writes job.failed. Returns false when stopped before every job ran. Throws
+// std::runtime_error (the point's error: the file it could not write) when a point fails
+// with "No space left on device" or "Read-only file system", after the running points
+// ended, and starts no further point; the running points are killed on any exception.
 bool run_local(const std::vector<Job>& jobs, const PointRunner& runner, int parallel,
                ProgressLine* progress);
 
-// Slurm: submits `jobs` as one job array into a new DIR/slurm/<n>/ (at most `max_tasks`
+// Slurm: first waits for the jobs of earlier submissions that squeue still lists (a
+// controller that died) and drops the points they finished; then submits the rest as one job array into a new DIR/slurm/<n>/ (at most `max_tasks`
 // tasks, points dealt round robin; `parallel` > 0 adds %parallel), waits for it (squeue
 // and the tasks' completion markers), requeues the tasks that ended without finishing
 // once, and records points still unfinished as failed. submit_only returns after

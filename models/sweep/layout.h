@@ -7,6 +7,7 @@
 //   failed/<id>.txt       why a point failed (removed when it succeeds later)
 //   results.csv pareto.csv report.html   the tables and the page
 //   slurm/<n>/            one Slurm submission: job script, task list, task logs
+//   sweep.lock            while a sweep runs: its owner (sweep/lock.h)
 // A point is finished when its run folder has a report.json without "partial": true.
 #pragma once
 
