@@ -386,7 +386,10 @@ void sweep_and_kill(const fs::path& dir, const std::vector<std::string>& args, c
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
     std::error_code ec;
     int seen = 0;
-    for (const auto& e : fs::directory_iterator(points, ec)) seen += fs::exists(e.path() / "report.json") ? 1 : 0;
+    for (const auto& e : fs::directory_iterator(points, ec)) {  // in place: renamed from its .tmp- folder
+      const bool in_place = e.path().filename().string().find(".tmp-") == std::string::npos;
+      seen += in_place && fs::exists(e.path() / "report.json") ? 1 : 0;
+    }
     if (seen >= finished) break;
   }
   kill(pid, SIGKILL);
@@ -402,7 +405,12 @@ TEST_F(SweepCli, KillNineThenTheSameCommandKeepsTheFinishedPointsAndGivesTheUnin
   // Killed after the first point finished, then during the rerun's start, then again.
   sweep_and_kill(dir_, args, dir_ / "sw" / "points", 1);
   ASSERT_TRUE(fs::exists(dir_ / "sw" / "sweep.lock")) << "a killed sweep leaves its lock";
-  const auto first = report_times("sw");
+  auto first = report_times("sw");
+  for (auto it = first.begin(); it != first.end();) {  // a folder still being written is no point yet
+    it = it->first.find(".tmp-") != std::string::npos || it->first.find(".old-") != std::string::npos
+             ? first.erase(it)
+             : std::next(it);
+  }
   ASSERT_GE(first.size(), 1u);
   sweep_and_kill(dir_, args, dir_ / "sw" / "points", 0, 30);
   sweep_and_kill(dir_, args, dir_ / "sw" / "points", static_cast<int>(first.size()) + 1);
