@@ -391,10 +391,19 @@ bool run_local(const std::vector<Job>& jobs, const PointRunner& runner, int para
       } else {
         std::string error = error_from_log(job.log);
         if (error.empty()) error = r > 0 ? describe_exit(status) : "lost the point's process";
-        write_failure(job, fmt::format("{} (log: {})", error, job.log.string()));
+        const auto is_no_room = [](const std::string& text) {
+          return text.find(std::strerror(ENOSPC)) != std::string::npos ||
+                 text.find(std::strerror(EROFS)) != std::string::npos;
+        };
+        try {
+          write_failure(job, fmt::format("{} (log: {})", error, job.log.string()));
+        } catch (const std::exception& e) {
+          // The full disk met the point's failure record itself: the same stop.
+          if (!is_no_room(e.what())) throw;
+          if (no_room.empty()) no_room = e.what();
+        }
         ++counts.failed;
-        if (no_room.empty() && (error.find(std::strerror(ENOSPC)) != std::string::npos ||
-                                error.find(std::strerror(EROFS)) != std::string::npos)) {
+        if (no_room.empty() && is_no_room(error)) {
           no_room = error;  // every later point would fail the same way: start no more
         }
       }

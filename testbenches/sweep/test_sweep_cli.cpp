@@ -497,7 +497,7 @@ int expect_only_finished_points(const fs::path& points) {
   for (const auto& e : fs::directory_iterator(points)) {
     if (e.path().filename().string().find(".tmp-") != std::string::npos) continue;  // never renamed in place
     const nlohmann::json j = nlohmann::json::parse(slurp(e.path() / "report.json"));
-    EXPECT_FALSE(j.value("partial", false)) << e.path();
+    EXPECT_FALSE(j.contains("partial") && j.at("partial") == true) << e.path();
     EXPECT_TRUE(fs::exists(e.path() / "frame.exr")) << e.path();
     ++n;
   }
@@ -512,6 +512,8 @@ TEST_F(SweepCli, AFullDiskStopsTheSweepWithAClearErrorAndKeepsTheFinishedPoints)
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find("rbsim: error: " + (dir_ / "disk" / "sw").string() + "/"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+  // Which write meets the full disk depends on timing (a point's frame, or the sweep's own
+  // record of that point under failed/, as in the asan build): the same stop either way.
   EXPECT_NE(r.err.find("the sweep stopped"), std::string::npos) << r.err;
   EXPECT_GE(expect_only_finished_points(dir_ / "disk" / "sw" / "points"), 1);
   EXPECT_FALSE(fs::exists(dir_ / "disk" / "sw" / "sweep.lock"));
