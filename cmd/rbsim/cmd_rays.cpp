@@ -131,11 +131,9 @@ int run_rays(const RaysOptions& o) {
     const bool chip = o.model != "golden";
     if (!o.stats.empty() && !chip)
       throw InputError("--stats " + o.stats, "statistics come from the chip: use --model lt or at");
-    // The settings the engine sees: the model is --model's.
+    // The settings the engine sees: the model is --model's (render.model's own names).
     Settings engine_settings = settings;
-    engine_settings.render.model = o.model == "golden" ? RenderModel::golden
-                                   : o.model == "at"   ? RenderModel::at
-                                                       : RenderModel::lt;
+    registry.apply_assignment(engine_settings, "render.model=" + o.model);
     const std::string arch_spec = o.arch.empty() ? "baseline" : o.arch;
     // Every input problem is found before any output exists. Golden and chip trace the same
     // chip-sized pieces (chip_fit.h); `patch` names the input patch.

@@ -474,13 +474,7 @@ ArchParams parse_arch_params(const std::string& yaml_text, const std::string& so
 }
 
 ArchParams load_arch_params(const std::string& file) {
-  std::string text;
-  try {
-    text = read_text_file(file);
-  } catch (const InputError& e) {
-    throw ArchError(e.what());
-  }
-  return parse_arch_params(text, file);
+  return parse_arch_params(read_text_file_as<ArchError>(file), file);
 }
 
 void validate(const ArchParams& p, const std::string& source_name) {
@@ -502,13 +496,12 @@ nlohmann::json to_json(const ArchParams& p) {
   return j;
 }
 
-std::string arch_yaml(const ArchParams& params, int indent) {
+std::string arch_yaml(const ArchParams& params) {
   YAML::Emitter out;
   emit_json(out, to_json(params));
-  const std::string pad(static_cast<std::size_t>(indent), ' ');
   std::string text;
   std::istringstream lines(out.c_str());
-  for (std::string line; std::getline(lines, line);) text += pad + line + "\n";
+  for (std::string line; std::getline(lines, line);) text += line + "\n";  // each line ended
   return text;
 }
 

@@ -156,9 +156,9 @@ void validate(const ArchParams& params, const std::string& source_name);
 
 // The fully resolved configuration, written next to the statistics of every run.
 nlohmann::json to_json(const ArchParams& params);
-// The same as YAML that parse_arch_params reads back to the same params (config.resolved.yaml's
-// `arch:` section, indented by `indent` spaces).
-std::string arch_yaml(const ArchParams& params, int indent = 0);
+// The same as YAML that parse_arch_params reads back to the same params (config.resolved.yaml
+// comments it as the resolved architecture).
+std::string arch_yaml(const ArchParams& params);
 
 // One key of the architecture, from the key table that the parser, to_json and the
 // listings share (arch_params.cpp): each key is declared once.

@@ -114,13 +114,7 @@ TechParams load_tech(const std::string& spec) {
     for (const auto& [n, text] : builtin_tech_configs()) names += (names.empty() ? "" : ", ") + n;
     throw ArchError(spec + ": unknown technology (built in: " + names + "; or a tech YAML file)");
   }
-  std::string text;
-  try {
-    text = read_text_file(spec);
-  } catch (const InputError& e) {
-    throw ArchError(e.what());
-  }
-  return parse_tech_once(text, spec);
+  return parse_tech_once(read_text_file_as<ArchError>(spec), spec);
 }
 
 }  // namespace rbsim::tlm

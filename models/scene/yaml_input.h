@@ -47,6 +47,16 @@ YAML::Node load_yaml_as(const std::string& text, const std::string& source) {
   }
 }
 
+// read_text_file (input_error.h) for such a parser: its InputError rethrown as an `Error`.
+template <class Error>
+std::string read_text_file_as(const std::string& path) {
+  try {
+    return read_text_file(path);
+  } catch (const InputError& e) {
+    throw Error(e.what());
+  }
+}
+
 // InputError::at's "FILE:LINE: problem" at a node, thrown as a parser's own error type.
 template <class Error>
 [[noreturn]] void fail_at_as(const std::string& source, const YAML::Node& node,
