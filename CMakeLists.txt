@@ -13,6 +13,8 @@ endif()
 option(RBSIM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(RBSIM_BUILD_TESTS "Build the testbenches" ON)
 option(RBSIM_BUILD_BENCH "Build the Google Benchmark binaries" ON)
+# The numerical stress suite (label stress); the asan preset runs only unit, cli and bad_input.
+option(RBSIM_BUILD_STRESS "Build the numerical stress suite (testbenches/stress)" ON)
 # The `fuzz` preset: the parsers and the golden kernels with libFuzzer (clang), no SystemC.
 option(RBSIM_FUZZ "Build only the libFuzzer targets of fuzz/" OFF)
 if(RBSIM_FUZZ)
