@@ -28,7 +28,7 @@ namespace {
 
 // Bump when the entry's layout or load_brep's output changes without a new build id
 // (the build id covers every other change once it is the CMake one: see cad_cache_build_id).
-constexpr int kCacheSchema = 1;
+constexpr int kCacheSchema = 2;  // 2: trims mapped without NurbsConvert
 constexpr char kMagic[8] = {'R', 'B', 'S', 'I', 'M', 'C', 'A', 'D'};
 constexpr const char* kEntrySuffix = ".rbcad";
 constexpr const char* kNoCacheEnv = "RBSIM_NO_CACHE";

@@ -2,6 +2,7 @@
 // compare against OCCT's own classifier and ray intersector). Only with RBSIM_WITH_OCCT.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include <TopoDS_Face.hxx>
@@ -22,11 +23,11 @@ TopoDS_Shape read_brep_shape(const std::string& path, std::string& name, int& un
                              std::string* untransferred_types = nullptr,
                              bool* named_by_stem = nullptr);
 
-// One face as load_brep converts it. `nurbs` is the face after BRepBuilderAPI_NurbsConvert
-// (its (u, v) are the patch's, except that a reversed face's patch has u' = u_sum - u);
-// throws Standard_Failure or GeometryError when the face cannot be converted.
+// One face as load_brep converts it: its surface as OCCT's BRepBuilderAPI_NurbsConvert
+// would make it (the same B-spline), its trims in that B-spline's (u, v), except that a
+// reversed face's patch has u' = u_sum - u. Throws Standard_Failure or GeometryError when
+// the face cannot be converted.
 struct ConvertedFace {
-  TopoDS_Face nurbs;
   bool reversed = false;
   double u_sum = 0.0;
   RationalPatch patch;
@@ -34,5 +35,10 @@ struct ConvertedFace {
   int missing_curves = 0;  // trim edges without a curve on the face (skipped)
 };
 ConvertedFace convert_face(const TopoDS_Face& face);
+// convert_face's two ways: without NurbsConvert where the face's surface type allows and
+// every trim point checks out on both surfaces (nothing returned otherwise), and by
+// BRepBuilderAPI_NurbsConvert (docs/cad.md, "What a cold read costs").
+std::optional<ConvertedFace> convert_face_directly(const TopoDS_Face& face);
+ConvertedFace convert_face_by_nurbs_convert(const TopoDS_Face& face);
 
 }  // namespace rbsim

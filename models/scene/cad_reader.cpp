@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
+#include <functional>
 #include <map>
+#include <optional>
 #include <set>
 #include <utility>
 #include <vector>
@@ -20,11 +23,14 @@
 #include <BRepAdaptor_Surface.hxx>
 #include <BRepBuilderAPI_NurbsConvert.hxx>
 #include <BRepTools.hxx>
+#include <BRepTools_NurbsConvertModification.hxx>
 #include <BRep_Tool.hxx>
 #include <GCPnts_QuasiUniformDeflection.hxx>
 #include <Geom2dAdaptor_Curve.hxx>
+#include <GeomAdaptor_Surface.hxx>
 #include <GeomConvert.hxx>
 #include <Geom_BSplineSurface.hxx>
+#include <Geom_BezierSurface.hxx>
 #include <IFSelect_ReturnStatus.hxx>
 #include <IFSelect_WorkLibrary.hxx>
 #include <IGESControl_Reader.hxx>
@@ -148,8 +154,13 @@ RationalPatch patch_of(const Geom_BSplineSurface& s) {
 
 // The face's trim chains in the (u, v) of `s` (after SetNotPeriodic and a u reversal).
 // Periodic surfaces: a curve lying a period away from the domain is shifted into it.
+// `map` (when given) takes each shifted point from the face's own (u, v) to those of `s`
+// and says whether it could (convert_face_directly); the trim is then empty and
+// `mapped` false when one point could not.
 Trim trim_of(const TopoDS_Face& face, const Geom_BSplineSurface& s, bool reversed,
-             double u_period, double v_period, int& missing_curves) {
+             double u_period, double v_period, int& missing_curves,
+             const std::function<bool(glm::dvec2&)>& map = nullptr, bool* mapped = nullptr,
+             double sample_fraction = 1.0) {
   Trim trim;
   double u0 = 0, u1 = 0, v0 = 0, v1 = 0;
   BRepTools::UVBounds(face, u0, u1, v0, v1);
@@ -166,7 +177,7 @@ Trim trim_of(const TopoDS_Face& face, const Geom_BSplineSurface& s, bool reverse
       continue;
     }
     Geom2dAdaptor_Curve curve(c, first, last);
-    GCPnts_QuasiUniformDeflection sampler(curve, trim.tolerance, first, last);
+    GCPnts_QuasiUniformDeflection sampler(curve, sample_fraction * trim.tolerance, first, last);
     std::vector<glm::dvec2> chain;
     if (sampler.IsDone() && sampler.NbPoints() >= 2) {
       for (int i = 1; i <= sampler.NbPoints(); ++i) {
@@ -190,12 +201,98 @@ Trim trim_of(const TopoDS_Face& face, const Geom_BSplineSurface& s, bool reverse
     }
     for (glm::dvec2& p : chain) {
       p += glm::dvec2(du, dv);
+      if (map && !map(p)) {
+        *mapped = false;
+        return Trim{};
+      }
       if (reversed) p.x = su0 + su1 - p.x;  // Geom_BSplineSurface::UReversedParameter
     }
     trim.chains.push_back(std::move(chain));
   }
+  if (mapped != nullptr) *mapped = true;
   trim.finish();
   return trim;
+}
+
+// How BRepTools_NurbsConvertModification's B-spline of a surface parameterises one of the
+// surface's own parameters: unchanged (lines, B-splines, a plane), or as a circle's angle,
+// which GeomConvert turns into rational quadratic arcs (Convert_TgtThetaOver2) with knots at
+// the arcs' end angles.
+enum class ConvertedParameter { same, arc };
+
+// The rational quadratic arcs of a parameter converted as an angle, from the B-spline's
+// distinct knots: GeomConvert makes equal arcs over the face's range, so the knot spans are
+// the arcs; but a face that spans a whole period is a segment of the full circle's periodic
+// B-spline (its equal arcs start at the circle's origin), whose end spans are parts of arcs:
+// then the arcs are the interior knots' spacing, laid from the first interior knot.
+struct Arcs {
+  std::vector<double> knots;
+  double width = 0.0;  // > 0: arcs of this width from knots[1]; 0: the knot spans
+};
+
+Arcs arcs_of(const TColStd_Array1OfReal& distinct) {
+  Arcs arcs;
+  arcs.knots.assign(distinct.begin(), distinct.end());
+  const std::vector<double>& k = arcs.knots;
+  const std::size_t n = k.size() - 1;  // spans
+  bool equal = true;
+  for (std::size_t i = 1; i < n; ++i) {
+    equal = equal && std::fabs((k[i + 1] - k[i]) - (k[1] - k[0])) <= 1e-12 * (k[n] - k[0]);
+  }
+  if (!equal && n >= 3) arcs.width = k[2] - k[1];
+  return arcs;
+}
+
+// The B-spline parameter of angle `theta` on its arc [a, b]:
+// u = a + (b - a)(1 + tan((theta - (a + b)/2)/2) / tan((b - a)/4)) / 2, the inverse of the
+// rational quadratic arc's angle (exact at a, b and the arc's middle).
+double arc_parameter(const Arcs& arcs, double theta) {
+  double a = 0.0, b = 0.0;
+  if (arcs.width > 0.0) {
+    a = arcs.knots[1] + std::floor((theta - arcs.knots[1]) / arcs.width) * arcs.width;
+    b = a + arcs.width;
+  } else {
+    const std::vector<double>& k = arcs.knots;
+    std::size_t i = 0;
+    while (i + 2 < k.size() && theta > k[i + 1]) ++i;
+    a = k[i];
+    b = k[i + 1];
+  }
+  return a + (b - a) * (1.0 + std::tan((theta - 0.5 * (a + b)) / 2.0) / std::tan((b - a) / 4.0)) /
+                 2.0;
+}
+
+// The two parameters' conversions of `surface`'s type, or nothing for a type (an offset
+// surface, a swept curve other than a line, circle or B-spline) left to NurbsConvert.
+std::optional<std::pair<ConvertedParameter, ConvertedParameter>> converted_parameters(
+    const Handle(Geom_Surface)& surface) {
+  using P = ConvertedParameter;
+  const GeomAdaptor_Surface adaptor(surface);
+  const auto curve_parameter = [](GeomAbs_CurveType t) -> std::optional<P> {
+    if (t == GeomAbs_Line || t == GeomAbs_BSplineCurve || t == GeomAbs_BezierCurve) return P::same;
+    if (t == GeomAbs_Circle) return P::arc;
+    return std::nullopt;
+  };
+  switch (adaptor.GetType()) {
+    case GeomAbs_Plane:
+    case GeomAbs_BSplineSurface:  // trimmed (Geom_RectangularTrimmedSurface): a segment
+    case GeomAbs_BezierSurface: return std::make_pair(P::same, P::same);
+    case GeomAbs_Cylinder:
+    case GeomAbs_Cone: return std::make_pair(P::arc, P::same);
+    case GeomAbs_Sphere:
+    case GeomAbs_Torus: return std::make_pair(P::arc, P::arc);
+    case GeomAbs_SurfaceOfRevolution: {
+      const auto v = curve_parameter(adaptor.BasisCurve()->GetType());
+      if (!v) return std::nullopt;
+      return std::make_pair(P::arc, *v);
+    }
+    case GeomAbs_SurfaceOfExtrusion: {
+      const auto u = curve_parameter(adaptor.BasisCurve()->GetType());
+      if (!u) return std::nullopt;
+      return std::make_pair(*u, P::same);
+    }
+    default: return std::nullopt;
+  }
 }
 
 std::string product_name(const STEPControl_Reader& reader) {
@@ -392,26 +489,117 @@ TopoDS_Shape read_brep_shape(const std::string& path, std::string& name, int& un
   return shape;
 }
 
-ConvertedFace convert_face(const TopoDS_Face& face) {
+// The B-spline of `s` as a patch, the trims given: a reversed face's u is reversed.
+void finish_face(ConvertedFace& c, Geom_BSplineSurface& s) {
+  double u0 = 0, u1 = 0, v0 = 0, v1 = 0;
+  s.Bounds(u0, u1, v0, v1);
+  c.u_sum = u0 + u1;
+  if (c.reversed) s.UReverse();
+  c.patch = patch_of(s);
+}
+
+// The period of a surface's parameter that is periodic, else 0; then made non-periodic.
+std::pair<double, double> unperiodic(Geom_BSplineSurface& s) {
+  const double u_period = s.IsUPeriodic() ? s.UPeriod() : 0.0;
+  const double v_period = s.IsVPeriodic() ? s.VPeriod() : 0.0;
+  if (s.IsUPeriodic()) s.SetUNotPeriodic();
+  if (s.IsVPeriodic()) s.SetVNotPeriodic();
+  return {u_period, v_period};
+}
+
+// The face converted without BRepBuilderAPI_NurbsConvert: its surface by the same
+// BRepTools_NurbsConvertModification::NewSurface that NurbsConvert calls (so the same
+// B-spline, bit for bit), and its trims sampled on the face's own curves and mapped to the
+// B-spline's (u, v) by the conversion's known parameterisation (converted_parameters)
+// instead of NurbsConvert's re-projection of every edge onto the new surface, which is
+// most of a cold read (docs/cad.md). Every mapped point is checked on both surfaces; the
+// face is left to NurbsConvert (nothing returned) when one lies farther apart than the
+// face's tolerance, or its type's parameterisation is not known.
+std::optional<ConvertedFace> convert_face_directly(const TopoDS_Face& face) {
+  TopLoc_Location location;
+  const Handle(Geom_Surface) original = BRep_Tool::Surface(face, location);
+  if (original.IsNull()) return std::nullopt;
+  Handle(Geom_BSplineSurface) s = Handle(Geom_BSplineSurface)::DownCast(original);
+  std::pair<ConvertedParameter, ConvertedParameter> parameters{ConvertedParameter::same,
+                                                               ConvertedParameter::same};
+  bool converted = false;
+  if (!s.IsNull()) {
+    s = Handle(Geom_BSplineSurface)::DownCast(s->Copy());
+  } else if (!Handle(Geom_BezierSurface)::DownCast(original).IsNull()) {
+    s = GeomConvert::SurfaceToBSplineSurface(original);  // its (u, v) in [0, 1] unchanged
+  } else {
+    const auto p = converted_parameters(original);
+    if (!p) return std::nullopt;
+    parameters = *p;
+    converted = true;
+    Handle(BRepTools_NurbsConvertModification) modification =
+        new BRepTools_NurbsConvertModification();
+    Handle(Geom_Surface) new_surface;
+    TopLoc_Location converted_location;
+    Standard_Real tolerance = 0.0;
+    Standard_Boolean reverse_wires = Standard_False, reverse_face = Standard_False;
+    if (!modification->NewSurface(face, new_surface, converted_location, tolerance, reverse_wires,
+                                  reverse_face) ||
+        reverse_wires || reverse_face) {
+      return std::nullopt;
+    }
+    s = Handle(Geom_BSplineSurface)::DownCast(new_surface);
+    if (s.IsNull()) return std::nullopt;
+    s = Handle(Geom_BSplineSurface)::DownCast(s->Copy());
+  }
+  // The original's periods: the face's curves are shifted into the domain by them.
+  const double u_period = original->IsUPeriodic() ? original->UPeriod() : 0.0;
+  const double v_period = original->IsVPeriodic() ? original->VPeriod() : 0.0;
+  unperiodic(*s);
+
+  ConvertedFace c;
+  c.reversed = face.Orientation() == TopAbs_REVERSED;
+  // Unconverted B-splines and Bezier patches keep the face's (u, v); anything converted is
+  // checked point by point.
+  const bool same = !converted;
+  const double tolerance = BRep_Tool::Tolerance(face);
+  TColStd_Array1OfReal u_knots(1, s->NbUKnots()), v_knots(1, s->NbVKnots());
+  s->UKnots(u_knots);
+  s->VKnots(v_knots);
+  const Arcs u_arcs = arcs_of(u_knots), v_arcs = arcs_of(v_knots);
+  const auto map = [&](glm::dvec2& p) {
+    const gp_Pnt on_face = original->Value(p.x, p.y);
+    if (parameters.first == ConvertedParameter::arc) p.x = arc_parameter(u_arcs, p.x);
+    if (parameters.second == ConvertedParameter::arc) p.y = arc_parameter(v_arcs, p.y);
+    return std::isfinite(p.x) && std::isfinite(p.y) &&
+           on_face.Distance(s->Value(p.x, p.y)) <= tolerance;
+  };
+  bool mapped = true;
+  // A mapped chord bends by at most 1/cos^2 of a quarter arc (1.33 at 120 degrees), so a
+  // face with arcs is sampled at half the tolerance.
+  const bool any_arc = parameters.first == ConvertedParameter::arc ||
+                       parameters.second == ConvertedParameter::arc;
+  c.trim = trim_of(face, *s, c.reversed, u_period, v_period, c.missing_curves,
+                   same ? std::function<bool(glm::dvec2&)>() : map, &mapped, any_arc ? 0.5 : 1.0);
+  if (!mapped) return std::nullopt;
+  if (!location.IsIdentity()) s->Transform(location.Transformation());
+  finish_face(c, *s);
+  return c;
+}
+
+ConvertedFace convert_face_by_nurbs_convert(const TopoDS_Face& face) {
   ConvertedFace c;
   BRepBuilderAPI_NurbsConvert convert(face, /*Copy=*/Standard_True);
-  c.nurbs = TopoDS::Face(convert.Shape());
-  const Handle(Geom_Surface) surface = BRep_Tool::Surface(c.nurbs);  // location applied
+  const TopoDS_Face nurbs = TopoDS::Face(convert.Shape());
+  const Handle(Geom_Surface) surface = BRep_Tool::Surface(nurbs);  // location applied
   Handle(Geom_BSplineSurface) s = Handle(Geom_BSplineSurface)::DownCast(surface);
   if (s.IsNull()) s = GeomConvert::SurfaceToBSplineSurface(surface);
   s = Handle(Geom_BSplineSurface)::DownCast(s->Copy());
-  const double u_period = s->IsUPeriodic() ? s->UPeriod() : 0.0;
-  const double v_period = s->IsVPeriodic() ? s->VPeriod() : 0.0;
-  if (s->IsUPeriodic()) s->SetUNotPeriodic();
-  if (s->IsVPeriodic()) s->SetVNotPeriodic();
+  const auto [u_period, v_period] = unperiodic(*s);
   c.reversed = face.Orientation() == TopAbs_REVERSED;
-  double u0 = 0, u1 = 0, v0 = 0, v1 = 0;
-  s->Bounds(u0, u1, v0, v1);
-  c.u_sum = u0 + u1;
-  c.trim = trim_of(c.nurbs, *s, c.reversed, u_period, v_period, c.missing_curves);
-  if (c.reversed) s->UReverse();
-  c.patch = patch_of(*s);
+  c.trim = trim_of(nurbs, *s, c.reversed, u_period, v_period, c.missing_curves);
+  finish_face(c, *s);
   return c;
+}
+
+ConvertedFace convert_face(const TopoDS_Face& face) {
+  if (std::optional<ConvertedFace> c = convert_face_directly(face)) return std::move(*c);
+  return convert_face_by_nurbs_convert(face);
 }
 
 BrepModel load_brep(const std::string& path) {

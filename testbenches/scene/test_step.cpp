@@ -13,6 +13,7 @@
 
 #include <BRepAlgoAPI_Cut.hxx>
 #include <BRepAlgoAPI_Fuse.hxx>
+#include <BRepBuilderAPI_NurbsConvert.hxx>
 #include <BRepPrimAPI_MakeBox.hxx>
 #include <BRepPrimAPI_MakeCone.hxx>
 #include <BRepPrimAPI_MakeCylinder.hxx>
@@ -149,8 +150,11 @@ struct ClassifierCount {
 ClassifierCount compare_with_classifier(const TopoDS_Shape& shape, int n, double band) {
   ClassifierCount c;
   for (TopExp_Explorer ex(shape, TopAbs_FACE); ex.More(); ex.Next()) {
-    const ConvertedFace f = convert_face(TopoDS::Face(ex.Current()));
-    const BRepTopAdaptor_FClass2d classifier(f.nurbs, 1e-9);
+    const TopoDS_Face face = TopoDS::Face(ex.Current());
+    const ConvertedFace f = convert_face(face);
+    // OCCT's own conversion, whose face has the patch's (u, v): the reference.
+    const TopoDS_Face nurbs = TopoDS::Face(BRepBuilderAPI_NurbsConvert(face, true).Shape());
+    const BRepTopAdaptor_FClass2d classifier(nurbs, 1e-9);
     const RationalPatch& p = f.patch;
     for (int i = 0; i <= n; ++i) {
       for (int j = 0; j <= n; ++j) {
@@ -192,6 +196,54 @@ TEST(StepTrims, AgreeWithTheOcctClassifierOnARealModel) {
   EXPECT_EQ(c.disagree, 0);
   EXPECT_GT(c.in, 20000);
   EXPECT_GT(c.out, 5000);
+}
+
+// convert_face_directly against OCCT's NurbsConvert on every face: the same patch bit for
+// bit, and trims that agree within their tolerance both ways (every point of one within two
+// tolerances of the other's polylines). `direct_faces`: how many faces took the direct way.
+void compare_conversions(const TopoDS_Shape& shape, int& faces, int& direct_faces) {
+  faces = direct_faces = 0;
+  for (TopExp_Explorer ex(shape, TopAbs_FACE); ex.More(); ex.Next()) {
+    const TopoDS_Face face = TopoDS::Face(ex.Current());
+    ++faces;
+    const std::optional<ConvertedFace> direct = convert_face_directly(face);
+    if (!direct) continue;
+    ++direct_faces;
+    const ConvertedFace reference = convert_face_by_nurbs_convert(face);
+    SCOPED_TRACE("face " + std::to_string(faces));
+    EXPECT_EQ(direct->reversed, reference.reversed);
+    EXPECT_EQ(direct->u_sum, reference.u_sum);
+    EXPECT_EQ(direct->patch.knots_u, reference.patch.knots_u);
+    EXPECT_EQ(direct->patch.knots_v, reference.patch.knots_v);
+    ASSERT_EQ(direct->patch.points.size(), reference.patch.points.size());
+    for (std::size_t i = 0; i < direct->patch.points.size(); ++i) {
+      EXPECT_EQ(direct->patch.points[i], reference.patch.points[i]) << "control point " << i;
+    }
+    const double tol = std::max(direct->trim.tolerance, reference.trim.tolerance);
+    for (const ConvertedFace* a : {&*direct, &reference}) {
+      const Trim& other = a == &*direct ? reference.trim : direct->trim;
+      double worst = 0.0;
+      for (const auto& chain : a->trim.chains) {
+        for (const glm::dvec2& p : chain) worst = std::max(worst, distance_to_trim(other, p.x, p.y));
+      }
+      EXPECT_LE(worst, 2.0 * tol) << (a == &*direct ? "direct" : "NurbsConvert")
+                                  << " trim point off the other's polylines";
+    }
+  }
+}
+
+TEST(StepConvert, DirectConversionEqualsNurbsConvertOnTheBlockAndARealModel) {
+  int faces = 0, direct = 0;
+  compare_conversions(holed_block(), faces, direct);
+  EXPECT_EQ(direct, faces);  // planes, a cylinder, a cone, a sphere: all direct
+  std::string name;
+  int untransferred = 0;
+  const TopoDS_Shape nist = read_brep_shape(
+      std::string(RBSIM_SOURCE_DIR) + "/data/cad/nist_ftc_06_asme1_rd.stp", name, untransferred);
+  compare_conversions(nist, faces, direct);
+  std::printf("NIST FTC-06: %d of %d faces converted directly\n", direct, faces);
+  EXPECT_EQ(faces, 144);
+  EXPECT_EQ(direct, 144);  // with its 4 whole-period cylinders (segments of periodic arcs)
 }
 
 TEST(StepScene, TrimsTravelWithThePatchesAndNameTheModel) {
