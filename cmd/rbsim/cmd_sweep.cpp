@@ -4,11 +4,14 @@
 // suite.csv and report.html. `--collect DIR` rebuilds the tables from the point folders.
 #include <unistd.h>  // isatty
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -50,6 +53,7 @@ struct SweepOptions {
   bool no_html = false;
   int run_task = -1;
   bool reuse_stale = false;
+  bool refine_front = false;
 };
 
 std::string self_exe() {
@@ -83,6 +87,63 @@ int finish(const Layout& layout, const SweepPlan& plan, bool no_html, bool inter
                            layout.dir().string());
   if (interrupted) return kExitInterrupted;
   return s.ok == s.points && s.extra_missing.empty() ? kExitOk : kExitFailure;
+}
+
+SlurmRequest slurm_request(const SweepFile& sweep, const SweepOptions& o) {
+  SlurmRequest request;
+  request.options = sweep.slurm;
+  request.extra_args = o.slurm_args;
+  request.parallel = o.jobs;
+  request.max_tasks = o.max_array;
+  return request;
+}
+
+int local_parallel(const SweepOptions& o) {
+  return o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+// --refine-front: the sampled points on a front (pareto.csv, ties included) run again as
+// whole frames; their rows then stand in for the sampled ones in the fronts and suite.csv,
+// which may bring other sampled points onto a front: rounds until a front holds no sampled
+// point (at most 8). Returns false when stopped.
+bool refine_front(const SweepFile& sweep, SweepPlan& plan, const Layout& layout, const SweepOptions& o,
+                  const PointRunner& runner, const HasRun& has_run, ProgressLine* progress) {
+  std::set<std::string> refine;
+  for (int round = 1; round <= 8; ++round) {
+    std::vector<RowBands> bands;
+    const Table results = results_table(layout, plan, nullptr, &bands);
+    const Table front = pareto_table(results, plan.objectives, bands);
+    const int point = front.column("point"), sampled = front.column("sampled"), tied = front.column("tied_with");
+    std::set<std::string> wanted;
+    for (const auto& row : front.rows) {
+      if (row[static_cast<std::size_t>(sampled)] != "true") continue;
+      wanted.insert(row[static_cast<std::size_t>(point)]);
+      std::istringstream others(row[static_cast<std::size_t>(tied)]);
+      for (std::string id; others >> id;) wanted.insert(id);
+    }
+    std::size_t before = refine.size();
+    refine.insert(wanted.begin(), wanted.end());
+    if (refine.size() == before) return true;
+    plan = make_plan(sweep, o.check_at, has_run, refine);
+    write_plan(layout, plan, sweep);
+    std::vector<Job> todo;
+    for (const auto& [p, job] : runnable(layout, plan)) {
+      if (!finished(job.out)) todo.push_back(job);
+    }
+    std::cerr << fmt::format("rbsim sweep: --refine-front round {}: {} sampled point{} on a front, "
+                             "{} whole frame{} to run\n",
+                             round, refine.size() - before, refine.size() - before == 1 ? "" : "s",
+                             todo.size(), todo.size() == 1 ? "" : "s");
+    bool completed = true;
+    if (o.executor == "slurm") {
+      std::string message;
+      completed = run_slurm(layout, todo, runner, slurm_request(sweep, o), progress, message);
+    } else {
+      completed = run_local(todo, runner, local_parallel(o), progress);
+    }
+    if (!completed) return false;
+  }
+  return true;
 }
 
 int run_sweep(const SweepOptions& o) {
@@ -120,6 +181,9 @@ int run_sweep(const SweepOptions& o) {
   };
   try {
     sweep = parse_sweep_file(o.file);
+    if (o.refine_front && sweep.sample.empty()) {
+      throw InputError(o.file, "--refine-front: the sweep file has no sample: (nothing to refine)");
+    }
     out = o.out.empty() ? fs::path("out") / "sweeps" / fs::path(o.file).stem() : fs::path(o.out);
     out = fs::absolute(out).lexically_normal();
     // Points finished under their id (same config, inputs and build) are not checked again.
@@ -149,9 +213,12 @@ int run_sweep(const SweepOptions& o) {
     }
   }
   for (const PlannedPoint& p : plan.points) invalid += p.error.empty() ? 0 : 1;
+  const auto pictures = static_cast<std::size_t>(std::count_if(
+      plan.points.begin(), plan.points.end(), [](const PlannedPoint& p) { return p.kind == PointKind::picture; }));
+  const std::size_t points = plan.points.size() - pictures;
   const std::string counts = fmt::format(
-      "{} point{}{}{}: {} already done, {} to run, {} invalid", plan.points.size(),
-      plan.points.size() == 1 ? "" : "s",
+      "{} point{}{}{}{}: {} already done, {} to run, {} invalid", points, points == 1 ? "" : "s",
+      pictures == 0 ? "" : fmt::format(", {} whole picture{} of sampled points", pictures, pictures == 1 ? "" : "s"),
       plan.references.empty()       ? ""
       : plan.references.size() == 1 ? " and the reference"
                                     : fmt::format(" and {} references", plan.references.size()),
@@ -200,11 +267,7 @@ int run_sweep(const SweepOptions& o) {
   ProgressLine progress(!o.no_progress, isatty(STDERR_FILENO) != 0);
   bool completed = true;
   if (o.executor == "slurm") {
-    SlurmRequest request;
-    request.options = sweep.slurm;
-    request.extra_args = o.slurm_args;
-    request.parallel = o.jobs;
-    request.max_tasks = o.max_array;
+    SlurmRequest request = slurm_request(sweep, o);
     request.submit_only = o.submit_only;
     std::string message;
     try {
@@ -220,8 +283,15 @@ int run_sweep(const SweepOptions& o) {
     }
   } else {
     remove_dead_temporaries(layout);  // (run_slurm does it once earlier jobs have ended)
-    const int parallel = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    completed = run_local(todo, runner, parallel, &progress);
+    completed = run_local(todo, runner, local_parallel(o), &progress);
+  }
+  if (completed && o.refine_front) {
+    try {
+      completed = refine_front(sweep, plan, layout, o, runner, has_run, &progress);
+    } catch (const std::runtime_error& e) {
+      std::cerr << "rbsim: error: " << e.what() << "\n";
+      return kExitFailure;
+    }
   }
   return finish(layout, plan, o.no_html, !completed);
 }
@@ -232,7 +302,7 @@ void add_sweep_command(CLI::App& app, std::function<int()>& run) {
   auto o = std::make_shared<SweepOptions>();
   CLI::App* sub = app.add_subcommand(
       "sweep", "Run a design-space sweep: every point an rbsim run, then results.csv, pareto.csv, suite.csv, report.html");
-  sub->add_option("sweep", o->file, "sweep file (YAML: run, set, grid, points, random, reference, slurm, objectives, workloads, baseline)");
+  sub->add_option("sweep", o->file, "sweep file (YAML: run, set, grid, points, random, reference, slurm, objectives, workloads, baseline, sample)");
   sub->add_option("--out", o->out, "sweep folder (default out/sweeps/<sweep file name>/); a rerun resumes");
   sub->add_option("--executor", o->executor, "local (default) or slurm (one job array)")
       ->check(CLI::IsMember({"local", "slurm"}));
@@ -252,6 +322,9 @@ void add_sweep_command(CLI::App& app, std::function<int()>& run) {
   sub->add_option("--max-array", o->max_array,
                   "slurm: at most N array tasks, points dealt round robin (default: MaxArraySize)")
       ->check(CLI::Range(1, 1000000));
+  sub->add_flag("--refine-front", o->refine_front,
+                "with sample: in the sweep file, rerun the sampled points on a front as whole frames "
+                "(results.csv: sampled true/false; the fronts use the whole frames)");
   sub->add_flag("--reuse-stale", o->reuse_stale,
                 "keep the points done by another build or from other inputs instead of "
                 "rerunning them (results.csv: provenance stale)");

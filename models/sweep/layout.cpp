@@ -42,7 +42,8 @@ nlohmann::json point_json(const PlannedPoint& p) {
           {"width", p.width},     {"height", p.height},        {"lt", p.lt},
           {"workload", p.workload}, {"design", p.design},
           {"config_hash", p.config_hash}, {"inputs_hash", p.inputs_hash},
-          {"sim_build", p.sim_build}, {"reused", p.reused}};
+          {"sim_build", p.sim_build}, {"reused", p.reused},
+          {"sampled", p.sampled}, {"picture", p.picture}};
 }
 
 PlannedPoint point_from(const nlohmann::json& j, const fs::path& manifest) {
@@ -65,6 +66,8 @@ PlannedPoint point_from(const nlohmann::json& j, const fs::path& manifest) {
   // Manifests of sweeps before workloads: one workload, every point its own design.
   p.workload = j.value("workload", std::string(kBaseWorkload));
   p.design = j.value("design", p.id);
+  p.sampled = j.value("sampled", false);
+  p.picture = j.value("picture", std::string());
   // Provenance (absent in the manifests of older sweeps: their rows are then stale).
   if (j.contains("sim_build")) {
     p.config_hash = j.at("config_hash").get<std::string>();

@@ -145,6 +145,8 @@ class Resolver {
       p.height = config.settings.camera.height;
       for (const std::string& key : axes_) p.axis_values.push_back(axis_value(config, params, key));
       p.lt = config.settings.render.model == RenderModel::lt;
+      p.sampled = config.settings.render.sampled();
+      p.limits = tlm::chip_limits(config.arch, config.arch_sets);
     } catch (const InputError& e) {
       p.error = e.what();
       p.id = point_id(invalid);
@@ -217,7 +219,8 @@ std::string design_id(const SweepFile& sweep, std::size_t point) {
   return point_id(text);
 }
 
-SweepPlan make_plan(const SweepFile& sweep, int check_at, const HasRun& has_run) {
+SweepPlan make_plan(const SweepFile& sweep, int check_at, const HasRun& has_run,
+                    const std::set<std::string>& refine) {
   SweepPlan plan;
   plan.axes = sweep.axes;
   Resolver resolver(sweep, plan.axes, has_run);  // a bad base config is its own FILE:LINE error
@@ -233,21 +236,54 @@ SweepPlan make_plan(const SweepFile& sweep, int check_at, const HasRun& has_run)
   if (plan.workloads.empty()) plan.workloads.push_back(kBaseWorkload);
   plan.baseline_design = design_id(sweep, sweep.baseline_point);
   std::set<std::string> seen;
+  std::vector<std::string> sample;  // sample: as --set assignments of every point
+  for (const Assignment& a : sweep.sample) sample.push_back(a.key + "=" + a.value);
+  std::vector<PlannedPoint> pictures;
   // Every design on every workload, design by design.
   for (std::size_t n = 0; n < sweep.points.size(); ++n) {
     const std::string design = design_id(sweep, n);
     for (std::size_t w = 0; w < plan.workloads.size(); ++w) {
       const Workload* workload = sweep.workloads.empty() ? nullptr : &sweep.workloads[w];
-      PlannedPoint p = resolver.resolve(sweep.points[n], {}, PointKind::point, sweep.point_lines[n], workload);
+      PlannedPoint p = resolver.resolve(sweep.points[n], sample, PointKind::point, sweep.point_lines[n], workload);
       p.workload = plan.workloads[w];
       p.design = design;
       if (!seen.insert(p.id).second) {
         ++plan.duplicates;
         continue;
       }
+      if (p.sampled && sweep.has_reference && p.error.empty()) {
+        // The picture: a hit depends on the scene, camera, render, intersect, arith and
+        // skip keys and on the split, never on the chip's timing (its hits are the golden
+        // model's bit for bit), so the timing keys are left out and the split kept.
+        std::vector<Assignment> keys;
+        for (const Assignment& a : p.assignments) {
+          if (a.key != "arch" && !is_arch_key(a.key)) keys.push_back(a);
+        }
+        keys.push_back({"arch.max_order", std::to_string(p.limits.max_order), p.line});
+        keys.push_back({"arch.max_net", std::to_string(p.limits.max_net), p.line});
+        std::vector<std::string> whole = {"render.model=golden"};
+        // Sampled by the base config itself: a fraction of 1 traces every pixel.
+        if (sweep.sample.empty()) whole.push_back("render.sample.fraction=1");
+        PlannedPoint picture = resolver.resolve(keys, whole, PointKind::picture, p.line, workload);
+        picture.workload = p.workload;
+        picture.design = p.design;
+        if (picture.error.empty()) {
+          p.picture = picture.id;
+          if (seen.insert(picture.id).second) pictures.push_back(std::move(picture));
+        }
+      }
+      const bool refined = p.sampled && refine.count(p.id) > 0;
       plan.points.push_back(std::move(p));
+      if (refined) {
+        PlannedPoint whole = resolver.resolve(sweep.points[n], {}, PointKind::point, sweep.point_lines[n], workload);
+        whole.workload = plan.workloads[w];
+        whole.design = design;
+        if (seen.insert(whole.id).second) plan.points.push_back(std::move(whole));
+      }
     }
   }
+  plan.points.insert(plan.points.end(), std::make_move_iterator(pictures.begin()),
+                     std::make_move_iterator(pictures.end()));
   // One reference frame per workload: a point's image error is against its own scene's.
   for (std::size_t w = 0; w < plan.workloads.size() && sweep.has_reference; ++w) {
     const Workload* workload = sweep.workloads.empty() ? nullptr : &sweep.workloads[w];

@@ -8,17 +8,23 @@
 #pragma once
 
 #include <functional>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "golden/enum_names.h"
+#include "scene/chip_fit.h"
 #include "sweep/sweep_file.h"
 
 namespace rbsim::sweep {
 
-enum class PointKind { point, reference, check_at };
+// picture: a sampled point's whole frame for its image error (sweep file `sample:` with a
+// reference): the point's picture keys only, traced by the golden model, once per distinct
+// picture (see make_plan).
+enum class PointKind { point, reference, check_at, picture };
 inline constexpr EnumName<PointKind> kPointKindNames[] = {
-    {"point", PointKind::point}, {"reference", PointKind::reference}, {"check_at", PointKind::check_at}};
+    {"point", PointKind::point}, {"reference", PointKind::reference}, {"check_at", PointKind::check_at},
+    {"picture", PointKind::picture}};
 inline const char* to_string(PointKind kind) { return name_of(kPointKindNames, kind); }
 
 struct PlannedPoint {
@@ -37,6 +43,9 @@ struct PlannedPoint {
   // Provenance (sweep/provenance.h) of the run the plan wants: empty when `error` is set.
   std::string config_hash, inputs_hash, sim_build;
   bool reused = false;  // --reuse-stale: `id` is an older run of the same config
+  bool sampled = false;  // a sampled frame (render.sample): its figures are estimates
+  std::string picture;   // a sampled point's picture point (its image error), or empty
+  ChipLimits limits;     // the split's registers (arch.max_order, max_net): a picture key
 };
 
 struct SweepPlan {
@@ -60,10 +69,18 @@ const PlannedPoint* reference_of(const SweepPlan& plan, const std::string& workl
 // from the reference's are errors of the sweep file (InputError FILE:LINE); a combination
 // the run config or the architecture rejects is recorded in the point's `error`.
 // check_at > 0 adds that many at reruns of lt points, spread evenly over the sweep.
+// A sweep with `sample:` samples every point's frame; with a reference each sampled point
+// also gets a picture point, whose image error is the point's: its keys are the point's
+// without `arch` and the arch.* keys, which change the timing but not a hit, except the
+// registers' size (arch.max_order, arch.max_net: the split), with render.model golden and
+// no sample. Points that differ only in timing share one picture.
 // A point for which `has_run(id, kind)` is true has run already under its id (same config,
 // inputs and build: it was valid), so its scene is not split and checked again (resume).
 using HasRun = std::function<bool(const std::string& id, PointKind kind)>;
-SweepPlan make_plan(const SweepFile& sweep, int check_at = 0, const HasRun& has_run = {});
+// `refine`: ids of sampled points that also get a whole-frame point (the same keys without
+// the sweep's sample:, `rbsim sweep --refine-front`), placed after them.
+SweepPlan make_plan(const SweepFile& sweep, int check_at = 0, const HasRun& has_run = {},
+                    const std::set<std::string>& refine = {});
 
 // 16 hex digits of FNV-1a 64 of `text`.
 std::string point_id(const std::string& text);

@@ -204,6 +204,13 @@ Table results_table(const Layout& layout, const SweepPlan& plan, Summary* summar
     t.header.emplace_back("at_cycles");
     t.header.emplace_back("lt_cycle_error");
   }
+  // Sampled points (sweep file `sample:`): their figures are estimates, cycles with its 99 %
+  // interval (report.json frame.cycles_ci99).
+  const bool any_sampled = std::any_of(plan.points.begin(), plan.points.end(),
+                                       [](const PlannedPoint& p) { return p.sampled; });
+  if (any_sampled) {
+    for (const char* m : {"sampled", "cycles_ci99_lo", "cycles_ci99_hi"}) t.header.emplace_back(m);
+  }
   // Provenance (sweep/provenance.h): the build and inputs hash the row's run recorded;
   // `stale` when it, or the reference or at run its numbers use, is not the planned one.
   for (const char* m : {"sim_build", "inputs_hash", "provenance"}) t.header.emplace_back(m);
@@ -317,9 +324,13 @@ Table results_table(const Layout& layout, const SweepPlan& plan, Summary* summar
     }
     put(any_stall ? std::to_string(stalls) : "");
     put(cell(r, "host_interface.bytes"));
-    if (const auto ref = reference_exr.find(p.workload); ref != reference_exr.end()) {
+    // A sampled point's picture is its picture point's whole frame (plan.h).
+    const fs::path frame = p.picture.empty() ? job.out / "frame.exr"
+                                             : layout.job(p.picture, PointKind::picture).out / "frame.exr";
+    if (const auto ref = reference_exr.find(p.workload);
+        ref != reference_exr.end() && (!p.sampled || !p.picture.empty())) {
       try {
-        const ImageError e = image_error(job.out / "frame.exr", ref->second);
+        const ImageError e = image_error(frame, ref->second);
         put(fmt::format("{}", e.rmse));
         put(fmt::format("{}", e.max_abs));
         put(std::to_string(e.patch_mismatch));
@@ -345,13 +356,22 @@ Table results_table(const Layout& layout, const SweepPlan& plan, Summary* summar
         }
       }
     }
+    if (any_sampled) {
+      const json* ci = at_path(r, "frame.cycles_ci99");
+      const bool interval = p.sampled && ci != nullptr && ci->is_array() && ci->size() == 2;
+      row[static_cast<std::size_t>(t.column("sampled"))] = p.sampled ? "true" : "false";
+      row[static_cast<std::size_t>(t.column("cycles_ci99_lo"))] = interval ? number_text((*ci)[0]) : "";
+      row[static_cast<std::size_t>(t.column("cycles_ci99_hi"))] = interval ? number_text((*ci)[1]) : "";
+    }
     {
       const RecordedProvenance recorded = recorded_provenance(r);
       const auto ref = reference_fresh.find(p.workload);
       bool all_fresh = is_fresh(recorded, p) && (ref == reference_fresh.end() || ref->second);
-      for (const PlannedPoint& at_point : plan.points) {
-        if (at != checked_by.end() && at_point.id == at->second && reports.count(at_point.id) > 0)
-          all_fresh = all_fresh && fresh(at_point, {});
+      for (const PlannedPoint& other : plan.points) {
+        if (at != checked_by.end() && other.id == at->second && reports.count(other.id) > 0)
+          all_fresh = all_fresh && fresh(other, {});
+        if (!p.picture.empty() && other.id == p.picture && reports.count(other.id) > 0)
+          all_fresh = all_fresh && fresh(other, {});
       }
       row[static_cast<std::size_t>(t.column("sim_build"))] = recorded.sim_build;
       row[static_cast<std::size_t>(t.column("inputs_hash"))] = recorded.inputs_hash;
@@ -409,6 +429,23 @@ std::vector<std::size_t> pareto_front(const std::vector<std::vector<double>>& ob
   }
   std::sort(front.begin(), front.end());
   return front;
+}
+
+std::set<std::size_t> superseded_rows(const Table& results) {
+  std::set<std::size_t> out;
+  const int sampled = results.column("sampled");
+  if (sampled < 0) return out;
+  const int status = results.column("status"), design = results.column("design"),
+            workload = results.column("workload");
+  const auto at = [&](std::size_t r, int c) -> const std::string& { return results.rows[r][static_cast<std::size_t>(c)]; };
+  std::set<std::pair<std::string, std::string>> whole;
+  for (std::size_t r = 0; r < results.rows.size(); ++r) {
+    if (at(r, status) == "ok" && at(r, sampled) == "false") whole.insert({at(r, design), at(r, workload)});
+  }
+  for (std::size_t r = 0; r < results.rows.size(); ++r) {
+    if (at(r, sampled) == "true" && whole.count({at(r, design), at(r, workload)}) > 0) out.insert(r);
+  }
+  return out;
 }
 
 std::vector<int> present_objectives(const Table& table, const std::vector<std::string>& columns) {
@@ -554,9 +591,10 @@ Table pareto_table(const Table& results, const std::vector<std::string>& objecti
   front.header.emplace_back("robustness");
   const int status = results.column("status"), point = results.column("point");
   const std::vector<int> columns = present_objectives(results, objectives);
+  const std::set<std::size_t> superseded = superseded_rows(results);
   std::vector<std::size_t> ok;
   for (std::size_t r = 0; r < results.rows.size(); ++r) {
-    if (results.rows[r][static_cast<std::size_t>(status)] == "ok") ok.push_back(r);
+    if (results.rows[r][static_cast<std::size_t>(status)] == "ok" && superseded.count(r) == 0) ok.push_back(r);
   }
   // A design is compared only with the other designs on its own workload.
   for (const auto& group : groups_of(results, results.column("workload"), ok)) {
@@ -592,9 +630,10 @@ Table suite_table(const Table& results, const std::vector<std::string>& axes,
   }
   // (design, workload) -> the ok row.
   std::map<std::pair<std::string, std::string>, std::size_t> ok_row;
+  const std::set<std::size_t> superseded = superseded_rows(results);
   for (std::size_t r = 0; r < results.rows.size(); ++r) {
     const auto& row = results.rows[r];
-    if (row[static_cast<std::size_t>(status)] != "ok") continue;
+    if (row[static_cast<std::size_t>(status)] != "ok" || superseded.count(r) > 0) continue;
     ok_row.emplace(std::make_pair(row[static_cast<std::size_t>(design_column)],
                                   row[static_cast<std::size_t>(workload_column)]),
                    r);

@@ -9,6 +9,7 @@
 #include <array>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,11 @@ struct FrontEntry {
 std::vector<FrontEntry> pareto_entries(const std::vector<std::vector<double>>& objectives);
 // Every non-dominated index (the members of pareto_entries, ties included), ascending.
 std::vector<std::size_t> pareto_front(const std::vector<std::vector<double>>& objectives);
+
+// Rows of a sampled point whose design has a whole-frame ok row on the same workload
+// (`rbsim sweep --refine-front` reran it in full): the fronts and suite.csv use the whole
+// frame's row instead; results.csv keeps both (its `sampled` column says which).
+std::set<std::size_t> superseded_rows(const Table& results);
 
 // The objectives of `columns` that some ok row of `table` has a value in (an objective no
 // row has, such as image_rmse without a reference, is left out), as column indices.

@@ -68,6 +68,15 @@ class Reader {
     return a;
   }
 
+  // A `--set` key the sweep file spells another way (sample: {fraction: F} is
+  // render.sample.fraction=F), its value checked as `value`'s line.
+  Assignment setting(const std::string& key, const YAML::Node& value, const std::string& what) const {
+    if (!value.IsScalar()) fail(value, fmt::format("{}: expected a value", what));
+    Assignment a{key, value.Scalar(), yaml_line(value)};
+    check_key(a, value, what);
+    return a;
+  }
+
   std::string absolute(const std::string& p) const {
     const fs::path path(p);
     // Absolute: the value is read again relative to the sweep file's folder (a scene axis
@@ -290,6 +299,32 @@ void read_workloads(const Reader& r, const YAML::Node& node, SweepFile& sweep) {
 
 // The design whose keys (set: and its own, as the file writes them) include every
 // KEY: VALUE of `baseline:`; exactly one must.
+// sample: {fraction: F, seed: S}: every point a sampled frame (render.sample), for
+// screening; the reference and the image error's pictures stay whole frames. A point or
+// `set:` that sets render.sample itself would be a second, conflicting say.
+void read_sample(const Reader& r, const YAML::Node& node, SweepFile& sweep) {
+  r.check_map(node, "sample", {"fraction", "seed"});
+  if (!node["fraction"]) r.fail(node, "sample: missing key 'fraction' (the share of pixels traced, (0, 1])");
+  sweep.sample_line = yaml_line(node);
+  sweep.sample.push_back(r.setting("render.sample.fraction", node["fraction"], "sample: fraction"));
+  if (node["seed"]) sweep.sample.push_back(r.setting("render.sample.seed", node["seed"], "sample: seed"));
+  const auto conflict = [&](const Assignment& a, const char* where) {
+    if (a.key.rfind("render.sample", 0) == 0) {
+      r.fail_line(a.line, fmt::format("{}: {}: the sweep's sample: (line {}) sets the sampling of "
+                                      "every point",
+                                      where, a.key, sweep.sample_line));
+    }
+  };
+  for (const Assignment& a : sweep.set) conflict(a, "set");
+  for (const auto& point : sweep.points) {
+    for (const Assignment& a : point) conflict(a, "point");
+  }
+  for (const Assignment& a : sweep.reference) conflict(a, "reference");
+  for (const Workload& w : sweep.workloads) {
+    for (const Assignment& a : w.set) conflict(a, "workloads: set");
+  }
+}
+
 void read_baseline(const Reader& r, const YAML::Node& node, SweepFile& sweep) {
   r.check_map(node, "baseline", {});
   if (node.size() == 0) r.fail(node, "baseline: expected KEY: VALUE naming one design");
@@ -332,7 +367,7 @@ SweepFile parse_sweep_text(const std::string& text, const std::string& path_in) 
   const YAML::Node root = load_yaml(text, path_in);
   if (root.IsNull()) throw InputError(path_in, "empty sweep file (expected run: and grid:, points: or random:)");
   r.check_map(root, "sweep", {"run", "set", "grid", "points", "random", "reference", "slurm",
-                              "objectives", "workloads", "baseline"});
+                              "objectives", "workloads", "baseline", "sample"});
 
   const YAML::Node run = root["run"];
   if (!run) throw InputError(path_in, "sweep: missing key 'run' (the base run config)");
@@ -475,6 +510,7 @@ SweepFile parse_sweep_text(const std::string& text, const std::string& path_in) 
   if (const YAML::Node objectives = root["objectives"]) read_objectives(r, objectives, sweep);
   if (const YAML::Node workloads = root["workloads"]) read_workloads(r, workloads, sweep);
   if (const YAML::Node baseline = root["baseline"]) read_baseline(r, baseline, sweep);
+  if (const YAML::Node sample = root["sample"]) read_sample(r, sample, sweep);
   return sweep;
 }
 

@@ -13,6 +13,9 @@
 //   workloads: [SCENE | {scene: F} | {run: F}, with optional name: N]   every point runs on
 //                                      every workload (default: one, the base config, "base")
 //   baseline: {KEY: VALUE, ...}        the design suite.csv normalises to (default: the first)
+//   sample: {fraction: F, seed: S}     every point a sampled frame (render.sample); with a
+//                                      reference, each distinct picture is traced once whole
+//                                      (golden) for the image error: plan.h, picture points
 // KEY is any `--set` key (settings registry), `arch.PATH` (an ArchParams key), `arch`
 // (a built-in name or an arch file) or `scene` (a scene file replacing the base's scene).
 // Errors are InputError "FILE:LINE: problem".
@@ -73,6 +76,8 @@ struct SweepFile {
   std::vector<Assignment> baseline;    // as written; empty: the first design
   int baseline_line = 0;
   std::size_t baseline_point = 0;      // index into points of the baseline design
+  std::vector<Assignment> sample;      // render.sample.fraction (and .seed); empty: whole frames
+  int sample_line = 0;
 };
 
 SweepFile parse_sweep_file(const std::string& path);

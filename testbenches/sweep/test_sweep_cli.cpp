@@ -396,6 +396,12 @@ TEST_F(SweepCli, BadSweepFilesAreFileLineErrorsAndWriteNothing) {
       {head() + "random: {count: 2, ranges: {intersect.hit: [1, 2]}}\n", "s.yaml:3: random: ranges: intersect.hit: a choice key takes no range"},
       {head() + "points: [{arch: no_such_arch}]\n", "s.yaml:3: arch: no_such_arch: unknown architecture"},
       {head(), "s.yaml: sweep: no points"},
+      {head() + "grid: {arch.intersection_units: [1]}\nsample: {fraction: 2}\n",
+       "s.yaml:4: sample: fraction: render.sample.fraction: expected a fraction in (0, 1]"},
+      {head() + "grid: {arch.intersection_units: [1]}\nsample: {fraction: 0.1, sed: 1}\n",
+       "s.yaml:4: sample: unknown key 'sed'"},
+      {head() + "grid: {render.sample.fraction: [0.5]}\nsample: {fraction: 0.1}\n",
+       "s.yaml:3: point: render.sample.fraction: the sweep's sample: (line 4) sets the sampling"},
   };
   for (const auto& [text, message] : cases) {
     write("s.yaml", text);
@@ -414,6 +420,66 @@ TEST_F(SweepCli, BadSweepFilesAreFileLineErrorsAndWriteNothing) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("not a sweep folder"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "mine" / "points"));
+}
+
+// sample: makes every point a sampled frame. Points that differ only in timing keys share
+// one whole picture (golden) for their image error, which equals the unsampled sweep's;
+// --refine-front reruns the sampled front points whole: their rows equal the unsampled
+// sweep's, and the fronts hold whole frames only.
+TEST_F(SweepCli, SampledPointsShareAPictureAndRefineFrontRerunsTheFrontWhole) {
+  const std::string body = head() +
+                           "grid:\n"
+                           "  arch.intersection_units: [1, 2]\n"
+                           "  arch.subdivision.bisecting_unit.mul_latency: [2, 5]\n"
+                           "points:\n"
+                           "  - {intersect.max_depth: 5}\n"
+                           "reference: {render.model: golden, intersect.max_depth: 10}\n";
+  write("whole.yaml", body);
+  write("sampled.yaml", body + "sample: {fraction: 0.25, seed: 2}\n");
+  const CommandResult whole = sweep("whole.yaml --out whole --jobs 2 --no-html --no-progress");
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  const CommandResult r = sweep("sampled.yaml --out sw --jobs 2 --no-html --no-progress --refine-front");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("5 points, 2 whole pictures of sampled points and the reference"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("--refine-front round 1:"), std::string::npos) << r.err;
+  std::map<std::string, std::map<std::string, std::string>> unsampled;  // design -> row
+  for (const auto& row : read_csv(dir_ / "whole" / "results.csv").rows) unsampled[row.at("design")] = row;
+  ASSERT_EQ(unsampled.size(), 5u);
+  const Csv results = read_csv(dir_ / "sw" / "results.csv");
+  int sampled = 0, refined = 0;
+  std::set<std::string> cycles;
+  for (const auto& row : results.rows) {
+    ASSERT_EQ(row.at("status"), "ok") << row.at("error");
+    const auto& full = unsampled.at(row.at("design"));
+    EXPECT_EQ(row.at("image_rmse"), full.at("image_rmse"));  // the same picture, sampled or not
+    EXPECT_FALSE(row.at("image_rmse").empty());
+    if (row.at("sampled") == "true") {
+      ++sampled;
+      cycles.insert(row.at("cycles"));
+      EXPECT_LE(std::stod(row.at("cycles_ci99_lo")), std::stod(row.at("cycles")));
+      EXPECT_GE(std::stod(row.at("cycles_ci99_hi")), std::stod(row.at("cycles")));
+    } else {
+      ASSERT_EQ(row.at("sampled"), "false");
+      ++refined;
+      EXPECT_EQ(row.at("cycles"), full.at("cycles"));
+      EXPECT_TRUE(row.at("cycles_ci99_lo").empty());
+    }
+  }
+  EXPECT_EQ(sampled, 5);
+  EXPECT_GE(refined, 1);
+  EXPECT_GE(cycles.size(), 2u);
+  const Csv front = read_csv(dir_ / "sw" / "pareto.csv");
+  ASSERT_FALSE(front.rows.empty());
+  for (const auto& row : front.rows) EXPECT_EQ(row.at("sampled"), "false") << row.at("point");
+  // 5 sampled points, 2 pictures (the timing keys share one), the refined whole frames.
+  std::size_t folders = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir_ / "sw" / "points")) ++folders;
+  EXPECT_EQ(folders, 5u + 2u + static_cast<std::size_t>(refined));
+  // --refine-front needs sample:.
+  const CommandResult no_sample = sweep("whole.yaml --out other --no-html --refine-front");
+  EXPECT_EQ(no_sample.code, 2);
+  EXPECT_NE(no_sample.err.find("--refine-front: the sweep file has no sample:"), std::string::npos) << no_sample.err;
 }
 
 TEST_F(SweepCli, DryRunListsThePointsAndWritesNothing) {
