@@ -164,7 +164,16 @@ const std::uint8_t* SwapStack::top_entry(sc_core::sc_time& delay) {
 }
 
 void SwapStack::pop(sc_core::sc_time& delay) {
-  access_top("pop", delay);
+  if (onchip_count_ == 0) {
+    access_top("pop", delay);  // on demand: the top-most block is read back first
+  } else {
+    // A pop moves the stack pointer and reads nothing (the path stack's caller reads the
+    // top first), so it does not wait for a prefetched entry still on its way: the block's
+    // late bytes for a freed slot are dropped. (Until issue 22 item 4 it waited, and a
+    // stack draining at the end of a ray waited for each prefetch in full: prefetching
+    // gained nothing on NIST FTC-06 at depth 16, stalls equal to the port's busy cycles.)
+    ++onchip_hits_;
+  }
   --onchip_count_;
   ++pops_;
   if (onchip_count_ < static_cast<std::size_t>(params_.low_watermark) && offchip_count_ > 0) {

@@ -6,7 +6,8 @@
 //   push: when the chip already holds high_watermark entries, the bottom block_entries
 //         on-chip entries are written to off-chip memory in one burst (a spill).
 //   pop/top on an empty chip with entries off chip: the top-most block is read back first
-//         (a demand fill, a miss); otherwise the access is an on-chip hit.
+//         (a demand fill, a miss); otherwise the access is an on-chip hit. A pop reads
+//         nothing: it never waits for a prefetched entry still on its way (top does).
 //   pop:  leaving fewer than low_watermark entries on chip with entries off chip reads one
 //         block back ahead of need (a prefetch fill). low_watermark 0 = fills on demand only.
 //         low_watermark 1 fills when the pop empties the chip, so the next top or pop (the

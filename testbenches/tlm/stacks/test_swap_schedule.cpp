@@ -41,8 +41,9 @@ const StackParams kStackA{4, 2, 3, 2, 0};
 const StackParams kStackB{2, 1, 2, 0, 4096};
 
 // pop = top then pop, as the Controller pops a path entry; top = a read of the top alone,
-// as the Controller reads the control-point top a restore starts from, right after its pops.
-enum class Op { push, pop, top };
+// as the Controller reads the control-point top a restore starts from, right after its pops;
+// drop = a pop alone, as the Controller pops control points (it reads none of them).
+enum class Op { push, pop, top, drop };
 
 struct Step {
   int work;  // cycles of the caller's own work before the operation
@@ -147,6 +148,53 @@ const Step kPushAfterPrefetches[] = {
     {0, 'A', Op::pop, 1, 13, 52},  // t 39: 1 arrives at 52: stall 13
 };
 
+// The end of a ray (issue 22 item 4): the traversal finds no pending path entry and drains
+// the control-point stack, popping entries it does not read. Three entries, blocks of one,
+// low watermark 2 (the study's 3-entry prefetch), then the next ray's pushes. A pop reads
+// nothing, so it does not wait for a prefetched entry still on its way; the dropped block
+// still holds the port, and the next spill queues behind it.
+const StackParams kThreeEntriesOnDemand{3, 1, 3, 0, 0};
+const Step kDrainPrefetch[] = {
+    {0, 'A', Op::push, 1, 0, 0},
+    {0, 'A', Op::push, 2, 0, 0},
+    {0, 'A', Op::push, 3, 0, 0},
+    {0, 'A', Op::push, 4, 13, 13},  // t 0: spill {1}, port 0..13, the push waits. A[2 3 4]
+    {20, 'A', Op::drop, 4, 0, 33},  // t 33: A[2 3], 2 not < 2
+    // t 33: A[2]: 1 < 2, 1 off chip: prefetch {1}, port 33..46, in the background. A[1 2]
+    {0, 'A', Op::drop, 3, 0, 33},
+    {0, 'A', Op::drop, 2, 0, 33},  // A[1]
+    // t 33: 1 arrives at 46, but the pop reads nothing: no stall. A[]
+    // (the model once waited here: stall 13, then it was a demand fill in all but name.)
+    {0, 'A', Op::drop, 1, 0, 33},
+    {5, 'A', Op::push, 5, 0, 38},  // t 38: the next ray. A[5]
+    {0, 'A', Op::push, 6, 0, 38},
+    {0, 'A', Op::push, 7, 0, 38},
+    // t 38: spill {5} waits for the port (the dropped prefetch holds it until 46): 46..59,
+    // the push waits for its slot: stall 59 - 38 = 21. A[6 7 8]
+    {0, 'A', Op::push, 8, 21, 59},
+    {10, 'A', Op::pop, 8, 0, 69},
+};
+// The same on demand: the last pop finds the chip empty and reads its block back (13).
+const Step kDrainOnDemand[] = {
+    {0, 'A', Op::push, 1, 0, 0},
+    {0, 'A', Op::push, 2, 0, 0},
+    {0, 'A', Op::push, 3, 0, 0},
+    {0, 'A', Op::push, 4, 13, 13},   // spill {1}, 0..13
+    {20, 'A', Op::drop, 4, 0, 33},
+    {0, 'A', Op::drop, 3, 0, 33},
+    {0, 'A', Op::drop, 2, 0, 33},    // A[]
+    {0, 'A', Op::drop, 1, 13, 46},   // t 33: demand fill {1}, 33..46
+    {5, 'A', Op::push, 5, 0, 51},
+    {0, 'A', Op::push, 6, 0, 51},
+    {0, 'A', Op::push, 7, 0, 51},
+    {0, 'A', Op::push, 8, 13, 64},   // t 51: spill {5}, 51..64
+    {10, 'A', Op::pop, 8, 0, 74},
+};
+// Stalls: prefetch 13 + 21 = 34 (the ray ends at 33), on demand 13 + 13 + 13 = 39 (at 46);
+// with the pop that waited, the prefetch gave 39 too: the stack-caching study's "prefetch
+// gains nothing" (NIST FTC-06 at depth 16, 3 entries: stalls 96 215 either way, the port's
+// busy cycles; 48 435 with the fix).
+
 PathEntry entry_of(int i) {
   PathEntry e;
   e.digits = static_cast<std::uint64_t>(i);
@@ -205,6 +253,8 @@ struct ScheduleBench : sc_core::sc_module {
       Record r;
       if (step.op == Op::push) {
         encode_path_entry(entry_of(step.entry), 4, kFp64, s.push_slot(d));
+      } else if (step.op == Op::drop) {
+        s.pop(d);
       } else {
         r.same_entry = decode_path_entry(s.top_entry(d), 4, kFp64) == entry_of(step.entry);
         if (step.op == Op::pop) s.pop(d);
@@ -228,7 +278,7 @@ std::unique_ptr<ScheduleBench> run_schedule(TimingMode mode, const StackParams& 
   sc_core::sc_start();
   EXPECT_EQ(bench->records.size(), N);
   for (std::size_t i = 0; i < N && i < bench->records.size(); ++i) {
-    static const char* const kOps[] = {" push ", " pop ", " top "};
+    static const char* const kOps[] = {" push ", " pop ", " top ", " drop "};
     SCOPED_TRACE("step " + std::to_string(i + 1) + ": " + steps[i].stack +
                  kOps[static_cast<int>(steps[i].op)] + std::to_string(steps[i].entry));
     EXPECT_EQ(bench->records[i].stall, steps[i].stall);
@@ -292,6 +342,27 @@ TEST(SwapSchedule, EachPrefetchedEntryWaitsForItsOwnBlockLt) {
 }
 TEST(SwapSchedule, EachPrefetchedEntryWaitsForItsOwnBlockAt) {
   expect_push_after_prefetches(TimingMode::at);
+}
+
+void expect_drain(TimingMode mode, const StackParams& params, const Step (&steps)[13],
+                  std::int64_t stalls, std::int64_t misses) {
+  const auto bench = run_schedule(mode, params, kStackB, steps);
+  EXPECT_EQ(bench->a.stats().scalar("stall_cycles"), stalls);
+  EXPECT_EQ(bench->a.stats().scalar("fills"), 1);
+  EXPECT_EQ(bench->a.stats().scalar("misses"), misses);
+  EXPECT_EQ(bench->memory.stats().scalar("busy_cycles"), 39);  // 3 bursts of 13 either way
+}
+TEST(SwapSchedule, APopDoesNotWaitForItsPrefetchedEntryLt) {
+  expect_drain(TimingMode::lt, kThreeEntries, kDrainPrefetch, 34, 0);
+}
+TEST(SwapSchedule, APopDoesNotWaitForItsPrefetchedEntryAt) {
+  expect_drain(TimingMode::at, kThreeEntries, kDrainPrefetch, 34, 0);
+}
+TEST(SwapSchedule, ADrainOnDemandFillsTheLastEntryLt) {
+  expect_drain(TimingMode::lt, kThreeEntriesOnDemand, kDrainOnDemand, 39, 1);
+}
+TEST(SwapSchedule, ADrainOnDemandFillsTheLastEntryAt) {
+  expect_drain(TimingMode::at, kThreeEntriesOnDemand, kDrainOnDemand, 39, 1);
 }
 
 }  // namespace
