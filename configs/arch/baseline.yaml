@@ -50,12 +50,14 @@ control_point_stack:
   high_watermark: 16
   low_watermark: 0
   offchip_base: 0
+  empty_pop: fill
 path_stack:
   onchip_entries: 64
   block_entries: 16
   high_watermark: 64
   low_watermark: 0
   offchip_base: 8388608
+  empty_pop: fill
 offchip_memory:
   size_bytes: 16777216
   latency_cycles: 20

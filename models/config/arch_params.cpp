@@ -178,6 +178,10 @@ void add_stack_keys(std::vector<KeyDecl>& t, const std::string& stack, const cha
   t.push_back(number_key<I64>(k + "offchip_base", 0, I64{1} << 40, "byte",
                               "byte address of the stack's off-chip region",
                               [of](ArchParams& p) -> I64& { return of(p).offchip_base; }));
+  t.push_back(choice_key<EmptyPop>(
+      k + "empty_pop", {{"fill", EmptyPop::fill}, {"drop", EmptyPop::drop}},
+      "a pop on an empty chip: fill (read the top block back first) or drop (no traffic)",
+      [of](ArchParams& p) -> EmptyPop& { return of(p).empty_pop; }));
 }
 
 std::vector<KeyDecl> make_table() {

@@ -83,12 +83,19 @@ struct OffchipMemoryParams {
 // On-chip stack with swapping to off-chip memory (§6: "good caching schemes to allow fast
 // swapping of subpatches to and from the chip"). Capacity and blocks count entries; the
 // entry size follows from the patch orders and the number format.
+// What a pop that finds the chip empty (entries off chip, no low watermark) does: `fill`
+// reads the top-most block back first, as a top does (a demand fill); `drop` only moves the
+// off-chip pointer, since a pop reads nothing (issue 22 item 4: the Controller pops control
+// points it does not read, so with blocks of one each such fill is wasted).
+enum class EmptyPop { fill, drop };
+
 struct StackParams {
   int onchip_entries = 16;
   int block_entries = 4;    // entries moved per spill or fill burst
   int high_watermark = 16;  // a push finding this many entries on chip spills one block
   int low_watermark = 0;    // a pop leaving fewer entries on chip fills one block (0 = on demand)
   std::int64_t offchip_base = 0;  // byte address of the stack's region in off-chip memory
+  EmptyPop empty_pop = EmptyPop::fill;
 };
 
 // arch.subdivision.structure (issue 22, the paper's §6 question): `stages` is Fig. 4's

@@ -134,6 +134,17 @@ TEST(ArchParams, SharedUnitsAndPatchCacheRanges) {
   EXPECT_EQ(ArchParams{}.host_interface.patch_cache_entries, 0);
 }
 
+TEST(ArchParams, StackEmptyPop) {
+  EXPECT_EQ(error_of("name: x\ncontrol_point_stack:\n  empty_pop: skip\n"),
+            "arch.yaml:3: control_point_stack.empty_pop: 'skip' is not one of fill|drop");
+  EXPECT_EQ(error_of("path_stack: {empty_pop: [drop]}\n"),
+            "arch.yaml:1: path_stack.empty_pop: '?' is not one of fill|drop");
+  const ArchParams p = parse_arch_params("control_point_stack: {empty_pop: drop}\n", "arch.yaml");
+  EXPECT_EQ(p.control_point_stack.empty_pop, EmptyPop::drop);
+  EXPECT_EQ(p.path_stack.empty_pop, EmptyPop::fill);  // the default: today's chip
+  EXPECT_EQ(to_json(p)["control_point_stack"]["empty_pop"], "drop");
+}
+
 TEST(ArchParams, YamlSyntaxErrorHasItsLine) {
   const std::string e = error_of("name: x\nhost_interface:\n  bus_bytes: [4\n");
   EXPECT_EQ(e.rfind("arch.yaml:", 0), 0u) << e;

@@ -164,6 +164,11 @@ const std::uint8_t* SwapStack::top_entry(sc_core::sc_time& delay) {
 }
 
 void SwapStack::pop(sc_core::sc_time& delay) {
+  if (onchip_count_ == 0 && offchip_count_ > 0 && params_.empty_pop == EmptyPop::drop) {
+    --offchip_count_;  // the entry is not read: no burst (arch empty_pop: drop)
+    ++pops_;
+    return;
+  }
   if (onchip_count_ == 0) {
     access_top("pop", delay);  // on demand: the top-most block is read back first
   } else {

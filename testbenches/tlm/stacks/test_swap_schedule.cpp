@@ -5,6 +5,7 @@
 // fill queued behind them on the shared off-chip port; every step's stall cycles and the
 // caller's time after it must come out as the table says, in lt and in at.
 #include <cstdint>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <utility>
@@ -154,12 +155,16 @@ const Step kPushAfterPrefetches[] = {
 // nothing, so it does not wait for a prefetched entry still on its way; the dropped block
 // still holds the port, and the next spill queues behind it.
 const StackParams kThreeEntriesOnDemand{3, 1, 3, 0, 0};
-const Step kDrainPrefetch[] = {
+const StackParams kThreeEntriesDrop{3, 1, 3, 0, 0, EmptyPop::drop};
+// Every variant starts so: a ray's pushes, then the first pop of the drain.
+const Step kDrainStart[] = {
     {0, 'A', Op::push, 1, 0, 0},
     {0, 'A', Op::push, 2, 0, 0},
     {0, 'A', Op::push, 3, 0, 0},
     {0, 'A', Op::push, 4, 13, 13},  // t 0: spill {1}, port 0..13, the push waits. A[2 3 4]
     {20, 'A', Op::drop, 4, 0, 33},  // t 33: A[2 3], 2 not < 2
+};
+const Step kDrainPrefetch[] = {
     // t 33: A[2]: 1 < 2, 1 off chip: prefetch {1}, port 33..46, in the background. A[1 2]
     {0, 'A', Op::drop, 3, 0, 33},
     {0, 'A', Op::drop, 2, 0, 33},  // A[1]
@@ -174,13 +179,8 @@ const Step kDrainPrefetch[] = {
     {0, 'A', Op::push, 8, 21, 59},
     {10, 'A', Op::pop, 8, 0, 69},
 };
-// The same on demand: the last pop finds the chip empty and reads its block back (13).
+// On demand: the last pop finds the chip empty and reads its block back (13).
 const Step kDrainOnDemand[] = {
-    {0, 'A', Op::push, 1, 0, 0},
-    {0, 'A', Op::push, 2, 0, 0},
-    {0, 'A', Op::push, 3, 0, 0},
-    {0, 'A', Op::push, 4, 13, 13},   // spill {1}, 0..13
-    {20, 'A', Op::drop, 4, 0, 33},
     {0, 'A', Op::drop, 3, 0, 33},
     {0, 'A', Op::drop, 2, 0, 33},    // A[]
     {0, 'A', Op::drop, 1, 13, 46},   // t 33: demand fill {1}, 33..46
@@ -190,10 +190,21 @@ const Step kDrainOnDemand[] = {
     {0, 'A', Op::push, 8, 13, 64},   // t 51: spill {5}, 51..64
     {10, 'A', Op::pop, 8, 0, 74},
 };
+// On demand with empty_pop drop: the last pop moves the off-chip pointer, no burst.
+const Step kDrainOnDemandDrop[] = {
+    {0, 'A', Op::drop, 3, 0, 33},
+    {0, 'A', Op::drop, 2, 0, 33},
+    {0, 'A', Op::drop, 1, 0, 33},    // t 33: 1 is dropped off chip, unread
+    {5, 'A', Op::push, 5, 0, 38},
+    {0, 'A', Op::push, 6, 0, 38},
+    {0, 'A', Op::push, 7, 0, 38},
+    {0, 'A', Op::push, 8, 13, 51},   // t 38: spill {5}, the port is free: 38..51
+    {10, 'A', Op::pop, 8, 0, 61},
+};
 // Stalls: prefetch 13 + 21 = 34 (the ray ends at 33), on demand 13 + 13 + 13 = 39 (at 46);
 // with the pop that waited, the prefetch gave 39 too: the stack-caching study's "prefetch
 // gains nothing" (NIST FTC-06 at depth 16, 3 entries: stalls 96 215 either way, the port's
-// busy cycles; 48 435 with the fix).
+// busy cycles; 48 435 with the fix); on demand with drop 13 + 13 = 26 (two bursts).
 
 PathEntry entry_of(int i) {
   PathEntry e;
@@ -270,11 +281,10 @@ struct ScheduleBench : sc_core::sc_module {
 };
 
 // Runs `steps` on stacks A and B (sharing one port) and checks every step against its row.
-template <std::size_t N>
 std::unique_ptr<ScheduleBench> run_schedule(TimingMode mode, const StackParams& a,
-                                            const StackParams& b, const Step (&steps)[N]) {
-  auto bench = std::make_unique<ScheduleBench>("bench", mode, a, b,
-                                               std::vector<Step>(steps, steps + N));
+                                            const StackParams& b, const std::vector<Step>& steps) {
+  const std::size_t N = steps.size();
+  auto bench = std::make_unique<ScheduleBench>("bench", mode, a, b, steps);
   sc_core::sc_start();
   EXPECT_EQ(bench->records.size(), N);
   for (std::size_t i = 0; i < N && i < bench->records.size(); ++i) {
@@ -286,6 +296,11 @@ std::unique_ptr<ScheduleBench> run_schedule(TimingMode mode, const StackParams& 
     EXPECT_TRUE(bench->records[i].same_entry);
   }
   return bench;
+}
+template <std::size_t N>
+std::unique_ptr<ScheduleBench> run_schedule(TimingMode mode, const StackParams& a,
+                                            const StackParams& b, const Step (&steps)[N]) {
+  return run_schedule(mode, a, b, std::vector<Step>(steps, steps + N));
 }
 
 void expect_schedule(TimingMode mode) {
@@ -344,25 +359,35 @@ TEST(SwapSchedule, EachPrefetchedEntryWaitsForItsOwnBlockAt) {
   expect_push_after_prefetches(TimingMode::at);
 }
 
-void expect_drain(TimingMode mode, const StackParams& params, const Step (&steps)[13],
-                  std::int64_t stalls, std::int64_t misses) {
+// `fills` bursts of 13 cycles besides the two spills.
+template <std::size_t N>
+void expect_drain(TimingMode mode, const StackParams& params, const Step (&tail)[N],
+                  std::int64_t stalls, std::int64_t fills, std::int64_t misses) {
+  std::vector<Step> steps(std::begin(kDrainStart), std::end(kDrainStart));
+  steps.insert(steps.end(), std::begin(tail), std::end(tail));
   const auto bench = run_schedule(mode, params, kStackB, steps);
   EXPECT_EQ(bench->a.stats().scalar("stall_cycles"), stalls);
-  EXPECT_EQ(bench->a.stats().scalar("fills"), 1);
+  EXPECT_EQ(bench->a.stats().scalar("fills"), fills);
   EXPECT_EQ(bench->a.stats().scalar("misses"), misses);
-  EXPECT_EQ(bench->memory.stats().scalar("busy_cycles"), 39);  // 3 bursts of 13 either way
+  EXPECT_EQ(bench->memory.stats().scalar("busy_cycles"), 13 * (2 + fills));
 }
 TEST(SwapSchedule, APopDoesNotWaitForItsPrefetchedEntryLt) {
-  expect_drain(TimingMode::lt, kThreeEntries, kDrainPrefetch, 34, 0);
+  expect_drain(TimingMode::lt, kThreeEntries, kDrainPrefetch, 34, 1, 0);
 }
 TEST(SwapSchedule, APopDoesNotWaitForItsPrefetchedEntryAt) {
-  expect_drain(TimingMode::at, kThreeEntries, kDrainPrefetch, 34, 0);
+  expect_drain(TimingMode::at, kThreeEntries, kDrainPrefetch, 34, 1, 0);
 }
 TEST(SwapSchedule, ADrainOnDemandFillsTheLastEntryLt) {
-  expect_drain(TimingMode::lt, kThreeEntriesOnDemand, kDrainOnDemand, 39, 1);
+  expect_drain(TimingMode::lt, kThreeEntriesOnDemand, kDrainOnDemand, 39, 1, 1);
 }
 TEST(SwapSchedule, ADrainOnDemandFillsTheLastEntryAt) {
-  expect_drain(TimingMode::at, kThreeEntriesOnDemand, kDrainOnDemand, 39, 1);
+  expect_drain(TimingMode::at, kThreeEntriesOnDemand, kDrainOnDemand, 39, 1, 1);
+}
+TEST(SwapSchedule, ADrainOnDemandWithDropReadsNothingLt) {
+  expect_drain(TimingMode::lt, kThreeEntriesDrop, kDrainOnDemandDrop, 26, 0, 0);
+}
+TEST(SwapSchedule, ADrainOnDemandWithDropReadsNothingAt) {
+  expect_drain(TimingMode::at, kThreeEntriesDrop, kDrainOnDemandDrop, 26, 0, 0);
 }
 
 }  // namespace
