@@ -7,7 +7,14 @@
 # The depth is the workload's (each of the suite's models at depth 12 and at 16: a front
 # never mixes depths); a stack's watermarks must lie within its entries, so each point
 # names its stack shape whole (a grid would cross entries with watermarks that do not fit).
-#   rbsim sweep configs/sweeps/stack_caching.yaml   (15 designs x 8 workloads; out/sweeps/stack_caching/)
+# Issue 22 item 4 adds the schemes a designer would try at the long latency, with the same
+# on-chip entries (so the same area: the swap policy adds no storage, docs/tlm.md):
+# background spill (a free slot above the high watermark: the push does not wait for the
+# block it spills), watermark prefetch of 1 or 2 entries (block_entries), both together,
+# and the double-buffered swap (halves of H entries: blocks of H, a free slot above the
+# high watermark, the bottom half refilled when a pop leaves fewer than H on chip), and on
+# demand with empty_pop drop (a pop on an empty chip moves the pointer and reads nothing).
+#   rbsim sweep configs/sweeps/stack_caching.yaml   (24 designs x 8 workloads; out/sweeps/stack_caching/)
 run: ../run/quick.yaml
 set: {camera.width: 48, camera.height: 36, skip.adaptive_depth: false}
 workloads:
@@ -38,3 +45,17 @@ points:
   - {arch.offchip_memory.latency_cycles: 80, arch.control_point_stack.onchip_entries: 2, arch.control_point_stack.high_watermark: 2, arch.control_point_stack.block_entries: 1, arch.control_point_stack.low_watermark: 1, arch.path_stack.onchip_entries: 8, arch.path_stack.high_watermark: 8, arch.path_stack.block_entries: 2, arch.path_stack.low_watermark: 2}
   - {arch.offchip_memory.latency_cycles: 80, arch.control_point_stack.onchip_entries: 3, arch.control_point_stack.high_watermark: 3, arch.control_point_stack.block_entries: 1, arch.control_point_stack.low_watermark: 2, arch.path_stack.onchip_entries: 12, arch.path_stack.high_watermark: 12, arch.path_stack.block_entries: 3, arch.path_stack.low_watermark: 4}
   - {arch.offchip_memory.latency_cycles: 80, arch.control_point_stack.onchip_entries: 4, arch.control_point_stack.high_watermark: 4, arch.control_point_stack.block_entries: 2, arch.control_point_stack.low_watermark: 2, arch.path_stack.onchip_entries: 16, arch.path_stack.high_watermark: 16, arch.path_stack.block_entries: 4, arch.path_stack.low_watermark: 4}
+  # Background spill: one free slot above the high watermark (cp and path stacks alike).
+  - {arch.offchip_memory.latency_cycles: 80, arch.control_point_stack.onchip_entries: 2, arch.control_point_stack.high_watermark: 1, arch.control_point_stack.block_entries: 1, arch.control_point_stack.low_watermark: 0, arch.path_stack.onchip_entries: 8, arch.path_stack.high_watermark: 7, arch.path_stack.block_entries: 2, arch.path_stack.low_watermark: 0}
+  - {arch.offchip_memory.latency_cycles: 80, arch.control_point_stack.onchip_entries: 3, arch.control_point_stack.high_watermark: 2, arch.control_point_stack.block_entries: 1, arch.control_point_stack.low_watermark: 0, arch.path_stack.onchip_entries: 12, arch.path_stack.high_watermark: 11, arch.path_stack.block_entries: 3, arch.path_stack.low_watermark: 0}
+  # Prefetch of one entry at low watermark 3 of 4 (against 2 entries at 2, above).
+  - {arch.offchip_memory.latency_cycles: 80, arch.control_point_stack.onchip_entries: 4, arch.control_point_stack.high_watermark: 4, arch.control_point_stack.block_entries: 1, arch.control_point_stack.low_watermark: 3, arch.path_stack.onchip_entries: 16, arch.path_stack.high_watermark: 16, arch.path_stack.block_entries: 4, arch.path_stack.low_watermark: 4}
+  # Background spill with prefetch of one entry.
+  - {arch.offchip_memory.latency_cycles: 80, arch.control_point_stack.onchip_entries: 3, arch.control_point_stack.high_watermark: 2, arch.control_point_stack.block_entries: 1, arch.control_point_stack.low_watermark: 1, arch.path_stack.onchip_entries: 12, arch.path_stack.high_watermark: 11, arch.path_stack.block_entries: 3, arch.path_stack.low_watermark: 4}
+  - {arch.offchip_memory.latency_cycles: 80, arch.control_point_stack.onchip_entries: 4, arch.control_point_stack.high_watermark: 3, arch.control_point_stack.block_entries: 1, arch.control_point_stack.low_watermark: 2, arch.path_stack.onchip_entries: 16, arch.path_stack.high_watermark: 15, arch.path_stack.block_entries: 4, arch.path_stack.low_watermark: 4}
+  # Double-buffered: two halves of 2 entries (blocks of 2, refill when a pop leaves 1).
+  - {arch.offchip_memory.latency_cycles: 80, arch.control_point_stack.onchip_entries: 4, arch.control_point_stack.high_watermark: 3, arch.control_point_stack.block_entries: 2, arch.control_point_stack.low_watermark: 2, arch.path_stack.onchip_entries: 16, arch.path_stack.high_watermark: 15, arch.path_stack.block_entries: 8, arch.path_stack.low_watermark: 8}
+  # On demand, a pop on an empty chip reading nothing (arch empty_pop: drop).
+  - {arch.offchip_memory.latency_cycles: 80, arch.control_point_stack.onchip_entries: 2, arch.control_point_stack.high_watermark: 2, arch.control_point_stack.block_entries: 1, arch.control_point_stack.empty_pop: drop, arch.path_stack.onchip_entries: 8, arch.path_stack.high_watermark: 8, arch.path_stack.block_entries: 2}
+  - {arch.offchip_memory.latency_cycles: 80, arch.control_point_stack.onchip_entries: 3, arch.control_point_stack.high_watermark: 3, arch.control_point_stack.block_entries: 1, arch.control_point_stack.empty_pop: drop, arch.path_stack.onchip_entries: 12, arch.path_stack.high_watermark: 12, arch.path_stack.block_entries: 3}
+  - {arch.offchip_memory.latency_cycles: 80, arch.control_point_stack.onchip_entries: 4, arch.control_point_stack.high_watermark: 4, arch.control_point_stack.block_entries: 1, arch.control_point_stack.empty_pop: drop, arch.path_stack.onchip_entries: 16, arch.path_stack.high_watermark: 16, arch.path_stack.block_entries: 4}
