@@ -102,16 +102,24 @@ int local_parallel(const SweepOptions& o) {
   return o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
-// --refine-front: the sampled points on a front (pareto.csv, ties included) run again as
-// whole frames; their rows then stand in for the sampled ones in the fronts and suite.csv,
-// which may bring other sampled points onto a front: rounds until a front holds no sampled
-// point (at most 8). Returns false when stopped.
+// --refine-front: the sampled points that may be on a front run again as whole frames:
+// those on the front when every sampled row's cycles is the low end of its 99 % interval
+// (an estimate that might be better than the front is not ruled out by it; ties
+// included). Their rows then stand in for the sampled ones in the fronts and suite.csv,
+// which may bring other sampled points onto a front: rounds until no sampled point is
+// (at most 8). Returns false when stopped.
 bool refine_front(const SweepFile& sweep, SweepPlan& plan, const Layout& layout, const SweepOptions& o,
                   const PointRunner& runner, const HasRun& has_run, ProgressLine* progress) {
   std::set<std::string> refine;
   for (int round = 1; round <= 8; ++round) {
     std::vector<RowBands> bands;
-    const Table results = results_table(layout, plan, nullptr, &bands);
+    Table results = results_table(layout, plan, nullptr, &bands);
+    const int cycles = results.column("cycles"), low = results.column("cycles_ci99_lo"),
+              is_sampled = results.column("sampled");
+    for (auto& row : results.rows) {
+      if (row[static_cast<std::size_t>(is_sampled)] == "true" && !row[static_cast<std::size_t>(low)].empty())
+        row[static_cast<std::size_t>(cycles)] = row[static_cast<std::size_t>(low)];
+    }
     const Table front = pareto_table(results, plan.objectives, bands);
     const int point = front.column("point"), sampled = front.column("sampled"), tied = front.column("tied_with");
     std::set<std::string> wanted;
@@ -130,7 +138,7 @@ bool refine_front(const SweepFile& sweep, SweepPlan& plan, const Layout& layout,
     for (const auto& [p, job] : runnable(layout, plan)) {
       if (!finished(job.out)) todo.push_back(job);
     }
-    std::cerr << fmt::format("rbsim sweep: --refine-front round {}: {} sampled point{} on a front, "
+    std::cerr << fmt::format("rbsim sweep: --refine-front round {}: {} sampled point{} that may be on a front, "
                              "{} whole frame{} to run\n",
                              round, refine.size() - before, refine.size() - before == 1 ? "" : "s",
                              todo.size(), todo.size() == 1 ? "" : "s");
