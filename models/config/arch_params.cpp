@@ -219,14 +219,21 @@ std::vector<KeyDecl> make_table() {
                           [](ArchParams& p) -> std::string& { return p.tech; });
   tech.read = [](ArchParams& p, const YAML::Node& v, const std::string& file) {
     if (!v.IsScalar()) fail_at(file, v, "tech: expected a string");
+    // A relative tech file in an arch file is relative to that file's folder, as `base:`
+    // is (a --set value, whose `file` is no file on disk, stays relative to the cwd).
+    std::string spec = v.Scalar();
+    std::error_code ec;
+    if (is_file_spec(spec) && fs::path(spec).is_relative() && fs::is_regular_file(file, ec)) {
+      spec = (fs::path(file).parent_path() / spec).lexically_normal().string();
+    }
     try {
-      load_tech(v.Scalar());
+      load_tech(spec);
     } catch (const TechError&) {
       throw;  // the tech file's own FILE:LINE
     } catch (const ArchError& e) {
       fail_at(file, v, std::string("tech: ") + e.what());
     }
-    p.tech = v.Scalar();
+    p.tech = spec;
   };
   t.push_back(std::move(tech));
   t.push_back(number_key<int>("host_interface.bus_bytes", 1, 64, "byte",

@@ -184,6 +184,24 @@ TEST_F(AreaEnergyCli, RunReportHasAreaAndEnergyWhoseComponentsSumToTheTotals) {
   EXPECT_NE(text.find("\ntop.energy.offchip_uj "), std::string::npos);
 }
 
+// A relative `tech:` in an arch file is read from the arch file's folder (as `base:` is),
+// not from the working directory: the same run from another folder prices the same chip.
+TEST_F(AreaEnergyCli, ARelativeTechFileIsReadFromItsArchFilesFolder) {
+  fs::create_directories(dir_ / "sub");
+  write("sub/mytech.yaml", slurp(fs::path(kSource) / "configs/tech/cmos40.yaml"));
+  write("sub/arch.yaml", "base: baseline\nname: mine\ntech: mytech.yaml\n");
+  const std::string run = "run '" + kSource + "/configs/run/quick.yaml' --no-html --no-progress ";
+  const CommandResult r = rbsim(run + "--out out --arch sub/arch.yaml");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const CommandResult builtin = rbsim(run + "--out builtin");
+  ASSERT_EQ(builtin.code, 0) << builtin.err;
+  const auto area = [&](const char* out) {
+    return nlohmann::json::parse(slurp(dir_ / out / "report.json"))["area"]["total_mm2"];
+  };
+  EXPECT_EQ(area("out"), area("builtin"));  // cmos40's copy: the same area
+  EXPECT_NE(slurp(dir_ / "out" / "config.resolved.yaml").find("sub/mytech.yaml"), std::string::npos);
+}
+
 TEST_F(AreaEnergyCli, BadTechFileIsOneFileLineErrorWithNoOutput) {
   const std::string good = slurp(fs::path(kSource) / "configs/tech/cmos40.yaml");
   const auto with = [&](const std::string& from, const std::string& to) {
@@ -209,7 +227,9 @@ TEST_F(AreaEnergyCli, BadTechFileIsOneFileLineErrorWithNoOutput) {
       {"--set arch.tech=negative.yaml",
        "negative.yaml:" + std::to_string(line_of(negative, "-6351")) +
            ": area_um2.multiplier: -6351 is negative\n"},
-      {"--arch arch_missing.yaml", "arch_missing.yaml:2: tech: no_such_dir/tech.yaml: cannot read"},
+      // Named where it was looked for, in the arch file's folder (run gives the arch path
+      // absolute, rays as given).
+      {"--arch arch_missing.yaml", "arch_missing.yaml:2: tech: "},
   };
   for (const Case& c : cases) {
     for (const std::string& cmd :
@@ -220,6 +240,9 @@ TEST_F(AreaEnergyCli, BadTechFileIsOneFileLineErrorWithNoOutput) {
       // The file is named as the command was given it (run: from the config's folder).
       EXPECT_EQ(r.err.rfind("rbsim: error: ", 0), 0u) << cmd << "\n" << r.err;
       EXPECT_NE(r.err.find(c.error), std::string::npos) << cmd << "\n" << r.err;
+      if (c.args == "--arch arch_missing.yaml") {
+        EXPECT_NE(r.err.find("no_such_dir/tech.yaml: cannot read"), std::string::npos) << r.err;
+      }
       EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
       EXPECT_FALSE(fs::exists(dir_ / "out")) << cmd;
       EXPECT_FALSE(fs::exists(dir_ / "out.csv")) << cmd;
