@@ -16,10 +16,11 @@ host_interface:
 controller:
   state_cycles: 1
 subdivision:
-  structure: stages  # Fig. 4's subdivision in stages; pool: PEs sharing a queue of hit subpatches
+  structure: stages  # Fig. 4's subdivision in stages; tree: §3's levels of PEs; pool: PEs sharing a queue of hit subpatches
   pes: 4             # pool only: subdivision PEs per intersection unit
   pool_order: nearest  # pool only: an idle PE takes the nearest pending subpatch (or depth_first)
-  pool_queue_entries: 64  # pool only: work-queue entries in the stacks' storage
+  pool_queue_entries: 64  # pool, tree: work-queue entries in the stacks' storage
+  tree_levels: 2     # tree only: levels of PEs, 4^l PEs at level l
   box_units: 4       # one box unit per quadrant (Fig. 7); 2 or 1 = shared by the quadrants
   ray_box_units: 4   # likewise the ray-box units
   bisecting_unit:

@@ -240,9 +240,12 @@ std::vector<KeyDecl> make_table() {
                               [](ArchParams& p) -> int& { return p.controller.state_cycles; }));
   t.push_back(choice_key<SubdivisionStructure>(
       "subdivision.structure",
-      {{"stages", SubdivisionStructure::stages}, {"pool", SubdivisionStructure::pool}},
-      "subdivision in stages (Fig. 4, one subdivision unit per intersection unit) or a pool "
-      "of subdivision PEs sharing one queue of hit subpatches (issue 22, paper §6)",
+      {{"stages", SubdivisionStructure::stages},
+       {"tree", SubdivisionStructure::tree},
+       {"pool", SubdivisionStructure::pool}},
+      "subdivision in stages (Fig. 4, one subdivision unit per intersection unit), a tree of "
+      "PEs evaluating the subpatch tree level by level (paper §3) or a pool of subdivision PEs "
+      "sharing one queue of hit subpatches (issue 22, paper §6)",
       [](ArchParams& p) -> SubdivisionStructure& { return p.subdivision.structure; }));
   t.push_back(number_key<int>(
       "subdivision.pes", 1, 16, "", "pool: subdivision PEs per intersection unit (stages ignores it)",
@@ -253,8 +256,12 @@ std::vector<KeyDecl> make_table() {
       [](ArchParams& p) -> PoolOrder& { return p.subdivision.pool_order; }));
   t.push_back(number_key<int>(
       "subdivision.pool_queue_entries", 4, 1 << 20, "entry",
-      "pool: work-queue entries in the stacks' storage (at least one subdivision's 4 children)",
+      "pool, tree: work-queue entries in the stacks' storage (at least one subdivision's 4 children)",
       [](ArchParams& p) -> int& { return p.subdivision.pool_queue_entries; }));
+  t.push_back(number_key<int>(
+      "subdivision.tree_levels", 1, 4, "level",
+      "tree: levels of PEs, 4^l at level l (stages and pool ignore it)",
+      [](ArchParams& p) -> int& { return p.subdivision.tree_levels; }));
   t.push_back(int_set_key(
       "subdivision.box_units", {1, 2, 4}, "",
       "box units shared by the four quadrants (quadrant q on unit q mod N; 4 = Fig. 7)",

@@ -95,9 +95,16 @@ struct StackParams {
 // serial subdivision, one subdivision unit per intersection unit (today's chip); `pool`
 // gives each intersection unit `pes` subdivision PEs sharing one work queue of hit
 // subpatches, an idle PE taking the nearest pending one (pool_order nearest) or the deepest
-// (depth_first).
-enum class SubdivisionStructure { stages, pool };
+// (depth_first); `tree` is §3's recursive alternative in hardware: `tree_levels` L levels of
+// PEs (4^l at level l) evaluating a ray's subpatch tree level by level, deeper levels
+// re-fed through the pool's queue.
+enum class SubdivisionStructure { stages, tree, pool };
 enum class PoolOrder { nearest, depth_first };
+
+// tree: level l (1-based) has 4^l PEs, the slices of 4^(l-1) subdivision units (one per
+// parent node); L levels hold (4^L - 1) / 3 subdivision units.
+inline int tree_level_units(int level) { return 1 << (2 * (level - 1)); }
+inline int tree_subdivision_units(int levels) { return ((1 << (2 * levels)) - 1) / 3; }
 
 struct SubdivisionUnitParams {
   SubdivisionStructure structure = SubdivisionStructure::stages;
@@ -106,6 +113,9 @@ struct SubdivisionUnitParams {
   // pool: work-queue entries held in the stacks' storage (each a control-point entry
   // with its t_near and depth); at least 4, the children of one subdivision.
   int pool_queue_entries = 64;
+  // tree: levels of PEs (4^l PEs at level l = 1..L; the four of one parent are one
+  // subdivision unit's slices); the queue of nodes left at level L is pool_queue_entries.
+  int tree_levels = 2;
   // Box and ray-box units time-multiplexed over the four quadrants (quadrant q on unit
   // q mod N, in digit order): 4 = one pair per quadrant (Fig. 7), 2 or 1 = shared.
   int box_units = 4;

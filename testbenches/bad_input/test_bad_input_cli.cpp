@@ -361,6 +361,27 @@ TEST_F(BadInput, SharedUnitsAndPatchCacheOutOfRangeAreLineErrors) {
   expect_only({"s.yaml", "r.csv", "a.yaml", "run.yaml"});
 }
 
+// ---- row: the tree's levels out of range, not a number, or misspelt (issue 22).
+
+TEST_F(BadInput, TreeLevelsAreLineErrors) {
+  write("s.yaml", kSphere);
+  write("r.csv", kRays);
+  write("a.yaml", "subdivision:\n  structure: tree\n  tree_levels: 0\n");
+  expect_error(rbsim("rays --scene s.yaml --rays r.csv --out o.csv --model lt --arch a.yaml"),
+               "a\\.yaml:3: subdivision\\.tree_levels: 0 out of range \\[1, 4\\]");
+  write("a.yaml", "subdivision: {structure: tree, tree_levels: two}\n");
+  expect_error(rbsim("rays --scene s.yaml --rays r.csv --out o.csv --model at --arch a.yaml"),
+               "a\\.yaml:1: subdivision\\.tree_levels: .*");
+  write("a.yaml", "subdivision:\n  structure: trees\n");
+  expect_error(rbsim("rays --scene s.yaml --rays r.csv --out o.csv --model lt --arch a.yaml"),
+               "a\\.yaml:2: subdivision\\.structure: 'trees' is not one of stages\\|tree\\|pool");
+  write("run.yaml", kTinyRun);
+  expect_error(rbsim("run run.yaml --set render.model=lt --set arch.subdivision.structure=tree "
+                     "--set arch.subdivision.tree_levels=5 --no-html --no-progress --out out"),
+               ".*subdivision\\.tree_levels: 5 out of range \\[1, 4\\]");
+  expect_only({"s.yaml", "r.csv", "a.yaml", "run.yaml"});
+}
+
 // ---- row: --out naming a file the scene loads (m.obj) or the arch file was overwritten.
 
 TEST_F(BadInput, OutputNeverReplacesAnInputEvenWithForce) {

@@ -300,8 +300,19 @@ TEST(ArchParams, SubdivisionStructureKeys) {
       parse_arch_params("subdivision:\n  structure: pool\n", "a.yaml", /*cross_checks=*/false);
   EXPECT_EQ(pool.subdivision.structure, SubdivisionStructure::pool);
   EXPECT_EQ(to_json(parse_arch_params(arch_yaml(pool), "r.yaml", false)), to_json(pool));
-  EXPECT_EQ(error_of("subdivision:\n  structure: tree\n"),
-            "arch.yaml:2: subdivision.structure: 'tree' is not one of stages|pool");
+  const ArchParams tree = parse_arch_params("subdivision:\n  structure: tree\n  tree_levels: 3\n",
+                                            "a.yaml", /*cross_checks=*/false);
+  EXPECT_EQ(tree.subdivision.structure, SubdivisionStructure::tree);
+  EXPECT_EQ(tree.subdivision.tree_levels, 3);
+  EXPECT_EQ(to_json(parse_arch_params(arch_yaml(tree), "r.yaml", false)), to_json(tree));
+  EXPECT_EQ(error_of("subdivision:\n  structure: trie\n"),
+            "arch.yaml:2: subdivision.structure: 'trie' is not one of stages|tree|pool");
+  EXPECT_EQ(error_of("subdivision:\n  tree_levels: 0\n"),
+            "arch.yaml:2: subdivision.tree_levels: 0 out of range [1, 4]");
+  EXPECT_EQ(error_of("subdivision:\n  structure: tree\n  tree_levels: 5\n"),
+            "arch.yaml:3: subdivision.tree_levels: 5 out of range [1, 4]");
+  EXPECT_EQ(error_of("subdivision:\n  tree_level: 2\n"),
+            "arch.yaml:2: unknown key 'subdivision.tree_level'");
   EXPECT_EQ(error_of("subdivision:\n  pes: 0\n"),
             "arch.yaml:2: subdivision.pes: 0 out of range [1, 16]");
   EXPECT_EQ(error_of("subdivision:\n  pes: 17\n"),
