@@ -130,7 +130,15 @@ Price sram_price(const SramFit& s, double bits, double width, int ports = 1) {
 
 int box_units_per_subdivision(const ArchParams& arch) { return arch.subdivision.box_units; }
 int subdivision_units_per_intersection_unit(const ArchParams& arch) {
-  return arch.subdivision.structure == SubdivisionStructure::pool ? arch.subdivision.pes : 1;
+  switch (arch.subdivision.structure) {
+    case SubdivisionStructure::pool:
+      return arch.subdivision.pes;
+    case SubdivisionStructure::tree:
+      return tree_subdivision_units(arch.subdivision.tree_levels);
+    case SubdivisionStructure::stages:
+      break;
+  }
+  return 1;
 }
 int ray_box_units_per_subdivision(const ArchParams& arch) {
   return arch.subdivision.ray_box_units;
@@ -255,10 +263,12 @@ CostModel cost_model(const ArchParams& arch, const TechParams& tech, const RunSh
 
   // structure pool: P subdivision PEs per intersection unit, each a whole subdivision unit
   // (three bisecting units, its box and ray-box units, a sorter), priced like the stages'
-  // one; the pool's queue entries are control-point entries in the stacks' SRAM.
+  // one; the pool's queue entries are control-point entries in the stacks' SRAM. tree: the
+  // four level-l PEs under one parent are one subdivision unit's slices, so L levels are
+  // (4^L - 1) / 3 subdivision units, and its re-feed queue is priced as the pool's.
   const int pes = subdivision_units_per_intersection_unit(arch);
   const int queue_entries =
-      arch.subdivision.structure == SubdivisionStructure::pool ? arch.subdivision.pool_queue_entries : 0;
+      arch.subdivision.structure == SubdivisionStructure::stages ? 0 : arch.subdivision.pool_queue_entries;
   const double per_sub_box = box_units_per_subdivision(arch);
   const double per_sub_ray_box = ray_box_units_per_subdivision(arch);
   const Price bisect_p = (pes * kBisectingUnits) * units_price(bisect, op, corner, sb);
@@ -285,7 +295,7 @@ CostModel cost_model(const ArchParams& arch, const TechParams& tech, const RunSh
            " cmp, " + std::to_string(static_cast<int>(sorter.register_numbers)) + " keys");
   area("cp_stack", cp_p,
        std::to_string(arch.control_point_stack.onchip_entries) + " on-chip entries" +
-           (queue_entries > 0 ? " + " + std::to_string(queue_entries) + " pool queue entries" : std::string()) +
+           (queue_entries > 0 ? " + " + std::to_string(queue_entries) + " queue entries" : std::string()) +
            " of " + std::to_string(static_cast<long>(cp_bits)) + " bits (SRAM)");
   area("path_stack", path_p,
        std::to_string(arch.path_stack.onchip_entries) + " on-chip entries of " +

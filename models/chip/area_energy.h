@@ -32,7 +32,8 @@ namespace rbsim::tlm {
 // Units per subdivision unit and patch-cache entries: what arch.subdivision.box_units,
 // ray_box_units and arch.host_interface.patch_cache_entries instantiate.
 int box_units_per_subdivision(const ArchParams& arch);
-// Subdivision units per intersection unit: 1 (stages) or arch.subdivision.pes (pool).
+// Subdivision units per intersection unit: 1 (stages), arch.subdivision.pes (pool) or
+// tree_subdivision_units(tree_levels) (tree).
 int subdivision_units_per_intersection_unit(const ArchParams& arch);
 int ray_box_units_per_subdivision(const ArchParams& arch);
 int patch_cache_entries(const ArchParams& arch);

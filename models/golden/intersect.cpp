@@ -153,10 +153,17 @@ struct Search {
   bool cone = false;
   double direction_length = 0.0;
 
+  // A PoolSearch's order (pool_search.h): the node being decided's golden place and the
+  // best hit's; `keyed` false in the golden traversals, which visit in that order.
+  bool keyed = false;
+  DfsKey key{}, best_key{};
+
   // `nearest`: a pending subpatch whose box starts at or beyond the best hit cannot hold a
-  // nearer one (its surface lies inside its box).
+  // nearer one (its surface lies inside its box); keyed, one at the best t may still hold
+  // a leaf of that t that the golden order reaches first.
   bool pruned(double t_near) const {
-    return params.hit == HitPolicy::nearest && best.hit && t_near >= best.t;
+    return params.hit == HitPolicy::nearest && best.hit && t_near >= best.t &&
+           !(keyed && t_near == best.t && key <= best_key);
   }
 
   // The leaf estimate of `patch` (box entry t_near at `depth`); true when it stands: the
@@ -183,7 +190,10 @@ struct Search {
 
   void accept(const PatchHit& h) {
     ++counters.leaves;
-    if (!best.hit || h.t < best.t) best = h;
+    if (!best.hit || h.t < best.t || (keyed && h.t == best.t && key < best_key)) {
+      best = h;
+      best_key = key;
+    }
     if (params.hit != HitPolicy::nearest) done = true;
   }
 
@@ -750,8 +760,11 @@ PatchHit intersect_patch_pool(const RationalPatch& patch, const Ray& ray,
   return intersect_with(patch, ray, params, counters, &units, &traverse);
 }
 
-bool PoolSearch::decided(const RationalPatch& patch, int depth, double t_near, bool& declined) {
+bool PoolSearch::decided(const RationalPatch& patch, int depth, double t_near, bool& declined,
+                         const DfsKey& key) {
   Search& s = impl_.s;
+  s.keyed = true;
+  s.key = key;
   if (depth == s.params.max_depth) {
     s.leaf(patch, t_near);
     return true;
@@ -761,7 +774,12 @@ bool PoolSearch::decided(const RationalPatch& patch, int depth, double t_near, b
 bool PoolSearch::divides_at(const RationalPatch& patch, int depth) const {
   return impl_.s.divides_at(patch, depth);
 }
-bool PoolSearch::pruned(double t_near) const { return impl_.s.pruned(t_near); }
+bool PoolSearch::pruned(double t_near, const DfsKey& key) const {
+  Search& s = impl_.s;
+  s.keyed = true;
+  s.key = key;
+  return s.pruned(t_near);
+}
 bool PoolSearch::done() const { return impl_.s.done; }
 const RayBoxTester& PoolSearch::tester() const { return impl_.s.tester; }
 RayCounters& PoolSearch::counters() { return impl_.s.counters; }

@@ -3,7 +3,7 @@
 // paper's §6 "structure that pays attention to the fact that usually not all subpatches are
 // hit". The leaf decisions, the nearest-hit bound and the kernels are the golden ones; only
 // the order in which the hit subpatches are subdivided is the caller's, so `nearest` finds
-// the same t (where two leaves reach the same t, the first accepted gives (u, v)) while
+// the same t and, where two leaves reach the same t, the golden one by their DfsKeys, while
 // `first`/`any` answer whichever leaf comes first.
 #pragma once
 
@@ -14,6 +14,24 @@
 
 namespace rbsim {
 
+// A node's place in the golden depth-first order: at each depth 1..64 its rank among its
+// hit siblings in sort_hit_quadrants' order, 2 bits each from the most significant end.
+// Comparing two leaves' keys compares their order in the staged (and recursive) traversal;
+// an ancestor's key is its descendants' prefix, zero-padded, so it is <= each of theirs.
+struct DfsKey {
+  std::uint64_t word[2] = {0, 0};
+  DfsKey child(int depth, int rank) const {
+    DfsKey k = *this;
+    const int bit = 2 * (depth - 1);
+    k.word[bit / 64] |= static_cast<std::uint64_t>(rank) << (62 - bit % 64);
+    return k;
+  }
+  friend bool operator<(const DfsKey& a, const DfsKey& b) {
+    return a.word[0] != b.word[0] ? a.word[0] < b.word[0] : a.word[1] < b.word[1];
+  }
+  friend bool operator<=(const DfsKey& a, const DfsKey& b) { return !(b < a); }
+};
+
 class PoolSearch {
  public:
   struct Impl;
@@ -21,12 +39,15 @@ class PoolSearch {
 
   // The node at `depth` whose box the ray enters at `t_near`: true when it is decided here
   // (a full-depth leaf or an adaptive-depth stop, its hit accepted), false when it is to be
-  // subdivided. `declined` as in the golden traversal (an ancestor refused a stop).
-  bool decided(const RationalPatch& patch, int depth, double t_near, bool& declined);
+  // subdivided. `declined` as in the golden traversal (an ancestor refused a stop). `key`:
+  // under `nearest` a hit at the best t replaces the best when its key is less, so of the
+  // leaves reaching the least t the golden traversal's first answers (u, v), as there.
+  bool decided(const RationalPatch& patch, int depth, double t_near, bool& declined, const DfsKey& key);
   // FactorRemedy::stage_division divides `patch` before subdividing it at this depth.
   bool divides_at(const RationalPatch& patch, int depth) const;
-  // `nearest`: a pending subpatch at or beyond the best hit holds no nearer one.
-  bool pruned(double t_near) const;
+  // `nearest`: a pending subpatch beyond the best hit holds no nearer one, nor one at the
+  // best hit's t that comes before it in the golden order (key after the best's).
+  bool pruned(double t_near, const DfsKey& key) const;
   // `first`/`any` accepted a leaf, or the rejection limit was reached: stop.
   bool done() const;
   const RayBoxTester& tester() const;

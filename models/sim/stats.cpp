@@ -81,6 +81,9 @@ namespace {
 double eval_utilization(const FormulaInputs& in) {
   return in.scalar("busy_cycles") / in.elapsed_cycles();
 }
+double eval_active_utilization(const FormulaInputs& in) {
+  return in.scalar("busy_cycles") / in.scalar("active_cycles");
+}
 double eval_per_ray(const FormulaInputs& in) { return in.scalar("ray_cycles") / in.scalar("rays"); }
 double eval_hit_rate(const FormulaInputs& in) {
   const double hits = in.scalar("onchip_hits");
@@ -92,6 +95,7 @@ const FormulaRule kRules[] = {
     {"utilization", eval_utilization},
     {"per_ray", eval_per_ray},
     {"hit_rate", eval_hit_rate},
+    {"active_utilization", eval_active_utilization},
 };
 
 const FormulaRule& rule_named(const std::string& name) {
@@ -119,6 +123,7 @@ class GroupInputs : public FormulaInputs {
 const FormulaRule& utilization_rule() { return kRules[0]; }
 const FormulaRule& per_ray_rule() { return kRules[1]; }
 const FormulaRule& hit_rate_rule() { return kRules[2]; }
+const FormulaRule& active_utilization_rule() { return kRules[3]; }
 
 double evaluate(const FormulaRule& rule, const FormulaInputs& in) {
   const double v = rule.eval(in);

@@ -87,6 +87,7 @@ struct FormulaRule {
 const FormulaRule& utilization_rule();  // busy_cycles / simulated cycles
 const FormulaRule& per_ray_rule();      // ray_cycles / rays
 const FormulaRule& hit_rate_rule();     // onchip_hits / (onchip_hits + misses)
+const FormulaRule& active_utilization_rule();  // busy_cycles / active_cycles
 // A rule's value, 0 where it is not finite (an idle unit's 0/0: stats.json stays JSON).
 double evaluate(const FormulaRule& rule, const FormulaInputs& in);
 

@@ -68,7 +68,7 @@ class Controller : public sc_core::sc_module {
   // interface's shared queue when this unit is idle (results() then holds the rays it took,
   // ray_indices() which they are).
   void set_dispatch(Dispatch dispatch) { dispatch_ = dispatch; }
-  // arch.subdivision.structure pool: each root patch's traversal runs on the pool's PEs
+  // arch.subdivision.structure pool or tree: each root patch's traversal runs on its PEs
   // (the root box test still on this unit's SubdivisionUnit, PE 0); null: the stages.
   void set_pool(SubdivisionPool* pool) { pool_ = pool; }
   const std::vector<std::size_t>& ray_indices() const { return ray_indices_; }

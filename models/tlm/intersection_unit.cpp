@@ -14,10 +14,12 @@ IntersectionUnit::IntersectionUnit(const ArchParams& p, sc_core::sc_time clock_p
   controller.path_stack.bind(path_stack.target);
   control_point_stack.memory.bind(offchip_memory.socket);
   path_stack.memory.bind(offchip_memory.socket);
-  if (p.subdivision.structure == SubdivisionStructure::pool) {
-    pool = std::make_unique<SubdivisionPool>("subdivision_pool", p, clock_period);
-    // PE 0 is this unit's SubdivisionUnit, behind the Controller's socket (idle while the
-    // pool runs: the Controller waits for it).
+  if (p.subdivision.structure != SubdivisionStructure::stages) {
+    pool = std::make_unique<SubdivisionPool>(
+        p.subdivision.structure == SubdivisionStructure::tree ? "subdivision_tree" : "subdivision_pool", p,
+        clock_period);
+    // PE 0 (the tree's level-1 unit) is this unit's SubdivisionUnit, behind the Controller's
+    // socket (idle while the pool runs: the Controller waits for it).
     pool->set_pe0([this](SubdivisionRequest& r, sc_core::sc_time& d) {
       sim::transport(controller.subdivision, r, d);
     });

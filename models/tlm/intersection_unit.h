@@ -28,7 +28,8 @@ struct IntersectionUnit {
   PathStack path_stack;
   OffchipMemory offchip_memory;
   Controller controller;
-  // arch.subdivision.structure pool: PEs 1..P-1 and the shared queue (PE 0 is `subdivision`).
+  // arch.subdivision.structure pool: PEs 1..P-1 and the shared queue (PE 0 is `subdivision`);
+  // tree: the tree's subdivision units but level 1's (`subdivision`) and its re-feed queue.
   std::unique_ptr<SubdivisionPool> pool;
 };
 

@@ -106,6 +106,28 @@ TEST(AreaEnergy, PoolPricesPSubdivisionUnits) {
   }
 }
 
+// structure tree (issue 22): L levels are (4^L - 1) / 3 subdivision units (the four PEs
+// under one parent are one unit's slices: 4, 20, 84 PEs = 1, 5, 21 units).
+TEST(AreaEnergy, TreePricesItsLevelsSubdivisionUnits) {
+  const TechParams tech = load_tech("cmos40");
+  const RunShape shape;
+  const AreaEnergy stages = area_energy(ArchParams{}, tech, shape, {});
+  const int units_of[] = {0, 1, 5, 21};
+  for (int levels : {1, 2, 3}) {
+    ArchParams tree;
+    tree.subdivision.structure = SubdivisionStructure::tree;
+    tree.subdivision.tree_levels = levels;
+    EXPECT_EQ(subdivision_units_per_intersection_unit(tree), units_of[levels]);
+    const AreaEnergy a = area_energy(tree, tech, shape, {});
+    for (const char* c : {"bisecting_units", "box_units", "ray_box_units", "sorters"}) {
+      const double one = component(stages.area_mm2, c);
+      const double n = units_of[levels];
+      EXPECT_NEAR(component(a.area_mm2, c), n * one, 1e-12 * n * one) << c << " L=" << levels;
+    }
+    EXPECT_GT(component(a.area_mm2, "cp_stack"), component(stages.area_mm2, "cp_stack"));
+  }
+}
+
 TEST(AreaEnergy, FloatingPointUnitsAreTheirPartsByHand) {
   const TechParams tech = unit_tech();
   // fp32: b = 24 significand bits, e = 8 exponent bits, 32 stored; r = 32.

@@ -5,6 +5,7 @@
 // is the golden one: one PE taking the deepest subpatch first, which is the staged
 // depth-first order), and in fp32 and fixed point; LT and AT agree within 1 %; a 4-entry queue with 4 PEs (full at
 // once, every PE waiting on the bus for its spills) ends; one pool PE against the stages.
+// The tree (structure tree, L = 1..3) is checked the same way, plus its per-level PE-cycles.
 // Each configuration runs in a forked child (SystemC elaborates once per process).
 #include <cstdint>
 #include <cstring>
@@ -33,8 +34,9 @@ using testing::text_from_child;
 struct PoolRun {
   std::vector<TraceResult> hits;  // hit, patch, t, u, v, normal and nodes only
   std::uint64_t elapsed = 0;
-  nlohmann::json pool;  // top.subdivision_pool's stats (null for the stages)
+  nlohmann::json pool;  // top.subdivision_pool's (or _tree's) stats (null for the stages)
   std::vector<nlohmann::json> pes;  // top.subdivision_pool.peK_work, K = 0..P-1
+  std::vector<nlohmann::json> levels;  // top.subdivision_tree.levelK_work, K = 1..L
 };
 
 std::uint64_t bits(double x) {
@@ -62,10 +64,16 @@ PoolRun run_in_child(const Scene& scene, const std::vector<Ray>& rays,
     session.write_stats(dir.string());
     const nlohmann::json stats = testing::read_json(dir / "stats.json");
     std::filesystem::remove_all(dir);
-    j["pool"] = stats.contains("top.subdivision_pool") ? stats.at("top.subdivision_pool") : nlohmann::json();
+    const bool tree = a.subdivision.structure == SubdivisionStructure::tree;
+    const std::string module = tree ? "top.subdivision_tree" : "top.subdivision_pool";
+    j["pool"] = stats.contains(module) ? stats.at(module) : nlohmann::json();
     for (int pe = 0; pe < a.subdivision.pes; ++pe) {
-      const std::string group = "top.subdivision_pool.pe" + std::to_string(pe) + "_work";
+      const std::string group = module + ".pe" + std::to_string(pe) + "_work";
       if (stats.contains(group)) j["pes"].push_back(stats.at(group));
+    }
+    for (int level = 1; tree && level <= a.subdivision.tree_levels; ++level) {
+      const std::string group = module + ".level" + std::to_string(level) + "_work";
+      if (stats.contains(group)) j["levels"].push_back(stats.at(group));
     }
     return j.dump();
   });
@@ -89,6 +97,7 @@ PoolRun run_in_child(const Scene& scene, const std::vector<Ray>& rays,
   r.elapsed = j["elapsed"].get<std::uint64_t>();
   r.pool = j["pool"];
   if (j.contains("pes")) r.pes = j["pes"].get<std::vector<nlohmann::json>>();
+  if (j.contains("levels")) r.levels = j["levels"].get<std::vector<nlohmann::json>>();
   return r;
 }
 
@@ -99,6 +108,20 @@ ArchParams pool(int pes, PoolOrder order = PoolOrder::nearest, int queue_entries
   a.subdivision.pool_order = order;
   a.subdivision.pool_queue_entries = queue_entries;
   return a;
+}
+
+ArchParams tree(int levels, int queue_entries = 64) {
+  ArchParams a;
+  a.subdivision.structure = SubdivisionStructure::tree;
+  a.subdivision.tree_levels = levels;
+  a.subdivision.pool_queue_entries = queue_entries;
+  return a;
+}
+
+std::string design_name(const ArchParams& a) {
+  return a.subdivision.structure == SubdivisionStructure::tree
+             ? " L=" + std::to_string(a.subdivision.tree_levels)
+             : " P=" + std::to_string(a.subdivision.pes);
 }
 
 std::int64_t stat(const nlohmann::json& group, const std::string& name) {
@@ -136,22 +159,23 @@ Scene teapot_scene() {
   return scene;
 }
 
-// Golden and bit-identical under nearest and any, LT against AT, for P = 2, 4 (nearest)
-// and P = 3 depth_first.
-void check_structure(const std::string& name, const Scene& scene, const std::vector<Ray>& rays) {
+// Golden and bit-identical under nearest and any, LT against AT, for each design (the
+// pool's: P = 2, 4 nearest and P = 3 depth_first).
+void check_structure(const std::string& name, const Scene& scene, const std::vector<Ray>& rays,
+                     const std::vector<ArchParams>& designs = {pool(2), pool(4),
+                                                               pool(3, PoolOrder::depth_first)}) {
   for (const HitPolicy hit : {HitPolicy::nearest, HitPolicy::any}) {
     IntersectParams params;
     params.max_depth = 8;
     params.hit = hit;
-    for (const ArchParams& a : {pool(2), pool(4), pool(3, PoolOrder::depth_first)}) {
-      SCOPED_TRACE(name + (hit == HitPolicy::nearest ? " nearest" : " any") + " P=" +
-                   std::to_string(a.subdivision.pes));
+    for (const ArchParams& a : designs) {
+      SCOPED_TRACE(name + (hit == HitPolicy::nearest ? " nearest" : " any") + design_name(a));
       const PoolRun lt = run_in_child(scene, rays, params, a, TimingMode::lt);
       const PoolRun at = run_in_child(scene, rays, params, a, TimingMode::at);
       const int hits = expect_golden_hits(scene, rays, params, lt, hit == HitPolicy::nearest);
       expect_golden_hits(scene, rays, params, at, hit == HitPolicy::nearest);
       EXPECT_GT(hits, 0) << "the rays hit nothing: the check is empty";
-      std::cout << name << " P=" << a.subdivision.pes << ": elapsed LT " << lt.elapsed << " AT "
+      std::cout << name << design_name(a) << ": elapsed LT " << lt.elapsed << " AT "
                 << at.elapsed << "\n";
       EXPECT_NEAR(static_cast<double>(lt.elapsed), static_cast<double>(at.elapsed),
                   0.01 * static_cast<double>(at.elapsed));
@@ -178,7 +202,7 @@ TEST(Pool, NistPartIsGoldenAndLtAgreesWithAt) {
 
 // The number formats: the pool runs inside the golden format wrappers (unit domain,
 // fixed-point pre-scaling), so fp32 and fixed point are golden too under `nearest`.
-TEST(Pool, NumberFormatsAreGolden) {
+void check_formats(const ArchParams& design) {
   const Scene scene = teapot_scene();
   const std::vector<Ray> rays = grid_rays(scene.patches, 8, 6);
   for (const NumberFormat format : {NumberFormat::fp32, NumberFormat::fixed}) {
@@ -187,10 +211,12 @@ TEST(Pool, NumberFormatsAreGolden) {
     params.max_depth = 8;
     params.subdivision.arith.format = format;
     params.subdivision.arith.remedy = FactorRemedy::unit_knots;
-    const PoolRun run = run_in_child(scene, rays, params, pool(4), TimingMode::lt);
+    const PoolRun run = run_in_child(scene, rays, params, design, TimingMode::lt);
     EXPECT_GT(expect_golden_hits(scene, rays, params, run, true), 0);
   }
 }
+
+TEST(Pool, NumberFormatsAreGolden) { check_formats(pool(4)); }
 
 // One PE taking the deepest subpatch first follows the staged order: the same leaves, so
 // under `any` (and `first`) the same (t, u, v), and the same nodes subdivided.
@@ -250,6 +276,79 @@ TEST(Pool, FullQueueWithAllPesWaitingEnds) {
       EXPECT_GT(stat(pe, "busy_cycles"), 0) << "a PE never worked";
     }
   }
+}
+
+// ---- arch.subdivision.structure tree (the paper's §3 recursive alternative): L = 1..3.
+
+TEST(Tree, TeaSetIsGoldenAndLtAgreesWithAt) {
+  const Scene scene = teapot_scene();
+  check_structure("teapot", scene, grid_rays(scene.patches, 10, 8), {tree(1), tree(2), tree(3)});
+}
+
+TEST(Tree, NistPartIsGoldenAndLtAgreesWithAt) {
+#ifndef RBSIM_WITH_OCCT
+  GTEST_SKIP() << "built without OpenCASCADE: no STEP reader";
+#endif
+  const std::string file = std::string(RBSIM_SOURCE_DIR) + "/data/cad/nist_ftc_06_asme1_rd.stp";
+  Scene scene = parse_scene("shapes:\n  - step: {file: '" + file + "'}\n", "nist_ftc_06.yaml");
+  fit_scene_to_chip(scene, ChipLimits{}, "test_pool");
+  check_structure("nist_ftc_06", scene, grid_rays(scene.patches, 8, 6), {tree(1), tree(2), tree(3)});
+}
+
+// fp32 and fixed point run inside the same golden format wrappers as the pool's.
+TEST(Tree, NumberFormatsAreGolden) { check_formats(tree(2)); }
+
+// Per level: the PE-cycles add up (busy + idle while the level ran + bus + no work = PEs x
+// the tree's cycles), each level has 4^l PEs, and a deeper level is less used than the one
+// above it (§3's objection: most quadrants of a level are unhit). One level is one PE on
+// the nearest-first queue: the pool's P = 1, cycle for cycle.
+TEST(Tree, LevelsAddUpAndDeeperLevelsIdle) {
+  const Scene scene = teapot_scene();
+  const std::vector<Ray> rays = grid_rays(scene.patches, 8, 6);
+  IntersectParams params;
+  params.max_depth = 8;
+  const PoolRun three = run_in_child(scene, rays, params, tree(3), TimingMode::lt);
+  ASSERT_EQ(three.levels.size(), 3u);
+  double above = 1.0;
+  for (int level = 1; level <= 3; ++level) {
+    SCOPED_TRACE("level " + std::to_string(level));
+    const nlohmann::json& g = three.levels[static_cast<std::size_t>(level - 1)];
+    const std::int64_t pes = stat(g, "pes");
+    EXPECT_EQ(pes, std::int64_t{1} << (2 * level));
+    EXPECT_EQ(stat(g, "pe_busy_cycles") + stat(g, "idle_level_cycles") + stat(g, "idle_bus_cycles") +
+                  stat(g, "idle_no_work_cycles"),
+              pes * stat(g, "active_cycles"));
+    EXPECT_EQ(stat(g, "active_cycles"), stat(three.pool, "elapsed_cycles"));
+    EXPECT_GT(stat(g, "subpatches"), 0);
+    EXPECT_NEAR(static_cast<double>(stat(g, "busy_cycles")),
+                static_cast<double>(stat(g, "pe_busy_cycles")) / static_cast<double>(pes), 1.0);
+    const double used = g.at("active_utilization").at("value").get<double>();
+    EXPECT_GT(used, 0.0);
+    EXPECT_LT(used, above) << "a deeper level is busier than the one above it";
+    above = used;
+  }
+  const PoolRun one = run_in_child(scene, rays, params, tree(1), TimingMode::lt);
+  const PoolRun pe = run_in_child(scene, rays, params, pool(1), TimingMode::lt);
+  EXPECT_GT(expect_golden_hits(scene, rays, params, one, true), 0);
+  EXPECT_EQ(one.elapsed, pe.elapsed) << "one level is the nearest-first queue on one unit";
+  EXPECT_LT(three.elapsed, one.elapsed) << "three levels subdivide a feed's levels in parallel";
+}
+
+// A 4-entry re-feed queue: every feed of 3 levels spills; the frame ends, golden, LT = AT.
+TEST(Tree, FullQueueEnds) {
+  const Scene scene = teapot_scene();
+  const std::vector<Ray> rays = grid_rays(scene.patches, 8, 6);
+  IntersectParams params;
+  params.max_depth = 10;
+  const PoolRun lt = run_in_child(scene, rays, params, tree(3, 4), TimingMode::lt);
+  const PoolRun at = run_in_child(scene, rays, params, tree(3, 4), TimingMode::at);
+  EXPECT_GT(expect_golden_hits(scene, rays, params, lt, true), 0);
+  expect_golden_hits(scene, rays, params, at, true);
+  ASSERT_TRUE(lt.pool.is_object());
+  EXPECT_GT(stat(lt.pool, "spills"), 0) << "the queue never filled: the test tests nothing";
+  EXPECT_GT(stat(lt.levels.at(0), "idle_bus_cycles"), 0);
+  EXPECT_NEAR(static_cast<double>(lt.elapsed), static_cast<double>(at.elapsed),
+              0.01 * static_cast<double>(at.elapsed));
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include "tlm/subdivision/subdivision_pool.h"
 
 #include <algorithm>
+#include <array>
 #include <string>
 
 #include "tlm/subdivision/subdivision_requests.h"
@@ -51,27 +52,52 @@ class SubdivisionPool::PeUnits : public Units {
 };
 
 SubdivisionPool::PeStats::PeStats(const std::string& path) : group(path) {}
+SubdivisionPool::LevelStats::LevelStats(const std::string& path, int level_pes) : group(path) {
+  pes += level_pes;
+}
+
+namespace {
+bool tree_of(const ArchParams& p) { return p.subdivision.structure == SubdivisionStructure::tree; }
+// The subdivision units the module drives: the pool's P PEs or the tree's (4^L - 1) / 3.
+int drives(const ArchParams& p) {
+  return tree_of(p) ? tree_subdivision_units(p.subdivision.tree_levels) : p.subdivision.pes;
+}
+}  // namespace
 
 SubdivisionPool::SubdivisionPool(sc_core::sc_module_name name, const ArchParams& p,
                                  sc_core::sc_time clock_period)
     : sc_core::sc_module(name),
-      units("pe", static_cast<std::size_t>(p.subdivision.pes - 1),
+      units("pe", static_cast<std::size_t>(drives(p) - 1),
             [&](const char*, std::size_t i) {
               return new SubdivisionUnit(("pe" + std::to_string(i + 1)).c_str(), p.subdivision,
                                          clock_period);
             }),
-      sockets_("to_pe", static_cast<std::size_t>(p.subdivision.pes - 1)),
-      pes_(p.subdivision.pes),
+      sockets_("to_pe", static_cast<std::size_t>(drives(p) - 1)),
+      pes_(drives(p)),
       order_(p.subdivision.pool_order),
       onchip_entries_(static_cast<std::size_t>(p.subdivision.pool_queue_entries)),
       memory_(p.offchip_memory),
       clock_period_(clock_period),
       state_time_(clock_period * static_cast<double>(p.controller.state_cycles)),
-      busy_in_traversal_(static_cast<std::size_t>(p.subdivision.pes)),
+      busy_in_traversal_(static_cast<std::size_t>(drives(p))),
+      tree_levels_(tree_of(p) ? p.subdivision.tree_levels : 0),
       stats_(this->name()) {
   for (std::size_t i = 0; i < units.size(); ++i) sockets_[i].bind(units[i].target);
+  for (int pe = 0; pe < pes_; ++pe) pe_units_.push_back(std::make_unique<PeUnits>(*this, pe));
+  if (is_tree()) {
+    jobs_.resize(static_cast<std::size_t>(pes_));
+    for (int level = 1; level <= tree_levels_; ++level)
+      level_stats_.push_back(std::make_unique<LevelStats>(
+          std::string(this->name()) + ".level" + std::to_string(level) + "_work", 4 * tree_level_units(level)));
+    level_busy_.resize(static_cast<std::size_t>(tree_levels_));
+    level_idle_.resize(static_cast<std::size_t>(tree_levels_));
+    for (int unit = 0; unit < pes_; ++unit) {
+      group_start_.push_back(std::make_unique<sc_core::sc_event>());
+      sc_core::sc_spawn([this, unit] { group_process(unit); }, sc_core::sc_gen_unique_name("tree_unit"));
+    }
+    return;
+  }
   for (int pe = 0; pe < pes_; ++pe) {
-    pe_units_.push_back(std::make_unique<PeUnits>(*this, pe));
     pe_stats_.push_back(
         std::make_unique<PeStats>(std::string(this->name()) + ".pe" + std::to_string(pe) + "_work"));
     sc_core::sc_spawn([this, pe] { pe_process(pe); }, sc_core::sc_gen_unique_name("pe_process"));
@@ -99,6 +125,10 @@ void SubdivisionPool::traverse(PoolSearch& search, const RationalPatch& root, do
   queue_.clear();
   queue_.push_back(Node{root, 0, root_t_near, false});
   started_ = sc_core::sc_time_stamp();
+  if (is_tree()) {
+    traverse_tree(search);
+    return;
+  }
   std::fill(busy_in_traversal_.begin(), busy_in_traversal_.end(), sc_core::SC_ZERO_TIME);
   work_.notify();
   sc_core::wait(done_);
@@ -127,7 +157,7 @@ SubdivisionPool::Node SubdivisionPool::take() {
   return n;
 }
 
-void SubdivisionPool::bus_transfer(int pe) {
+sc_core::sc_time SubdivisionPool::bus_transfer() {
   const sc_core::sc_time now = sc_core::sc_time_stamp();
   const std::int64_t beats =
       (static_cast<std::int64_t>(entry_bytes_) + memory_.bytes_per_cycle - 1) / memory_.bytes_per_cycle;
@@ -135,27 +165,65 @@ void SubdivisionPool::bus_transfer(int pe) {
   bus_free_ = start + clock_period_ * static_cast<double>(memory_.latency_cycles + beats);
   offchip_bytes_ += static_cast<std::int64_t>(entry_bytes_);
   const sc_core::sc_time wait_for = bus_free_ - now;
-  pe_stats_[static_cast<std::size_t>(pe)]->bus_wait +=
-      static_cast<std::int64_t>(wait_for / clock_period_ + 0.5);
-  busy_in_traversal_[static_cast<std::size_t>(pe)] += wait_for;
   sc_core::wait(wait_for);
+  return wait_for;
+}
+
+void SubdivisionPool::push(Node n, sc_core::sc_time& bus) {
+  queue_.push_back(std::move(n));
+  work_.notify();
+  if (queue_.size() > onchip_entries_) {
+    ++spills_;
+    bus += bus_transfer();
+  }
+}
+
+void SubdivisionPool::abandon(std::int64_t entries) {
+  abandoned_ += entries;
+  search_->abandon(entries);
 }
 
 void SubdivisionPool::finish_if_idle() {
   if (search_ == nullptr || busy_pes_ > 0) return;
   if (!queue_.empty() && !search_->done()) return;
   if (!queue_.empty()) {  // an early exit abandons the queue, as the stages their stacks
-    abandoned_ += static_cast<std::int64_t>(queue_.size());
-    search_->abandon(static_cast<std::int64_t>(queue_.size()));
+    abandon(static_cast<std::int64_t>(queue_.size()));
     queue_.clear();
   }
   search_ = nullptr;
   done_.notify();
 }
 
+void SubdivisionPool::subdivide_node(PeUnits& units_of_pe, PoolSearch& search, const Node& n,
+                                     Quad& quad, RationalPatch& divided, RayBoxHit (&hits)[4]) {
+  const RationalPatch* patch = &n.patch;
+  RayCounters& counters = search.counters();
+  if (search.divides_at(*patch, n.depth)) {
+    units_of_pe.divide(*patch, divided, counters);
+    patch = &divided;
+  }
+  search.count_node();
+  units_of_pe.subdivide(*patch, quad, counters);
+  units_of_pe.test_quad(quad, search.tester(), hits, counters);
+}
+
+SubdivisionPool::Node SubdivisionPool::child_of(const Node& parent, const Quad& quad,
+                                                const RayBoxHit (&hits)[4], int digit) {
+  std::array<int, 4> order{};
+  const int hit = sort_hit_quadrants(hits, order);
+  const int rank = static_cast<int>(std::find(order.begin(), order.begin() + hit, digit) - order.begin());
+  return Node{quad[static_cast<std::size_t>(digit)], parent.depth + 1, hits[digit].t_near, parent.declined,
+              parent.key.child(parent.depth + 1, rank)};
+}
+
 void SubdivisionPool::pe_process(int pe) {
   PeUnits& units_of_pe = *pe_units_[static_cast<std::size_t>(pe)];
   PeStats& st = *pe_stats_[static_cast<std::size_t>(pe)];
+  sc_core::sc_time& busy_now = busy_in_traversal_[static_cast<std::size_t>(pe)];
+  const auto count_bus = [&](sc_core::sc_time wait_for) {
+    st.bus_wait += static_cast<std::int64_t>(wait_for / clock_period_ + 0.5);
+    busy_now += wait_for;
+  };
   Quad quad;
   RationalPatch divided;
   for (;;) {
@@ -167,40 +235,145 @@ void SubdivisionPool::pe_process(int pe) {
     ++busy_pes_;
     if (offchip) {
       ++fills_;
-      bus_transfer(pe);
+      count_bus(bus_transfer());
     }
-    if (search.pruned(n.t_near)) {
+    if (search.pruned(n.t_near, n.key)) {
       ++dropped_;
-    } else if (!search.decided(n.patch, n.depth, n.t_near, n.declined)) {
+    } else if (!search.decided(n.patch, n.depth, n.t_near, n.declined, n.key)) {
       ++st.taken;
       const sc_core::sc_time work_start = sc_core::sc_time_stamp();
-      const RationalPatch* patch = &n.patch;
-      RayCounters& counters = search.counters();
-      if (search.divides_at(*patch, n.depth)) {
-        units_of_pe.divide(*patch, divided, counters);
-        patch = &divided;
-      }
-      search.count_node();
-      units_of_pe.subdivide(*patch, quad, counters);
       RayBoxHit hits[4];
-      units_of_pe.test_quad(quad, search.tester(), hits, counters);
+      subdivide_node(units_of_pe, search, n, quad, divided, hits);
       const sc_core::sc_time work = sc_core::sc_time_stamp() - work_start;
       st.busy += static_cast<std::int64_t>(work / clock_period_ + 0.5);
-      busy_in_traversal_[static_cast<std::size_t>(pe)] += work;
+      busy_now += work;
       // Only the quadrants the ray entered are queued (§6: unhit subpatches cost nothing).
       for (int digit = 0; digit < 4; ++digit) {
         if (!hits[digit].hit) continue;
-        queue_.push_back(Node{quad[static_cast<std::size_t>(digit)], n.depth + 1,
-                              hits[digit].t_near, n.declined});
-        work_.notify();
-        if (queue_.size() > onchip_entries_) {
-          ++spills_;
-          bus_transfer(pe);
-        }
+        sc_core::sc_time bus;
+        push(child_of(n, quad, hits, digit), bus);
+        count_bus(bus);
       }
     }
     --busy_pes_;
     finish_if_idle();
+  }
+}
+
+// tree: one subdivision unit of the tree, started by run_level on its job's node.
+void SubdivisionPool::group_process(int unit) {
+  GroupJob& job = jobs_[static_cast<std::size_t>(unit)];
+  for (;;) {
+    sc_core::wait(*group_start_[static_cast<std::size_t>(unit)]);
+    const sc_core::sc_time start = sc_core::sc_time_stamp();
+    subdivide_node(*pe_units_[static_cast<std::size_t>(unit)], *search_, job.node, job.quad, job.divided,
+                   job.hits);
+    job.work = sc_core::sc_time_stamp() - start;
+    if (--level_pending_ == 0) level_done_.notify(sc_core::SC_ZERO_TIME);
+  }
+}
+
+void SubdivisionPool::run_level(int level, const std::vector<std::pair<int, Node>>& slots) {
+  const int first_unit = tree_subdivision_units(level - 1);  // level l's units follow level l-1's
+  const sc_core::sc_time start = sc_core::sc_time_stamp();
+  level_pending_ = static_cast<int>(slots.size());
+  for (const auto& [slot, node] : slots) {
+    jobs_[static_cast<std::size_t>(first_unit + slot)].node = node;
+    group_start_[static_cast<std::size_t>(first_unit + slot)]->notify(sc_core::SC_ZERO_TIME);
+  }
+  sc_core::wait(level_done_);
+  const sc_core::sc_time ran = sc_core::sc_time_stamp() - start;
+  // Each of a unit's four PEs (one per quadrant) works the unit's time; the level's other
+  // units, and a unit done before the slowest, idle while it runs.
+  sc_core::sc_time busy;
+  for (const auto& slot : slots) busy += jobs_[static_cast<std::size_t>(first_unit + slot.first)].work;
+  const auto l = static_cast<std::size_t>(level - 1);
+  level_busy_[l] += 4.0 * busy;
+  level_idle_[l] += 4.0 * (ran * static_cast<double>(tree_level_units(level)) - busy);
+  level_stats_[l]->nodes += static_cast<std::int64_t>(slots.size());
+}
+
+void SubdivisionPool::traverse_tree(PoolSearch& search) {
+  std::fill(level_busy_.begin(), level_busy_.end(), sc_core::SC_ZERO_TIME);
+  std::fill(level_idle_.begin(), level_idle_.end(), sc_core::SC_ZERO_TIME);
+  sc_core::sc_time bus;
+  std::vector<std::pair<int, Node>> slots, next;
+  struct Child {
+    int slot;
+    int digit;
+    double t_near;
+  };
+  std::vector<Child> children;
+  while (!queue_.empty() && !search.done()) {
+    depth_.sample(static_cast<std::int64_t>(queue_.size()));
+    const bool offchip = queue_.size() > onchip_entries_;
+    Node n = take();
+    if (offchip) {
+      ++fills_;
+      bus += bus_transfer();
+    }
+    if (search.pruned(n.t_near, n.key)) {
+      ++dropped_;
+      continue;
+    }
+    if (search.decided(n.patch, n.depth, n.t_near, n.declined, n.key)) continue;
+    // Feed the tree with n: level 1's unit 0 subdivides it, each further level the
+    // quadrants the search still needs, in parallel.
+    slots.clear();
+    slots.emplace_back(0, std::move(n));
+    for (int level = 1; level <= tree_levels_ && !slots.empty(); ++level) {
+      run_level(level, slots);
+      const int first_unit = tree_subdivision_units(level - 1);
+      children.clear();
+      for (std::size_t i = 0; i < slots.size(); ++i) {
+        const GroupJob& job = jobs_[static_cast<std::size_t>(first_unit + slots[i].first)];
+        for (int digit = 0; digit < 4; ++digit)
+          if (job.hits[digit].hit) children.push_back(Child{static_cast<int>(i), digit, job.hits[digit].t_near});
+      }
+      // The level's decisions, nearest quadrant first (ties in unit and digit order).
+      std::stable_sort(children.begin(), children.end(),
+                       [](const Child& a, const Child& b) { return a.t_near < b.t_near; });
+      next.clear();
+      for (std::size_t c = 0; c < children.size(); ++c) {
+        if (search.done()) {  // an early exit abandons what the level found
+          abandon(static_cast<std::int64_t>(children.size() - c));
+          break;
+        }
+        const Child& ch = children[c];
+        const auto& [slot, parent] = slots[static_cast<std::size_t>(ch.slot)];
+        const GroupJob& job = jobs_[static_cast<std::size_t>(first_unit + slot)];
+        Node child = child_of(parent, job.quad, job.hits, ch.digit);
+        if (level == tree_levels_) {  // below the last level: back to the queue
+          push(std::move(child), bus);
+        } else if (search.pruned(child.t_near, child.key)) {
+          ++dropped_;
+        } else if (!search.decided(child.patch, child.depth, child.t_near, child.declined, child.key)) {
+          next.emplace_back(4 * slot + ch.digit, std::move(child));
+        }
+      }
+      slots.swap(next);
+    }
+  }
+  if (!queue_.empty()) {  // an early exit abandons the queue, as the stages their stacks
+    abandon(static_cast<std::int64_t>(queue_.size()));
+    queue_.clear();
+  }
+  search_ = nullptr;
+  const sc_core::sc_time elapsed = sc_core::sc_time_stamp() - started_;
+  const auto cycles = [&](sc_core::sc_time t) { return static_cast<std::int64_t>(t / clock_period_ + 0.5); };
+  elapsed_ += cycles(elapsed);
+  for (int level = 1; level <= tree_levels_; ++level) {
+    const auto l = static_cast<std::size_t>(level - 1);
+    LevelStats& st = *level_stats_[l];
+    const double pes = 4.0 * tree_level_units(level);
+    const sc_core::sc_time bus_pe = pes * bus;
+    st.active += cycles(elapsed);
+    st.pe_busy += cycles(level_busy_[l]);
+    st.idle_level += cycles(level_idle_[l]);
+    st.bus_wait += cycles(bus_pe);
+    st.no_work += cycles(pes * elapsed - level_busy_[l] - level_idle_[l] - bus_pe);
+    // busy_cycles: the mean per PE of the summed PE-cycles so far.
+    st.busy += st.pe_busy.value() / static_cast<std::int64_t>(pes) - st.busy.value();
   }
 }
 

@@ -18,6 +18,20 @@
 //
 // Time: each PE is a process waiting its requests' delays (LT and AT alike), so both modes
 // count the same cycles; the Controller waits for the pool's end of each root patch.
+//
+// arch.subdivision.structure tree (the paper's §3 recursive alternative, in hardware): the
+// same PEs, queue and golden decisions, arranged as tree_levels L levels. Level l has 4^l
+// PEs, the four under one parent node being one subdivision unit's slices (its bisecting,
+// box and ray-box lanes), so level l is 4^(l-1) subdivision units: unit 0 of level 1 is the
+// intersection unit's own, the rest the module's. A node taken from the queue feeds level
+// 1, which produces its four quadrants with their boxes and ray-box tests; level 2's units
+// then subdivide every quadrant the search still needs in parallel, and so on to level L,
+// whose hit quadrants go back to the queue (deeper levels re-feed the tree). A unit whose
+// parent quadrant was unhit, decided as a leaf or pruned idles while its level runs (§3:
+// "rarely all nodes of the tree contribute to the result"; it is clock-gated, so it costs
+// leakage, not operations); its idle PE-cycles are counted per level. A level that no
+// quadrant needs ends the feed. Between levels the coordinator (the Controller's process)
+// takes the search's decisions in zero time, nearest quadrant first.
 #pragma once
 
 #include <cstdint>
@@ -42,7 +56,9 @@ class SubdivisionPool : public sc_core::sc_module {
                   sc_core::sc_time clock_period);
   ~SubdivisionPool() override;
 
-  sc_core::sc_vector<SubdivisionUnit> units;  // PEs 1..P-1 (PE 0 is the unit's own)
+  // PEs 1..P-1 (PE 0 is the unit's own); tree: its subdivision units 1.. (level by level)
+  sc_core::sc_vector<SubdivisionUnit> units;
+
 
  private:
   sc_core::sc_vector<sim::UnitSocket<SubdivisionPool>> sockets_;  // to PEs 1..P-1
@@ -56,6 +72,7 @@ class SubdivisionPool : public sc_core::sc_module {
   void set_timing(TimingMode mode);
   void set_event_free(bool on);
   int pes() const { return pes_; }
+  bool is_tree() const { return tree_levels_ > 0; }
 
   // One root patch: runs the traversal from the calling process (the Controller's), which
   // waits until the queue is empty and every PE idle (or the search is done).
@@ -70,6 +87,7 @@ class SubdivisionPool : public sc_core::sc_module {
     int depth = 0;
     double t_near = 0.0;
     bool declined = false;
+    DfsKey key{};  // its place in the golden order (ties of `nearest`, pool_search.h)
   };
   struct PeStats {
     explicit PeStats(const std::string& path);
@@ -86,10 +104,51 @@ class SubdivisionPool : public sc_core::sc_module {
     sim::stats::Scalar taken{group, "subpatches", "count", "subpatches taken from the queue"};
   };
 
+  // tree: per level, PE-cycles summed over the level's 4^l PEs (busy + idle_level + bus +
+  // idle_no_work = PEs x active_cycles); busy_cycles is their mean per PE, so utilization
+  // is the level's busy / elapsed as for any unit.
+  struct LevelStats {
+    LevelStats(const std::string& path, int pes);
+    sim::stats::Group group;
+    sim::stats::Scalar pes{group, "pes", "count", "PEs at this level (4^l)"};
+    sim::stats::Scalar busy{group, "busy_cycles", "cycle", "cycles subdividing and testing, mean per PE"};
+    sim::stats::Formula utilization{group, "utilization", "", "busy_cycles / simulated cycles",
+                                    sim::stats::utilization_rule()};
+    sim::stats::Scalar active{group, "active_cycles", "cycle", "cycles the tree ran (its traversals)"};
+    sim::stats::Formula active_utilization{group, "active_utilization", "", "busy_cycles / active_cycles",
+                                           sim::stats::active_utilization_rule()};
+    sim::stats::Scalar pe_busy{group, "pe_busy_cycles", "cycle", "busy PE-cycles, summed over the level's PEs"};
+    sim::stats::Scalar idle_level{group, "idle_level_cycles", "cycle",
+                                  "PE-cycles idle while the level ran (parent unhit, a leaf or pruned)"};
+    sim::stats::Scalar no_work{group, "idle_no_work_cycles", "cycle",
+                               "PE-cycles idle while other levels ran or a feed was decided"};
+    sim::stats::Scalar bus_wait{group, "idle_bus_cycles", "cycle",
+                                "PE-cycles waiting for the off-chip bus (queue spills and fills)"};
+    sim::stats::Scalar nodes{group, "subpatches", "count", "nodes subdivided at this level"};
+  };
+  struct GroupJob {  // one tree unit's node of the running level
+    Node node;
+    Quad quad;
+    RationalPatch divided;
+    RayBoxHit hits[4];
+    sc_core::sc_time work;
+  };
+
   void pe_process(int pe);
+  void group_process(int unit);
+  // One node on `units_of_pe`: its stage division if due, its quadrants, their tests.
+  static void subdivide_node(PeUnits& units_of_pe, PoolSearch& search, const Node& n, Quad& quad,
+                             RationalPatch& divided, RayBoxHit (&hits)[4]);
+  // The hit quadrant `digit` of `parent` as a node (its golden rank among the hit ones).
+  static Node child_of(const Node& parent, const Quad& quad, const RayBoxHit (&hits)[4], int digit);
+  void traverse_tree(PoolSearch& search);
+  // One tree level on the `slots` (unit offsets within the level) given their nodes.
+  void run_level(int level, const std::vector<std::pair<int, Node>>& slots);
   Node take();  // the next subpatch by pool_order
-  void bus_transfer(int pe);  // one entry to or from off-chip memory
+  sc_core::sc_time bus_transfer();  // one entry to or from off-chip memory: the wait
+  void push(Node n, sc_core::sc_time& bus);  // queue `n`, spilling one entry if over capacity
   void finish_if_idle();
+  void abandon(std::int64_t entries);
 
   int pes_;
   PoolOrder order_;
@@ -101,6 +160,14 @@ class SubdivisionPool : public sc_core::sc_module {
   std::vector<std::unique_ptr<PeUnits>> pe_units_;
   std::vector<std::unique_ptr<PeStats>> pe_stats_;
   std::vector<sc_core::sc_time> busy_in_traversal_;
+  // tree
+  int tree_levels_ = 0;  // 0: the pool
+  std::vector<std::unique_ptr<LevelStats>> level_stats_;
+  std::vector<GroupJob> jobs_;
+  std::vector<std::unique_ptr<sc_core::sc_event>> group_start_;
+  int level_pending_ = 0;
+  sc_core::sc_event level_done_;
+  std::vector<sc_core::sc_time> level_busy_, level_idle_;  // this traversal's, per level
 
   PoolSearch* search_ = nullptr;  // the running traversal
   std::vector<Node> queue_;
