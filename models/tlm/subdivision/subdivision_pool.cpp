@@ -351,6 +351,10 @@ void SubdivisionPool::traverse_tree(PoolSearch& search) {
           next.emplace_back(4 * slot + ch.digit, std::move(child));
         }
       }
+      if (search.done()) {  // nor do the levels below run
+        abandon(static_cast<std::int64_t>(next.size()));
+        break;
+      }
       slots.swap(next);
     }
   }
