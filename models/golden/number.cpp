@@ -3,60 +3,67 @@
 
 #include <algorithm>
 #include <cfloat>
+#include <cstring>
 #include <stdexcept>
 
 namespace rbsim {
 
 namespace {
 
-struct FixedState {
-  int frac_bits = 40;
-  std::int64_t max_raw = (std::int64_t{1} << 52) - 1;
-};
+using i128 = FixedWide;
+__extension__ typedef unsigned __int128 u128;
 
-FixedState& fixed_state() {
-  thread_local FixedState s;
-  return s;
+// |n| / |d| rounded to nearest, ties to even, for 0 <= n < 2^127 and 0 < d < 2^63. When
+// the quotient fits in 64 bits (the high word of n below d: every quotient that does not
+// saturate), one 128-by-64-bit divide instruction instead of the library's 128-bit
+// division (perf: __divmodti4 was 6 % of a fixed-point run); the same quotient and
+// remainder either way.
+void divide_magnitudes(u128 n, std::uint64_t d, u128& q,
+                       std::uint64_t& rem) {
+#if defined(__x86_64__)
+  const std::uint64_t hi = static_cast<std::uint64_t>(n >> 64);
+  if (hi < d) {
+    std::uint64_t lo = static_cast<std::uint64_t>(n);
+    std::uint64_t r = hi;
+    __asm__("divq %[d]" : "+a"(lo), "+d"(r) : [d] "r"(d) : "cc");
+    q = lo;
+    rem = r;
+    return;
+  }
+#endif
+  q = n / d;
+  rem = static_cast<std::uint64_t>(n - q * d);
 }
 
-// 64x64-bit products and 2^F-scaled dividends need 128 bits (GCC/Clang extension).
-__extension__ typedef __int128 i128;
-
-// n / 2^shift (shift >= 0) rounded to nearest, ties to even: the datapath's product
-// rounding (a right shift with guard and sticky bits).
-i128 shift_rne(i128 n, int shift) {
-  if (shift == 0) return n;
-  const bool negative = n < 0;
-  const i128 m = negative ? -n : n;
-  i128 q = m >> shift;
-  const i128 rem = m - (q << shift);
-  const i128 half = i128{1} << (shift - 1);
-  if (rem > half || (rem == half && (q & 1) != 0)) ++q;
-  return negative ? -q : q;
-}
-
-// n / d rounded to nearest, ties to even (d != 0).
+// n / d rounded to nearest, ties to even (d != 0, |d| < 2^63).
 i128 divide_rne(i128 n, i128 d) {
   const bool negative = (n < 0) != (d < 0);
-  const i128 mn = n < 0 ? -n : n;
-  const i128 md = d < 0 ? -d : d;
-  i128 q = mn / md;
-  const i128 rem2 = 2 * (mn - q * md);
+  const auto mn = static_cast<u128>(n < 0 ? -n : n);
+  const auto md = static_cast<std::uint64_t>(d < 0 ? -d : d);
+  u128 q = 0;
+  std::uint64_t rem = 0;
+  divide_magnitudes(mn, md, q, rem);
+  const u128 rem2 = static_cast<u128>(rem) * 2;
   if (rem2 > md || (rem2 == md && (q & 1) != 0)) ++q;
-  return negative ? -q : q;
+  const auto sq = static_cast<i128>(q);
+  return negative ? -sq : sq;
 }
 
-std::int64_t saturate128(i128 r) {
-  const std::int64_t max = fixed_state().max_raw;
-  if (r > max) {
-    ++arith_events().overflows;
-    return max;
-  }
-  if (r < -max) {
-    ++arith_events().overflows;
-    return -max;
-  }
-  return static_cast<std::int64_t>(r);
+// 2^e, built from its bits for a normal exponent: ldexp's value at a
+// fraction of its cost (every fixed-point kernel call sets its scope; perf).
+double pow2(int e) {
+  if (e < -1022 || e > 1023) return std::ldexp(1.0, e);  // (formats not yet validated)
+  const std::uint64_t bits = static_cast<std::uint64_t>(1023 + e) << 52;
+  double x;
+  std::memcpy(&x, &bits, sizeof x);
+  return x;
+}
+
+// The lsb and largest magnitude of a fixed-point format (Fixed::lsb, Fixed::max_value).
+double fixed_lsb(const ArithFormat& format) { return pow2(-format.frac_bits); }
+double fixed_max(const ArithFormat& format) {
+  return static_cast<double>((std::int64_t{1} << (format.int_bits + format.frac_bits)) - 1) *
+         fixed_lsb(format);
 }
 
 }  // namespace
@@ -109,19 +116,16 @@ std::string overflow_warning(const ArithFormat& format, const ArithEvents& event
 
 double unit_roundoff(const ArithFormat& format, double magnitude) {
   switch (format.format) {
-    case NumberFormat::fp32: return std::ldexp(magnitude, -24);
-    case NumberFormat::fixed: return std::ldexp(1.0, -format.frac_bits - 1);
+    // A product by a power of two is rounded once, as ldexp rounds: the same bits.
+    case NumberFormat::fp32: return magnitude * 0x1p-24;
+    case NumberFormat::fixed: return pow2(-format.frac_bits - 1);
     case NumberFormat::fp64: break;
   }
-  return std::ldexp(magnitude, -53);
+  return magnitude * 0x1p-53;
 }
 
-void F32::check_load(double x) const {
-  if (std::isfinite(x) && !std::isfinite(v)) ++arith_events().overflows;
-  if (x != 0.0 && std::fabs(v) < FLT_MIN) ++arith_events().underflows;
-}
 
-F32 F32::checked(float r, float a, float b, bool product) {
+F32 F32::checked_rare(float r, float a, float b, bool product) {
   ArithEvents& e = arith_events();
   if (!std::isfinite(r)) {
     if (std::isnan(r)) {
@@ -135,69 +139,28 @@ F32 F32::checked(float r, float a, float b, bool product) {
   return raw(r);
 }
 
-Fixed::Fixed(double x) {
-  const FixedState& s = fixed_state();
-  if (std::isnan(x)) {
-    ++arith_events().invalid;
-    raw = 0;
-    return;
-  }
-  // x · 2^F is exact; nearbyint rounds to nearest even in the default rounding mode.
-  const double scaled = std::nearbyint(std::ldexp(x, s.frac_bits));
-  if (!(std::fabs(scaled) <= static_cast<double>(s.max_raw))) {
-    ++arith_events().overflows;
-    raw = scaled > 0 ? s.max_raw : -s.max_raw;
-    return;
-  }
-  raw = static_cast<std::int64_t>(scaled);
-  if (raw == 0 && x != 0.0) ++arith_events().underflows;
-}
-
-double Fixed::to_double() const {
-  return std::ldexp(static_cast<double>(raw), -fixed_state().frac_bits);
-}
-
-std::int64_t Fixed::saturate(std::int64_t r) { return saturate128(r); }
-
-double Fixed::max_value() {
-  const FixedState& s = fixed_state();
-  return std::ldexp(static_cast<double>(s.max_raw), -s.frac_bits);
-}
-
-double Fixed::lsb() { return std::ldexp(1.0, -fixed_state().frac_bits); }
-
-Fixed operator*(Fixed a, Fixed b) {
-  const i128 p = static_cast<i128>(a.raw) * b.raw;
-  const i128 r = shift_rne(p, fixed_state().frac_bits);
-  if (r == 0 && p != 0) ++arith_events().underflows;
-  return Fixed::from_raw(saturate128(r));
-}
-
 Fixed operator/(Fixed a, Fixed b) {
   if (b.raw == 0) {
     ++arith_events().invalid;
-    const std::int64_t max = fixed_state().max_raw;
+    const std::int64_t max = t_fixed_state.max_raw;
     return Fixed::from_raw(a.raw == 0 ? 0 : (a.raw > 0 ? max : -max));
   }
-  const i128 n = static_cast<i128>(a.raw) * (i128{1} << fixed_state().frac_bits);
+  const i128 n = static_cast<i128>(a.raw) * (i128{1} << t_fixed_state.frac_bits);
   const i128 r = divide_rne(n, b.raw);
   if (r == 0 && a.raw != 0) ++arith_events().underflows;
-  return Fixed::from_raw(saturate128(r));
+  return Fixed::from_raw(Fixed::saturate(r));
 }
 
-ArithScope::ArithScope(const ArithFormat& format)
-    : saved_frac_(fixed_state().frac_bits), saved_max_(fixed_state().max_raw) {
+ArithScope::ArithScope(const ArithFormat& format) : saved_(t_fixed_state) {
   validate(format);
-  FixedState& s = fixed_state();
+  FixedState& s = t_fixed_state;
   s.frac_bits = format.frac_bits;
   s.max_raw = (std::int64_t{1} << (format.int_bits + format.frac_bits)) - 1;
+  s.scale = pow2(format.frac_bits);
+  s.inv_scale = pow2(-format.frac_bits);
 }
 
-ArithScope::~ArithScope() {
-  FixedState& s = fixed_state();
-  s.frac_bits = saved_frac_;
-  s.max_raw = saved_max_;
-}
+ArithScope::~ArithScope() { t_fixed_state = saved_; }
 
 double round_down(const ArithFormat& format, double x) {
   switch (format.format) {
@@ -206,9 +169,9 @@ double round_down(const ArithFormat& format, double x) {
       return static_cast<double>(static_cast<double>(f) <= x ? f : std::nextafter(f, -HUGE_VALF));
     }
     case NumberFormat::fixed: {
-      ArithScope scope(format);
-      const double lsb = Fixed::lsb();
-      return std::max(std::floor(x / lsb) * lsb, -Fixed::max_value());
+      validate(format);  // as the scope this used to open
+      const double lsb = fixed_lsb(format);
+      return std::max(std::floor(x / lsb) * lsb, -fixed_max(format));
     }
     case NumberFormat::fp64: break;
   }
@@ -222,9 +185,9 @@ double round_up(const ArithFormat& format, double x) {
       return static_cast<double>(static_cast<double>(f) >= x ? f : std::nextafter(f, HUGE_VALF));
     }
     case NumberFormat::fixed: {
-      ArithScope scope(format);
-      const double lsb = Fixed::lsb();
-      return std::min(std::ceil(x / lsb) * lsb, Fixed::max_value());
+      validate(format);  // as the scope this used to open
+      const double lsb = fixed_lsb(format);
+      return std::min(std::ceil(x / lsb) * lsb, fixed_max(format));
     }
     case NumberFormat::fp64: break;
   }

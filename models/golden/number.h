@@ -84,6 +84,9 @@ std::string format_label(const ArithFormat& format);
 // already on, more integer bits or fp64.
 std::string overflow_warning(const ArithFormat& format, const ArithEvents& events);
 
+// The arithmetic below is inline: the stress suite's fp32 and fixed-point runs spend most
+// of their time in it (perf: out-of-line calls and ldexp were over half of a fixed run).
+
 // fp32 with event counting.
 struct F32 {
   float v = 0.0f;
@@ -106,33 +109,106 @@ struct F32 {
   friend bool operator<(F32 a, F32 b) { return a.v < b.v; }
 
  private:
-  void check_load(double x) const;
+  void check_load(double x) const {
+    if (std::isfinite(x) && !std::isfinite(v)) ++arith_events().overflows;
+    if (x != 0.0 && std::fabs(v) < std::numeric_limits<float>::min()) ++arith_events().underflows;
+  }
   // `product`: a zero result from non-zero operands is an underflow (sums may cancel).
-  static F32 checked(float r, float a, float b, bool product);
+  // The common case (a finite normal result) is one compare.
+  static F32 checked(float r, float a, float b, bool product) {
+    if (std::fabs(r) >= std::numeric_limits<float>::min() &&
+        std::fabs(r) <= std::numeric_limits<float>::max()) {
+      return raw(r);
+    }
+    return checked_rare(r, a, b, product);
+  }
+  static F32 checked_rare(float r, float a, float b, bool product);
 };
+
+// The fixed-point format of the current thread (set by ArithScope), with its powers of two:
+// x · 2^F and raw · 2^-F as products by a power of two: exact like ldexp (scaling up cannot
+// underflow and overflows to ±inf as ldexp does; |raw| · 2^-F is a normal double), so the
+// same bits at a fraction of ldexp's cost.
+struct FixedState {
+  int frac_bits = 40;
+  std::int64_t max_raw = (std::int64_t{1} << 52) - 1;
+  double scale = 0x1p+40;      // 2^frac_bits
+  double inv_scale = 0x1p-40;  // 2^-frac_bits
+};
+inline thread_local FixedState t_fixed_state;
+
+// 64x64-bit products and 2^F-scaled dividends need 128 bits (GCC/Clang extension).
+__extension__ typedef __int128 FixedWide;
 
 // Fixed point; the format of the current thread is set by ArithScope.
 struct Fixed {
   std::int64_t raw = 0;
   Fixed() = default;
-  explicit Fixed(double x);
+  explicit Fixed(double x) {
+    const FixedState& s = t_fixed_state;
+    if (std::isnan(x)) {
+      ++arith_events().invalid;
+      return;
+    }
+    // x · 2^F is exact; nearbyint rounds to nearest even in the default rounding mode.
+    const double scaled = std::nearbyint(x * s.scale);
+    if (!(std::fabs(scaled) <= static_cast<double>(s.max_raw))) {
+      ++arith_events().overflows;
+      raw = scaled > 0 ? s.max_raw : -s.max_raw;
+      return;
+    }
+    raw = static_cast<std::int64_t>(scaled);
+    if (raw == 0 && x != 0.0) ++arith_events().underflows;
+  }
   static Fixed from_raw(std::int64_t r) {
     Fixed f;
     f.raw = r;
     return f;
   }
-  double to_double() const;
+  double to_double() const { return static_cast<double>(raw) * t_fixed_state.inv_scale; }
 
   friend Fixed operator+(Fixed a, Fixed b) { return from_raw(saturate(a.raw + b.raw)); }
   friend Fixed operator-(Fixed a, Fixed b) { return from_raw(saturate(a.raw - b.raw)); }
-  friend Fixed operator*(Fixed a, Fixed b);
+  friend Fixed operator*(Fixed a, Fixed b) {
+    const FixedWide p = static_cast<FixedWide>(a.raw) * b.raw;
+    const FixedWide r = shift_rne(p, t_fixed_state.frac_bits);
+    if (r == 0 && p != 0) ++arith_events().underflows;
+    return from_raw(saturate(r));
+  }
   friend Fixed operator/(Fixed a, Fixed b);
   friend bool operator<(Fixed a, Fixed b) { return a.raw < b.raw; }
 
-  static std::int64_t saturate(std::int64_t r);
+  static std::int64_t saturate(FixedWide r) {
+    const std::int64_t max = t_fixed_state.max_raw;
+    if (r > max) {
+      ++arith_events().overflows;
+      return max;
+    }
+    if (r < -max) {
+      ++arith_events().overflows;
+      return -max;
+    }
+    return static_cast<std::int64_t>(r);
+  }
   // Largest representable magnitude and the lsb of the current thread's format.
-  static double max_value();
-  static double lsb();
+  static double max_value() {
+    return static_cast<double>(t_fixed_state.max_raw) * t_fixed_state.inv_scale;
+  }
+  static double lsb() { return t_fixed_state.inv_scale; }
+
+ private:
+  // n / 2^shift (shift >= 0) rounded to nearest, ties to even: the datapath's product
+  // rounding (a right shift with guard and sticky bits).
+  static FixedWide shift_rne(FixedWide n, int shift) {
+    if (shift == 0) return n;
+    const bool negative = n < 0;
+    const FixedWide m = negative ? -n : n;
+    FixedWide q = m >> shift;
+    const FixedWide rem = m - (q << shift);
+    const FixedWide half = FixedWide{1} << (shift - 1);
+    if (rem > half || (rem == half && (q & 1) != 0)) ++q;
+    return negative ? -q : q;
+  }
 };
 
 // Sets the fixed-point format of the current thread for the kernels of one unit call and
@@ -145,8 +221,7 @@ class ArithScope {
   ArithScope& operator=(const ArithScope&) = delete;
 
  private:
-  int saved_frac_;
-  std::int64_t saved_max_;
+  FixedState saved_;
 };
 
 // Load/store between the double storage and the format.
