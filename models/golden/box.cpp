@@ -14,20 +14,44 @@ namespace rbsim {
 
 double Box::diagonal() const { return std::sqrt(glm::dot(hi - lo, hi - lo)); }
 
+namespace {
+
+// Two doubles in one SSE register (GCC/Clang vector extension): x / w and y / w of a point,
+// or z / w of two points, in one packed division, so two points take three divisions
+// instead of six (perf: box_of was division-bound). A packed IEEE division rounds each
+// lane as the scalar one does: the same bits.
+typedef double Pair __attribute__((vector_size(16)));
+
+void extend(Box& box, const Vec3& c) {
+  box.lo = glm::min(box.lo, c);
+  box.hi = glm::max(box.hi, c);
+}
+
+}  // namespace
+
 Box box_of(const RationalPatch& patch) {
   // Divide exactly as RationalPatch::cartesian does (x / w, not x * (1 / w)) so a box is
   // bit-identical to the box of the Cartesian net whichever model computes it. Postponed
   // factors need no handling: (R/f).xyz / (R/f).w = R.xyz / R.w.
   Box box;
-  const std::size_t n = patch.points.size();
+  const std::vector<HPoint>& pts = patch.points;
+  const std::size_t n = pts.size();
   if (n == 0) return box;
-  const HPoint& p0 = patch.points[0];
+  const HPoint& p0 = pts[0];
   box.lo = box.hi = Vec3(p0.x / p0.w, p0.y / p0.w, p0.z / p0.w);
-  for (std::size_t i = 1; i < n; ++i) {
-    const HPoint& p = patch.points[i];
-    const Vec3 c(p.x / p.w, p.y / p.w, p.z / p.w);
-    box.lo = glm::min(box.lo, c);
-    box.hi = glm::max(box.hi, c);
+  std::size_t i = 1;
+  for (; i + 2 <= n; i += 2) {  // the points in order, as the one-by-one loop
+    const HPoint& a = pts[i];
+    const HPoint& b = pts[i + 1];
+    const Pair xy_a = Pair{a.x, a.y} / Pair{a.w, a.w};
+    const Pair xy_b = Pair{b.x, b.y} / Pair{b.w, b.w};
+    const Pair z = Pair{a.z, b.z} / Pair{a.w, b.w};
+    extend(box, Vec3(xy_a[0], xy_a[1], z[0]));
+    extend(box, Vec3(xy_b[0], xy_b[1], z[1]));
+  }
+  if (i < n) {
+    const HPoint& p = pts[i];
+    extend(box, Vec3(p.x / p.w, p.y / p.w, p.z / p.w));
   }
   return box;
 }

@@ -26,22 +26,42 @@ struct CurveValue {
   HPoint derivative;
 };
 
-// De Boor on the k points p[0..k-1] = P_{span-k+1..span} at parameter x. Levels follow
-// Fig. 5 with every new knot equal to x, one array of length k updated in place.
-CurveValue de_boor(int order, const std::vector<double>& knots, int span, double x,
-                   Row& p) {
+// The weights of de Boor's triangle at parameter x: they depend on the knots, the span and
+// x only, so the k rows of a patch share one set, and so do a value and its derivative
+// (perf: the divisions of alpha were most of de_boor's time, recomputed per row).
+struct DeBoorWeights {
+  int order = 0;
+  double alpha[kMaxOrder][kMaxOrder];       // level r, point i - base
+  double one_minus[kMaxOrder][kMaxOrder];   // 1 - alpha
+  double derivative_scale = 0.0;            // (order - 1) / (tau_{mu+1} - tau_mu)
+};
+
+void de_boor_weights(int order, const std::vector<double>& knots, int span, double x,
+                     DeBoorWeights& w) {
   const int base = span - order + 1;
-  CurveValue result;
+  w.order = order;
+  const double h = knots[span + 1] - knots[span];
+  w.derivative_scale = static_cast<double>(order - 1) / h;
   for (int r = 1; r < order; ++r) {
-    if (r == order - 1) {
-      const double h = knots[span + 1] - knots[span];
-      result.derivative = (static_cast<double>(order - 1) / h) * (p[order - 1] - p[order - 2]);
-    }
     for (int i = span; i >= base + r; --i) {
       const double lo = knots[i];
       const double hi = knots[i + order - r];
       const double alpha = (x - lo) / (hi - lo);
-      p[i - base] = alpha * p[i - base] + (1.0 - alpha) * p[i - base - 1];
+      w.alpha[r][i - base] = alpha;
+      w.one_minus[r][i - base] = 1.0 - alpha;
+    }
+  }
+}
+
+// De Boor on the k points p[0..k-1] = P_{span-k+1..span} with the weights at x. Levels
+// follow Fig. 5 with every new knot equal to x, one array of length k updated in place.
+CurveValue de_boor(const DeBoorWeights& w, Row& p) {
+  const int order = w.order;
+  CurveValue result;
+  for (int r = 1; r < order; ++r) {
+    if (r == order - 1) result.derivative = w.derivative_scale * (p[order - 1] - p[order - 2]);
+    for (int li = order - 1; li >= r; --li) {
+      p[li] = w.alpha[r][li] * p[li] + w.one_minus[r][li] * p[li - 1];
     }
   }
   result.value = p[order - 1];
@@ -80,15 +100,18 @@ struct Jet {
 Jet homogeneous_jet(const RationalPatch& patch, const Spans& s) {
   const int k = patch.order_u;
   Row values{}, dvs{}, row{};
+  DeBoorWeights wv, wu;
+  de_boor_weights(patch.order_v, patch.knots_v, s.sv, s.v, wv);
+  de_boor_weights(k, patch.knots_u, s.su, s.u, wu);
   for (int a = 0; a < k; ++a) {
     load_row(patch, s.su - k + 1 + a, s.sv, row);
-    const CurveValue c = de_boor(patch.order_v, patch.knots_v, s.sv, s.v, row);
+    const CurveValue c = de_boor(wv, row);
     values[a] = c.value;
     dvs[a] = c.derivative;
   }
   Jet jet;
-  const CurveValue cu = de_boor(k, patch.knots_u, s.su, s.u, values);
-  const CurveValue cv = de_boor(k, patch.knots_u, s.su, s.u, dvs);
+  const CurveValue cu = de_boor(wu, values);
+  const CurveValue cv = de_boor(wu, dvs);
   jet.q = cu.value;
   jet.qu = cu.derivative;
   jet.qv = cv.value;
@@ -159,11 +182,14 @@ HPoint evaluate_homogeneous(const RationalPatch& patch, double u, double v) {
   const Spans s = locate(patch, u, v);
   const int k = patch.order_u;
   Row values{}, row{};
+  DeBoorWeights wv, wu;
+  de_boor_weights(patch.order_v, patch.knots_v, s.sv, s.v, wv);
+  de_boor_weights(k, patch.knots_u, s.su, s.u, wu);
   for (int a = 0; a < k; ++a) {
     load_row(patch, s.su - k + 1 + a, s.sv, row);
-    values[a] = de_boor(patch.order_v, patch.knots_v, s.sv, s.v, row).value;
+    values[a] = de_boor(wv, row).value;
   }
-  return de_boor(k, patch.knots_u, s.su, s.u, values).value;
+  return de_boor(wu, values).value;
 }
 
 Vec3 evaluate_point(const RationalPatch& patch, double u, double v) {

@@ -99,7 +99,14 @@ RayBoxHit Units::do_box_test(const RationalPatch& patch, const RayBoxTester& tes
 }
 
 void Units::do_test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4]) {
-  for (int digit = 0; digit < 4; ++digit) hits[digit] = do_box_test(quad[digit], tester);
+  for (int digit = 0; digit < 4; ++digit) {
+    // Field by field: a whole-struct copy loads 16 bytes over the bool and double just
+    // stored one by one and stalls on store forwarding (perf: a quarter of run_staged).
+    const RayBoxHit h = do_box_test(quad[digit], tester);
+    hits[digit].hit = h.hit;
+    hits[digit].t_near = h.t_near;
+    hits[digit].t_far = h.t_far;
+  }
 }
 
 namespace {

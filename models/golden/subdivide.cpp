@@ -392,12 +392,17 @@ void bisect(const RationalPatch& in, bool along_u, Half half, RationalPatch& out
 // anyway). The lane-dependent work (adds, halvings) is counted by the caller.
 // W = false (polynomial, weight c): (c + c) / 2 = c exactly, so the skipped w lane would
 // have held c and the 3-lane result is bit-identical to the 4-lane one.
-template <class T, bool W>
-bool casteljau_curve(int k, const HPoint* in, int in_stride, HPoint* low, HPoint* high,
+// K > 0: the order known at compile time (the chip's orders, 2..5, registers of 5 x 5
+// points): the triangle unrolls and q stays in registers (perf: the generic loop was 16 %
+// of a golden frame); K = 0 takes `order` at run time. The same operations in the same
+// order either way, so the same bits.
+template <class T, bool W, int K = 0>
+bool casteljau_curve(int order, const HPoint* in, int in_stride, HPoint* low, HPoint* high,
                      int out_stride, double weight, double c, SubdivisionWork& w) {
   using L = Lanes<T, W>;
+  const int k = K > 0 ? K : order;
   if (k < 1) return true;  // (orders are >= 2: tells the compiler q[0] is loaded)
-  L q[kMaxOrder];
+  L q[K > 0 ? K : kMaxOrder];
   const T half = load<T>(0.5);
   bool same = true;
   for (int a = 0; a < k; ++a) {
@@ -418,18 +423,40 @@ bool casteljau_curve(int k, const HPoint* in, int in_stride, HPoint* low, HPoint
   return same;
 }
 
+// casteljau_curve with the order as a compile-time constant for the chip's orders.
+template <class T, bool W>
+bool casteljau_curve_of(int k, const HPoint* in, int in_stride, HPoint* low, HPoint* high,
+                        int out_stride, double weight, double c, SubdivisionWork& w) {
+  switch (k) {
+    case 2: return casteljau_curve<T, W, 2>(k, in, in_stride, low, high, out_stride, weight, c, w);
+    case 3: return casteljau_curve<T, W, 3>(k, in, in_stride, low, high, out_stride, weight, c, w);
+    case 4: return casteljau_curve<T, W, 4>(k, in, in_stride, low, high, out_stride, weight, c, w);
+    case 5: return casteljau_curve<T, W, 5>(k, in, in_stride, low, high, out_stride, weight, c, w);
+    default: return casteljau_curve<T, W>(k, in, in_stride, low, high, out_stride, weight, c, w);
+  }
+}
+
+// out = in with the knots of [first, last) set to s, element by element into out's own
+// buffer when the sizes match: vector assignment calls memmove, and the next loads of
+// single knots wait for its wide stores (perf: ~10 % of a golden frame in the copies).
+void copy_knots(const std::vector<double>& in, std::vector<double>& out, std::size_t first = 0,
+                std::size_t last = 0, double s = 0.0) {
+  if (out.size() != in.size()) out.resize(in.size());
+  for (std::size_t i = 0; i < in.size(); ++i) out[i] = i >= first && i < last ? s : in[i];
+}
+
 void bezier_half_shape(const RationalPatch& in, bool along_u, Half half, RationalPatch& out) {
   out.order_u = in.order_u;
   out.order_v = in.order_v;
   out.count_u = in.count_u;
   out.count_v = in.count_v;
-  out.knots_u = in.knots_u;
-  out.knots_v = in.knots_v;
-  std::vector<double>& knots = along_u ? out.knots_u : out.knots_v;
-  const int k = along_u ? in.order_u : in.order_v;
-  const double s = 0.5 * (knots.front() + knots.back());
-  std::fill(knots.begin() + (half == Half::low ? k : 0),
-            knots.begin() + (half == Half::low ? 2 * k : k), s);
+  const std::vector<double>& split = along_u ? in.knots_u : in.knots_v;
+  const std::size_t k = static_cast<std::size_t>(along_u ? in.order_u : in.order_v);
+  const double s = 0.5 * (split.front() + split.back());
+  // The low half's upper k knots become s, the high half's lower k.
+  const std::size_t first = half == Half::low ? k : 0;
+  copy_knots(in.knots_u, out.knots_u, along_u ? first : 0, along_u ? first + k : 0, s);
+  copy_knots(in.knots_v, out.knots_v, along_u ? 0 : first, along_u ? 0 : first + k, s);
   out.points.resize(in.points.size());
   out.factors.clear();
 }
@@ -458,8 +485,8 @@ bool bezier_bisect(const RationalPatch& in, bool along_u, RationalPatch* low,
       const std::size_t start = static_cast<std::size_t>(along_u ? j : j * in.count_v);
       HPoint* lo = low ? &low->points[start] : nullptr;
       HPoint* hi = high ? &high->points[start] : nullptr;
-      same &= casteljau_curve<T, decltype(four_lanes)::value>(k, &in.points[start], stride, lo,
-                                                               hi, stride, weight, c, w);
+      same &= casteljau_curve_of<T, decltype(four_lanes)::value>(k, &in.points[start], stride,
+                                                                  lo, hi, stride, weight, c, w);
     }
     return same;
   };
