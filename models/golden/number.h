@@ -150,8 +150,8 @@ struct Fixed {
       ++arith_events().invalid;
       return;
     }
-    // x · 2^F is exact; nearbyint rounds to nearest even in the default rounding mode.
-    const double scaled = std::nearbyint(x * s.scale);
+    // x · 2^F is exact; rounded to nearest even as nearbyint in the default rounding mode.
+    const double scaled = round_to_integer(x * s.scale);
     if (!(std::fabs(scaled) <= static_cast<double>(s.max_raw))) {
       ++arith_events().overflows;
       raw = scaled > 0 ? s.max_raw : -s.max_raw;
@@ -198,16 +198,26 @@ struct Fixed {
 
  private:
   // n / 2^shift (shift >= 0) rounded to nearest, ties to even: the datapath's product
-  // rounding (a right shift with guard and sticky bits).
+  // rounding (a right shift with guard and sticky bits). On n itself, not its magnitude:
+  // the arithmetic shift floors, rem is in [0, 2^shift), and rounding to nearest even is
+  // odd-symmetric, so this is the magnitude's rounding negated, without its branches.
   static FixedWide shift_rne(FixedWide n, int shift) {
     if (shift == 0) return n;
-    const bool negative = n < 0;
-    const FixedWide m = negative ? -n : n;
-    FixedWide q = m >> shift;
-    const FixedWide rem = m - (q << shift);
-    const FixedWide half = FixedWide{1} << (shift - 1);
+    FixedWide q = n >> shift;
+    const FixedWide one = 1;
+    const FixedWide rem = n & ((one << shift) - 1);  // n - q · 2^shift, two's complement
+    const FixedWide half = one << (shift - 1);
     if (rem > half || (rem == half && (q & 1) != 0)) ++q;
-    return negative ? -q : q;
+    return q;
+  }
+  // nearbyint(v) in the default rounding mode (to nearest, ties to even) without the
+  // library call: adding and removing 2^52 rounds a |v| < 2^52 to an integer; larger
+  // values (and ±inf) are integers already. Only the sign of a zero result may differ,
+  // which the integer conversion drops.
+  static double round_to_integer(double v) {
+    constexpr double kTwo52 = 0x1p+52;
+    if (!(std::fabs(v) < kTwo52)) return v;
+    return v >= 0.0 ? (v + kTwo52) - kTwo52 : (v - kTwo52) + kTwo52;
   }
 };
 
