@@ -116,6 +116,7 @@ bool refine_front(const SweepFile& sweep, SweepPlan& plan, const Layout& layout,
     Table results = results_table(layout, plan, nullptr, &bands);
     const int cycles = results.column("cycles"), low = results.column("cycles_ci99_lo"),
               is_sampled = results.column("sampled");
+    if (is_sampled < 0) return true;  // no sampled point planned (every one invalid)
     for (auto& row : results.rows) {
       if (row[static_cast<std::size_t>(is_sampled)] == "true" && !row[static_cast<std::size_t>(low)].empty())
         row[static_cast<std::size_t>(cycles)] = row[static_cast<std::size_t>(low)];

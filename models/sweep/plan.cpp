@@ -146,7 +146,8 @@ class Resolver {
       for (const std::string& key : axes_) p.axis_values.push_back(axis_value(config, params, key));
       p.lt = config.settings.render.model == RenderModel::lt;
       p.sampled = config.settings.render.sampled();
-      p.limits = tlm::chip_limits(config.arch, config.arch_sets);
+      // The split's registers: a sampled point's picture key (make_plan) needs them only.
+      if (p.sampled) p.limits = tlm::chip_limits(config.arch, config.arch_sets);
     } catch (const InputError& e) {
       p.error = e.what();
       p.id = point_id(invalid);
