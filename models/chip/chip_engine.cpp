@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -95,57 +96,101 @@ void overlay(YAML::Node& root, const std::string& key, const std::string& value,
   node[parts.back()] = value;
 }
 
-// A scalar of one group of a stats state (nullptr, or 0, when the group has none).
-const nlohmann::json* find_scalar(const nlohmann::json& group, const char* name) {
-  for (const nlohmann::json& s : group["stats"])
-    if (s["name"] == name && s["kind"] == "scalar") return &s["value"];
-  return nullptr;
+// One statistics group as the engine report reads it: its path, role and scalars (none:
+// nullopt) and its formulas' inputs. Two views: a group of a stats state (JSON: one
+// process's, or the merge of its workers') and a live group (a sampled frame reads the
+// chip after every trace() call, and the state's JSON of every statistic cost more than a
+// small batch's rays: 7 % of a sampled 4-unit frame).
+class StateGroup {
+ public:
+  StateGroup(const nlohmann::json& g, double elapsed) : g_(g), in_(g["stats"], elapsed) {}
+  std::string path() const { return g_["path"].get<std::string>(); }
+  std::string role() const { return g_["role"].get<std::string>(); }
+  std::optional<std::int64_t> scalar(const char* name) const {
+    for (const nlohmann::json& s : g_["stats"])
+      if (s["name"] == name && s["kind"] == "scalar") return s["value"].get<std::int64_t>();
+    return std::nullopt;
+  }
+  const sim::stats::FormulaInputs& inputs() const { return in_; }
+
+ private:
+  const nlohmann::json& g_;
+  sim::stats::StateInputs in_;
+};
+
+// A live group's scalars as a formula's inputs (StateInputs reads the state's JSON).
+class LiveInputs : public sim::stats::FormulaInputs {
+ public:
+  LiveInputs(const sim::stats::Group& g, double elapsed) : g_(g), elapsed_(elapsed) {}
+  double scalar(const std::string& name) const override {
+    const auto* s = dynamic_cast<const sim::stats::Scalar*>(g_.find(name));
+    return s != nullptr ? static_cast<double>(s->value()) : 0.0;
+  }
+  double elapsed_cycles() const override { return elapsed_; }
+
+ private:
+  const sim::stats::Group& g_;
+  double elapsed_;
+};
+
+class LiveGroup {
+ public:
+  LiveGroup(const sim::stats::Group& g, double elapsed) : g_(g), in_(g, elapsed) {}
+  const std::string& path() const { return g_.path(); }
+  const std::string& role() const { return g_.role(); }
+  std::optional<std::int64_t> scalar(const char* name) const {
+    const auto* s = dynamic_cast<const sim::stats::Scalar*>(g_.find(name));
+    return s != nullptr ? std::optional<std::int64_t>(s->value()) : std::nullopt;
+  }
+  const sim::stats::FormulaInputs& inputs() const { return in_; }
+
+ private:
+  const sim::stats::Group& g_;
+  LiveInputs in_;
+};
+
+// Adds one group to the engine report: a group with busy cycles is a unit (utilization by
+// the stats' own rule), the stacks and the host interface are found by their roles.
+template <class View>
+void add_group(EngineReport& r, const View& g) {
+  const auto value = [&g](const char* name) { return g.scalar(name).value_or(0); };
+  if (const std::optional<std::int64_t> busy = g.scalar("busy_cycles"))
+    r.units[g.path()] = {static_cast<std::uint64_t>(*busy),
+                         sim::stats::evaluate(sim::stats::utilization_rule(), g.inputs())};
+  const auto traffic = [&] {
+    return StackTraffic{value("spills"), value("fills"), value("offchip_bytes_read"),
+                        value("offchip_bytes_written"), value("stall_cycles")};
+  };
+  const std::string role = g.role();
+  if (role == ControlPointStack::kRole) r.cp += traffic();
+  if (role == PathStack::kRole) r.path += traffic();
+  if (role == HostInterface::kRole) {
+    r.host_interface_bytes += value("bytes_read") + value("bytes_written");
+    // The cache's counters exist with its entries.
+    if (const std::optional<std::int64_t> hits = g.scalar("patch_cache_hits"))
+      add_patch_cache(r.patch_cache, {*hits, value("patch_cache_misses")});
+  }
+  // The chip's own savings of the skip switches (report.h skip_savings), summed over units.
+  for (const char* name : {"pipeline_events", "process_events_replayed", "bezier_cycles_saved",
+                           "polynomial_cycles_saved", "division_cycles_saved"})
+    r.counters[name] += value(name);
 }
 
-std::int64_t scalar_of(const nlohmann::json& group, const char* name) {
-  const nlohmann::json* value = find_scalar(group, name);
-  return value != nullptr ? value->get<std::int64_t>() : 0;
-}
-
-StackTraffic traffic_of(const nlohmann::json& group) {
-  return {scalar_of(group, "spills"), scalar_of(group, "fills"),
-          scalar_of(group, "offchip_bytes_read"), scalar_of(group, "offchip_bytes_written"),
-          scalar_of(group, "stall_cycles")};
-}
-
-// The engine report of a stats state (one process's, or the merge of its workers'): every
-// group with busy cycles is a unit (utilization by the stats' own rule), the stacks and the
-// host interface are found by their groups' roles.
-EngineReport report_of_state(const nlohmann::json& state, std::uint64_t elapsed,
-                             const std::string& model, double clock_hz, bool with_text = true) {
+EngineReport report_header(std::uint64_t elapsed, const std::string& model, double clock_hz) {
   EngineReport r;
   r.model = model;
   r.clock_hz = clock_hz;
   r.elapsed_cycles = elapsed;
-  for (const nlohmann::json& g : state) {
-    const std::string path = g["path"].get<std::string>();
-    const std::string role = g["role"].get<std::string>();
-    const sim::stats::StateInputs in(g["stats"], static_cast<double>(elapsed));
-    if (const nlohmann::json* busy = find_scalar(g, "busy_cycles"))
-      r.units[path] = {busy->get<std::uint64_t>(),
-                       sim::stats::evaluate(sim::stats::utilization_rule(), in)};
-    if (role == ControlPointStack::kRole) r.cp += traffic_of(g);
-    if (role == PathStack::kRole) r.path += traffic_of(g);
-    if (role == HostInterface::kRole) {
-      r.host_interface_bytes += scalar_of(g, "bytes_read") + scalar_of(g, "bytes_written");
-      // The cache's counters exist with its entries.
-      if (const nlohmann::json* hits = find_scalar(g, "patch_cache_hits"))
-        add_patch_cache(r.patch_cache, {hits->get<std::int64_t>(), scalar_of(g, "patch_cache_misses")});
-    }
-    // The chip's own savings of the skip switches (report.h skip_savings), summed over units.
-    for (const char* name : {"pipeline_events", "process_events_replayed", "bezier_cycles_saved",
-                             "polynomial_cycles_saved", "division_cycles_saved"})
-      r.counters[name] += scalar_of(g, name);
-  }
-  if (with_text) {
-    r.stats_text = sim::stats::text_of_state(state);
-    r.state = state.dump();
-  }
+  return r;
+}
+
+// The engine report of a stats state, with its text and the state itself.
+EngineReport report_of_state(const nlohmann::json& state, std::uint64_t elapsed,
+                             const std::string& model, double clock_hz) {
+  EngineReport r = report_header(elapsed, model, clock_hz);
+  for (const nlohmann::json& g : state) add_group(r, StateGroup(g, static_cast<double>(elapsed)));
+  r.stats_text = sim::stats::text_of_state(state);
+  r.state = state.dump();
   return r;
 }
 
@@ -290,8 +335,12 @@ EngineReport ChipEngine::report() const {
 }
 
 EngineReport ChipEngine::usage() const {
-  return report_of_state(sim::stats::Registry::global().state(), session_.cycles(),
-                         to_string(session_.mode()), session_.arch().clock_mhz * 1e6, false);
+  // report_of_state's figures, read from the live groups in place (LiveGroup).
+  EngineReport r = report_header(session_.cycles(), to_string(session_.mode()),
+                                 session_.arch().clock_mhz * 1e6);
+  for (const sim::stats::Group* g : sim::stats::Registry::global().groups())
+    add_group(r, LiveGroup(*g, static_cast<double>(r.elapsed_cycles)));
+  return r;
 }
 
 InputError input_error(const ArchError& e) {

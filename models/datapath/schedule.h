@@ -270,4 +270,9 @@ class BisectionTimer {
   std::map<std::pair<long, long>, BisectionTiming> casteljau_cache_;
 };
 
+// The thread's one BisectionTimer for (p, order): every bisecting unit with the same
+// parameters shares its schedules (a chip of N intersection units has 3N bisecting units,
+// and each used to compute every shape's schedule itself: most of a sampled frame's time).
+BisectionTimer& shared_timer(const DatapathParams& p, int order);
+
 }  // namespace rbsim::datapath

@@ -68,9 +68,9 @@ datapath::BisectionTimer& BisectingUnit::timer(int order, int coords) {
   if (it == timers_.end()) {
     datapath::DatapathParams p = params_.datapath;
     p.coords = coords;
-    it = timers_.emplace(key, datapath::BisectionTimer(p, order)).first;
+    it = timers_.emplace(key, &datapath::shared_timer(p, order)).first;
   }
-  return it->second;
+  return *it->second;
 }
 
 std::int64_t BisectingUnit::pick(const datapath::BisectionTiming& t) const {

@@ -70,7 +70,8 @@ class BisectingUnit : public sim::TargetUnit<BisectingUnitParams> {
   datapath::BisectionTimer& timer(int order, int coords);
   std::int64_t pick(const datapath::BisectionTiming& t) const;
 
-  std::map<std::pair<int, int>, datapath::BisectionTimer> timers_;  // by (order, coords)
+  // by (order, coords): the thread's shared timers (datapath::shared_timer)
+  std::map<std::pair<int, int>, datapath::BisectionTimer*> timers_;
   // One bisection's cycles and what the skips saved, by its shape: a frame repeats a few
   // shapes, so one lookup here replaces the map lookups (three per bisection with both
   // skips).
