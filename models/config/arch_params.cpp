@@ -87,19 +87,16 @@ KeyDecl number_key(std::string key, T lo, T hi, const char* unit, const char* me
   return d;
 }
 
-// A number out of a short list (a unit count that divides the four quadrants): read as a
-// number in [first, last], then checked against the list.
-KeyDecl int_set_key(std::string key, std::vector<int> allowed, const char* unit,
-                    const char* meaning, Field<int> field) {
-  KeyDecl d = number_key<int>(key, allowed.front(), allowed.back(), unit, meaning, field);
-  std::string names;
-  for (int a : allowed) names += (names.empty() ? "" : "|") + std::to_string(a);
-  d.info.domain = names;
-  d.read = [key, allowed, names, field, read = d.read](ArchParams& p, const YAML::Node& v,
-                                                     const std::string& file) {
+// A box or ray-box unit count: a number in [1, kMaxSharedUnits] here, where it was set kept
+// for validate(), which checks it against the structure (1|2|4 per subdivision unit, or
+// 1..4P shared by a pool) with this FILE:LINE.
+KeyDecl unit_count_key(std::string key, const char* meaning, Field<int> field,
+                       std::function<SubdivisionUnitParams::KeyAt&(ArchParams&)> at) {
+  KeyDecl d = number_key<int>(key, 1, kMaxSharedUnits, "", meaning, field);
+  d.info.domain = "1|2|4; pool shared: 1..4P";
+  d.read = [read = d.read, at](ArchParams& p, const YAML::Node& v, const std::string& file) {
     read(p, v, file);
-    if (std::find(allowed.begin(), allowed.end(), field(p)) == allowed.end())
-      fail_at(file, v, key + ": " + std::to_string(field(p)) + " is not one of " + names);
+    at(p) = {file, yaml_line(v)};
   };
   return d;
 }
@@ -273,14 +270,28 @@ std::vector<KeyDecl> make_table() {
       "subdivision.tree_levels", 1, 4, "level",
       "tree: levels of PEs, 4^l at level l (stages and pool ignore it)",
       [](ArchParams& p) -> int& { return p.subdivision.tree_levels; }));
-  t.push_back(int_set_key(
-      "subdivision.box_units", {1, 2, 4}, "",
-      "box units shared by the four quadrants (quadrant q on unit q mod N; 4 = Fig. 7)",
-      [](ArchParams& p) -> int& { return p.subdivision.box_units; }));
-  t.push_back(int_set_key(
-      "subdivision.ray_box_units", {1, 2, 4}, "",
-      "ray-box units shared by the four quadrants (quadrant q on unit q mod N; 4 = Fig. 7)",
-      [](ArchParams& p) -> int& { return p.subdivision.ray_box_units; }));
+  t.push_back(unit_count_key(
+      "subdivision.box_units",
+      "box units: per subdivision unit 1, 2 or 4 (quadrant q on unit q mod N; 4 = Fig. 7); pool with "
+      "unit_sharing shared: the pool's, 1..4P, granted to its PEs by a round-robin arbiter",
+      [](ArchParams& p) -> int& { return p.subdivision.box_units; },
+      [](ArchParams& p) -> SubdivisionUnitParams::KeyAt& { return p.subdivision.box_units_at; }));
+  t.push_back(unit_count_key(
+      "subdivision.ray_box_units",
+      "ray-box units: per subdivision unit 1, 2 or 4 (quadrant q on unit q mod N; 4 = Fig. 7); pool "
+      "with unit_sharing shared: the pool's, 1..4P, granted to its PEs by a round-robin arbiter",
+      [](ArchParams& p) -> int& { return p.subdivision.ray_box_units; },
+      [](ArchParams& p) -> SubdivisionUnitParams::KeyAt& { return p.subdivision.ray_box_units_at; }));
+  t.push_back(choice_key<UnitSharing>(
+      "subdivision.unit_sharing", {{"per_pe", UnitSharing::per_pe}, {"shared", UnitSharing::shared}},
+      "pool: every PE its own box and ray-box units (per_pe) or the pool's box_units / "
+      "ray_box_units shared through a round-robin arbiter (stages and tree ignore it)",
+      [](ArchParams& p) -> UnitSharing& { return p.subdivision.unit_sharing; }));
+  t.push_back(number_key<int>(
+      "subdivision.arbiter_latency", 0, 1000, "cycle",
+      "pool, unit_sharing shared: cycles per grant of a shared box or ray-box unit (the unit is "
+      "held meanwhile)",
+      [](ArchParams& p) -> int& { return p.subdivision.arbiter_latency; }));
   const std::string bu = "subdivision.bisecting_unit.";
   auto dp = [](ArchParams& p) -> DatapathParams& { return p.subdivision.bisecting_unit.datapath; };
   t.push_back(choice_key<BisectionAlgorithm>(
@@ -411,6 +422,29 @@ void validate_stack(const StackParams& s, const std::string& name, const ArchPar
          std::to_string(s.high_watermark));
   if (s.offchip_base >= p.offchip_memory.size_bytes)
     fail("offchip_base lies outside offchip_memory.size_bytes");
+}
+
+// box_units / ray_box_units against the structure, at the key's FILE:LINE: a pool sharing
+// its units has 1..4P (P = pes), a subdivision unit of its own 1, 2 or 4 (quadrant q on
+// unit q mod N must cover the four quadrants evenly).
+void validate_unit_count(const ArchParams& p, int units, const SubdivisionUnitParams::KeyAt& at,
+                         const std::string& name, const std::string& source) {
+  const SubdivisionUnitParams& s = p.subdivision;
+  // Worded as a rule across keys (not "KEY: ..."): a sweep then records the points that
+  // break it as failed instead of refusing the value alone (sweep/plan.cpp check_value).
+  const std::string key = "subdivision." + name + " " + std::to_string(units);
+  std::string problem;
+  if (s.structure == SubdivisionStructure::pool && s.unit_sharing == UnitSharing::shared) {
+    if (units > 4 * s.pes)
+      problem = "a pool sharing its units has at most 4 x subdivision.pes (" + std::to_string(4 * s.pes) +
+                "): " + key;
+  } else if (units != 1 && units != 2 && units != 4) {
+    problem = "a subdivision unit of its own has 1, 2 or 4 (1..4P only in a pool with unit_sharing "
+              "shared): " + key;
+  }
+  if (problem.empty()) return;
+  if (at.line > 0) throw ArchError(InputError::at(at.file, at.line, problem).what());
+  throw ArchError(source + ": " + problem);
 }
 
 // The JSON tree of dotted keys: "a.b.c" -> {"a": {"b": {"c": v}}}.
@@ -548,6 +582,9 @@ void validate(const ArchParams& p, const std::string& source_name) {
                     " (one span of order k has k control points)");
   validate_stack(p.control_point_stack, "control_point_stack", p, source_name);
   validate_stack(p.path_stack, "path_stack", p, source_name);
+  validate_unit_count(p, p.subdivision.box_units, p.subdivision.box_units_at, "box_units", source_name);
+  validate_unit_count(p, p.subdivision.ray_box_units, p.subdivision.ray_box_units_at, "ray_box_units",
+                      source_name);
   if (p.control_point_stack.offchip_base == p.path_stack.offchip_base)
     throw ArchError(source_name +
                     ": control_point_stack and path_stack share one offchip_base");

@@ -107,6 +107,11 @@ struct StackParams {
 // re-fed through the pool's queue.
 enum class SubdivisionStructure { stages, tree, pool };
 enum class PoolOrder { nearest, depth_first };
+// pool: per_pe gives every PE its own box_units / ray_box_units (1|2|4, quadrant q on unit
+// q mod N); shared makes box_units / ray_box_units the pool's count (1..4P), granted to the
+// PEs' quadrant lanes by a round-robin arbiter of arbiter_latency cycles per grant.
+enum class UnitSharing { per_pe, shared };
+inline constexpr int kMaxSharedUnits = 64;  // 4 per PE at subdivision.pes 16
 
 // tree: level l (1-based) has 4^l PEs, the slices of 4^(l-1) subdivision units (one per
 // parent node); L levels hold (4^L - 1) / 3 subdivision units.
@@ -125,8 +130,18 @@ struct SubdivisionUnitParams {
   int tree_levels = 2;
   // Box and ray-box units time-multiplexed over the four quadrants (quadrant q on unit
   // q mod N, in digit order): 4 = one pair per quadrant (Fig. 7), 2 or 1 = shared.
+  // pool with unit_sharing shared: the pool's box and ray-box units (1..4P), shared by
+  // its PEs through a round-robin arbiter of arbiter_latency cycles per grant.
   int box_units = 4;
   int ray_box_units = 4;
+  UnitSharing unit_sharing = UnitSharing::per_pe;
+  int arbiter_latency = 1;
+  // Where box_units / ray_box_units were set (FILE, LINE; LINE 0: not set), for the
+  // cross-check that needs structure, pes and unit_sharing (validate).
+  struct KeyAt {
+    std::string file;
+    int line = 0;
+  } box_units_at, ray_box_units_at;
   BisectingUnitParams bisecting_unit;
   BoxUnitParams box_unit;
   RayBoxUnitParams ray_box_unit;

@@ -15,6 +15,7 @@ rbsim_model_library(tlm
     subdivision/sorter.cpp
     subdivision/subdivision_unit.cpp
     subdivision/subdivision_pool.cpp
+    subdivision/unit_arbiter.cpp
     host_interface.cpp
     host_driver.cpp
     controller.cpp

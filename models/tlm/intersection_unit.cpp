@@ -3,7 +3,7 @@
 namespace rbsim::tlm {
 
 IntersectionUnit::IntersectionUnit(const ArchParams& p, sc_core::sc_time clock_period)
-    : subdivision("subdivision", p.subdivision, clock_period),
+    : subdivision("subdivision", pe_unit_params(p.subdivision), clock_period),  // PE 0 of a pool
       control_point_stack("control_point_stack", p.control_point_stack, clock_period),
       path_stack("path_stack", p.path_stack, clock_period),
       offchip_memory("offchip_memory", p.offchip_memory, clock_period),

@@ -347,17 +347,33 @@ TEST_F(BadInput, SharedUnitsAndPatchCacheOutOfRangeAreLineErrors) {
   write("r.csv", kRays);
   write("a.yaml", "name: x\nsubdivision:\n  box_units: 3\n");
   expect_error(rbsim("rays --scene s.yaml --rays r.csv --out o.csv --model lt --arch a.yaml"),
-               "a\\.yaml:3: subdivision\\.box_units: 3 is not one of 1\\|2\\|4");
+               "a\\.yaml:3: a subdivision unit of its own has 1, 2 or 4 .*: subdivision\\.box_units 3$");
   write("a.yaml", "subdivision: {ray_box_units: 3}\n");
   expect_error(rbsim("rays --scene s.yaml --rays r.csv --out o.csv --model at --arch a.yaml"),
-               "a\\.yaml:1: subdivision\\.ray_box_units: 3 is not one of 1\\|2\\|4");
+               "a\\.yaml:1: a subdivision unit of its own has 1, 2 or 4 .*: subdivision\\.ray_box_units 3$");
   write("a.yaml", "host_interface:\n  patch_cache_entries: -1\n");
   expect_error(rbsim("rays --scene s.yaml --rays r.csv --out o.csv --model lt --arch a.yaml"),
                "a\\.yaml:2: host_interface\\.patch_cache_entries: -1 out of range \\[0, 64\\]");
   write("run.yaml", kTinyRun);
   expect_error(rbsim("run run.yaml --set render.model=lt --set arch.subdivision.box_units=3 "
                      "--no-html --no-progress --out out"),
-               ".*subdivision\\.box_units: 3 is not one of 1\\|2\\|4");
+               ".*a subdivision unit of its own has 1, 2 or 4 .*: subdivision\\.box_units 3$");
+  // A pool sharing its units (issue 22): 0 units, more than 4P, a negative arbiter latency.
+  const std::string shared = "subdivision:\n  structure: pool\n  pes: 2\n  unit_sharing: shared\n";
+  write("a.yaml", shared + "  box_units: 0\n");
+  expect_error(rbsim("rays --scene s.yaml --rays r.csv --out o.csv --model lt --arch a.yaml"),
+               "a\\.yaml:5: subdivision\\.box_units: 0 out of range \\[1, 64\\]");
+  write("a.yaml", shared + "  ray_box_units: 9\n");
+  expect_error(rbsim("rays --scene s.yaml --rays r.csv --out o.csv --model at --arch a.yaml"),
+               "a\\.yaml:5: a pool sharing its units has at most 4 x subdivision\\.pes \\(8\\): "
+               "subdivision\\.ray_box_units 9$");
+  write("a.yaml", shared + "  arbiter_latency: -2\n");
+  expect_error(rbsim("rays --scene s.yaml --rays r.csv --out o.csv --model lt --arch a.yaml"),
+               "a\\.yaml:5: subdivision\\.arbiter_latency: -2 out of range \\[0, 1000\\]");
+  expect_error(rbsim("run run.yaml --set render.model=lt --set arch.subdivision.structure=pool "
+                     "--set arch.subdivision.unit_sharing=shared --set arch.subdivision.box_units=17 "
+                     "--no-html --no-progress --out out"),
+               ".*a pool sharing its units has at most 4 x subdivision\\.pes \\(16\\): subdivision\\.box_units 17$");
   expect_only({"s.yaml", "r.csv", "a.yaml", "run.yaml"});
 }
 

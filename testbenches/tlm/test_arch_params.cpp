@@ -110,14 +110,29 @@ TEST(ArchParams, OutOfRangeAndBadValues) {
 }
 
 TEST(ArchParams, SharedUnitsAndPatchCacheRanges) {
-  EXPECT_EQ(error_of("subdivision:\n  box_units: 3\n"),
-            "arch.yaml:2: subdivision.box_units: 3 is not one of 1|2|4");
+  const std::string per_unit = "a subdivision unit of its own has 1, 2 or 4 (1..4P only in a pool with "
+                               "unit_sharing shared): ";
+  EXPECT_EQ(error_of("subdivision:\n  box_units: 3\n"), "arch.yaml:2: " + per_unit + "subdivision.box_units 3");
   EXPECT_EQ(error_of("name: x\nsubdivision:\n  ray_box_units: 3\n"),
-            "arch.yaml:3: subdivision.ray_box_units: 3 is not one of 1|2|4");
-  EXPECT_EQ(error_of("subdivision:\n  box_units: 8\n"),
-            "arch.yaml:2: subdivision.box_units: 8 out of range [1, 4]");
+            "arch.yaml:3: " + per_unit + "subdivision.ray_box_units 3");
+  EXPECT_EQ(error_of("subdivision:\n  box_units: 8\n"), "arch.yaml:2: " + per_unit + "subdivision.box_units 8");
   EXPECT_EQ(error_of("subdivision:\n  ray_box_units: 0\n"),
-            "arch.yaml:2: subdivision.ray_box_units: 0 out of range [1, 4]");
+            "arch.yaml:2: subdivision.ray_box_units: 0 out of range [1, 64]");
+  // A pool sharing its units: 1..4P, checked at the key's line whatever the keys' order.
+  EXPECT_EQ(error_of("subdivision:\n  box_units: 9\n  structure: pool\n  pes: 2\n  unit_sharing: shared\n"),
+            "arch.yaml:2: a pool sharing its units has at most 4 x subdivision.pes (8): subdivision.box_units 9");
+  EXPECT_EQ(error_of("subdivision: {structure: pool, pes: 16, unit_sharing: shared, ray_box_units: 65}\n"),
+            "arch.yaml:1: subdivision.ray_box_units: 65 out of range [1, 64]");
+  EXPECT_EQ(error_of("subdivision:\n  arbiter_latency: -1\n"),
+            "arch.yaml:2: subdivision.arbiter_latency: -1 out of range [0, 1000]");
+  EXPECT_EQ(error_of("subdivision:\n  unit_sharing: pooled\n"),
+            "arch.yaml:2: subdivision.unit_sharing: 'pooled' is not one of per_pe|shared");
+  const ArchParams shared = parse_arch_params(
+      "subdivision: {structure: pool, pes: 8, unit_sharing: shared, box_units: 32, ray_box_units: 3}\n",
+      "arch.yaml");
+  EXPECT_EQ(shared.subdivision.box_units, 32);
+  EXPECT_EQ(shared.subdivision.ray_box_units, 3);
+  EXPECT_EQ(ArchParams{}.subdivision.unit_sharing, UnitSharing::per_pe) << "the pool as it was";
   EXPECT_EQ(error_of("host_interface:\n  patch_cache_entries: -1\n"),
             "arch.yaml:2: host_interface.patch_cache_entries: -1 out of range [0, 64]");
   EXPECT_EQ(error_of("host_interface:\n  patch_cache_entries: 65\n"),

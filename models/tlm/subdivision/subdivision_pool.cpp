@@ -22,7 +22,9 @@ class SubdivisionPool::PeUnits : public Units {
  protected:
   KernelPath do_subdivide(const RationalPatch& patch, Quad& out) override {
     SubdivisionRequest r = subdivide_request(patch, out);
+    r.lanes_elsewhere = pool_.shared_units_;
     send(r);
+    if (r.lanes_elsewhere) pool_.lane_jobs_[static_cast<std::size_t>(pe_)]->schedule = r.schedule;
     return r.path;
   }
   void do_divide(const RationalPatch& patch, RationalPatch& out) override {
@@ -30,15 +32,19 @@ class SubdivisionPool::PeUnits : public Units {
     send(r);
   }
   void do_test_quad(const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4]) override {
+    if (pool_.shared_units_) {
+      pool_.test_quad_shared(pe_, quad, tester, hits);
+      return;
+    }
     SortRequest sort;
     SubdivisionRequest r = test_quad_request(quad, tester, sort, pool_.state_time_);
     send(r);
     for (std::size_t i = 0; i < 4; ++i) hits[i] = sort.hits[i];
   }
 
- private:
-  void send(SubdivisionRequest& r) {
-    sc_core::sc_time d = pool_.state_time_;
+ public:
+  // After the controller state `d` (the stages' one per request).
+  void send(SubdivisionRequest& r, sc_core::sc_time d) {
     if (pe_ == 0) {
       pool_.pe0_(r, d);
     } else {
@@ -46,6 +52,9 @@ class SubdivisionPool::PeUnits : public Units {
     }
     if (d > sc_core::SC_ZERO_TIME) sc_core::wait(d);
   }
+
+ private:
+  void send(SubdivisionRequest& r) { send(r, pool_.state_time_); }
 
   SubdivisionPool& pool_;
   int pe_;
@@ -58,21 +67,39 @@ SubdivisionPool::LevelStats::LevelStats(const std::string& path, int level_pes) 
 
 namespace {
 bool tree_of(const ArchParams& p) { return p.subdivision.structure == SubdivisionStructure::tree; }
+bool shares_units(const SubdivisionUnitParams& p) {
+  return p.structure == SubdivisionStructure::pool && p.unit_sharing == UnitSharing::shared;
+}
+int shared_count(const ArchParams& p, int units) { return shares_units(p.subdivision) ? units : 0; }
 // The subdivision units the module drives: the pool's P PEs or the tree's (4^L - 1) / 3.
 int drives(const ArchParams& p) {
   return tree_of(p) ? tree_subdivision_units(p.subdivision.tree_levels) : p.subdivision.pes;
 }
 }  // namespace
 
+SubdivisionUnitParams pe_unit_params(const SubdivisionUnitParams& p) {
+  SubdivisionUnitParams pe = p;
+  if (shares_units(p)) pe.box_units = pe.ray_box_units = 1;
+  return pe;
+}
+
 SubdivisionPool::SubdivisionPool(sc_core::sc_module_name name, const ArchParams& p,
                                  sc_core::sc_time clock_period)
     : sc_core::sc_module(name),
       units("pe", static_cast<std::size_t>(drives(p) - 1),
             [&](const char*, std::size_t i) {
-              return new SubdivisionUnit(("pe" + std::to_string(i + 1)).c_str(), p.subdivision,
+              return new SubdivisionUnit(("pe" + std::to_string(i + 1)).c_str(), pe_unit_params(p.subdivision),
                                          clock_period);
             }),
+      shared_box_units("box_unit", static_cast<std::size_t>(shared_count(p, p.subdivision.box_units)),
+                       [&](const char* n, std::size_t) { return new BoxUnit(n, p.subdivision.box_unit, clock_period); }),
+      shared_ray_box_units("ray_box_unit", static_cast<std::size_t>(shared_count(p, p.subdivision.ray_box_units)),
+                           [&](const char* n, std::size_t) {
+                             return new RayBoxUnit(n, p.subdivision.ray_box_unit, clock_period);
+                           }),
       sockets_("to_pe", static_cast<std::size_t>(drives(p) - 1)),
+      to_shared_box_("to_box", shared_box_units.size()),
+      to_shared_ray_box_("to_ray_box", shared_ray_box_units.size()),
       pes_(drives(p)),
       order_(p.subdivision.pool_order),
       onchip_entries_(static_cast<std::size_t>(p.subdivision.pool_queue_entries)),
@@ -102,15 +129,36 @@ SubdivisionPool::SubdivisionPool(sc_core::sc_module_name name, const ArchParams&
         std::make_unique<PeStats>(std::string(this->name()) + ".pe" + std::to_string(pe) + "_work"));
     sc_core::sc_spawn([this, pe] { pe_process(pe); }, sc_core::sc_gen_unique_name("pe_process"));
   }
+  shared_units_ = shares_units(p.subdivision);
+  if (!shared_units_) return;
+  for (std::size_t i = 0; i < shared_box_units.size(); ++i) to_shared_box_[i].bind(shared_box_units[i].target);
+  for (std::size_t i = 0; i < shared_ray_box_units.size(); ++i)
+    to_shared_ray_box_[i].bind(shared_ray_box_units[i].target);
+  const std::string path = this->name();
+  box_arbiter_ = std::make_unique<UnitArbiter>(path + ".box_arbiter", p.subdivision.box_units, pes_, 4,
+                                               clock_period, p.subdivision.arbiter_latency);
+  ray_box_arbiter_ = std::make_unique<UnitArbiter>(path + ".ray_box_arbiter", p.subdivision.ray_box_units,
+                                                   pes_, 4, clock_period, p.subdivision.arbiter_latency);
+  for (UnitArbiter* a : {box_arbiter_.get(), ray_box_arbiter_.get()})
+    sc_core::sc_spawn([a] { a->serve_process(); }, sc_core::sc_gen_unique_name("arbiter"));
+  for (int pe = 0; pe < pes_; ++pe) {
+    lane_jobs_.push_back(std::make_unique<LaneJob>());
+    for (int lane = 0; lane < 4; ++lane)
+      sc_core::sc_spawn([this, pe, lane] { lane_process(pe, lane); }, sc_core::sc_gen_unique_name("lane"));
+  }
 }
 
 SubdivisionPool::~SubdivisionPool() = default;
 
 void SubdivisionPool::configure(const SubdivisionOptions& options) {
   for (SubdivisionUnit& u : units) u.configure(options);
+  for (BoxUnit& u : shared_box_units) u.configure(options.arith, options.skip_polynomial);
 }
 void SubdivisionPool::set_timing(TimingMode mode) {
   for (SubdivisionUnit& u : units) u.set_timing(mode);
+  // The lanes time the shared units in either mode (as a SubdivisionUnit its own).
+  for (BoxUnit& u : shared_box_units) u.set_timing(TimingMode::at);
+  for (RayBoxUnit& u : shared_ray_box_units) u.set_timing(TimingMode::at);
 }
 void SubdivisionPool::set_event_free(bool on) {
   for (SubdivisionUnit& u : units) u.set_event_free(on);
@@ -216,6 +264,89 @@ SubdivisionPool::Node SubdivisionPool::child_of(const Node& parent, const Quad& 
               parent.key.child(parent.depth + 1, rank)};
 }
 
+void SubdivisionPool::lane_process(int pe, int lane) {
+  LaneJob& job = *lane_jobs_[static_cast<std::size_t>(pe)];
+  const auto wait_until = [](sc_core::sc_time at) {
+    if (at > sc_core::sc_time_stamp()) sc_core::wait(at - sc_core::sc_time_stamp());
+  };
+  for (;;) {
+    sc_core::wait(job.start[lane]);
+    const BisectionSchedule& rows = *job.schedule;
+    const std::size_t half = static_cast<std::size_t>(lane / 2);
+    const RationalPatch& patch = (*job.quad)[static_cast<std::size_t>(lane)];
+    // The box unit is asked for when the quadrant's first row leaves its v unit.
+    wait_until(rows.row_ready(half, 0, clock_period_));
+    const int b = box_arbiter_->acquire(pe, lane);
+    BoxUnit& box = shared_box_units[static_cast<std::size_t>(b)];
+    BoxRequest boxed{&patch};  // the arithmetic now, the time below
+    sc_core::sc_time unused;
+    sim::transport(to_shared_box_[static_cast<std::size_t>(b)], boxed, unused);
+    const sc_core::sc_time start = sc_core::sc_time_stamp();
+    const sc_core::sc_time end = boxed_by(box, patch, rows, half, start);
+    box.trace_busy(start, end);
+    wait_until(end);
+    box_arbiter_->release(b);
+    const int m = ray_box_arbiter_->acquire(pe, lane);
+    RayBoxUnit& ray_box = shared_ray_box_units[static_cast<std::size_t>(m)];
+    RayBoxRequest tested{&boxed.box, job.tester};
+    sim::transport(to_shared_ray_box_[static_cast<std::size_t>(m)], tested, unused);
+    const sc_core::sc_time tested_at = sc_core::sc_time_stamp();
+    ray_box.trace_busy(tested_at, tested_at + clock_period_ * static_cast<double>(ray_box.cycles()));
+    wait_until(tested_at + clock_period_ * static_cast<double>(ray_box.cycles()));
+    ray_box_arbiter_->release(m);
+    assign_hit(job.hits[lane], tested.hit);
+    if (--job.pending == 0) job.done.notify();
+  }
+}
+
+sc_core::sc_time SubdivisionPool::boxed_by(const BoxUnit& box, const RationalPatch& patch,
+                                           const BisectionSchedule& rows, std::size_t half,
+                                           sc_core::sc_time start) const {
+  // The quadrant's rows stream through as they come (SubdivisionUnit::schedule_job's row
+  // timing): a row when it has left its v unit and the unit has done the row before.
+  const bool divides = box.divides(patch);
+  sc_core::sc_time end = start;
+  for (int i = 0; i < rows.rows[half]; ++i) {
+    std::int64_t cycles = box.row_cycles(patch.count_v, i == 0, divides);
+    if (i + 1 == rows.rows[half]) cycles += box.compare_cycles();
+    end = std::max(end, rows.row_ready(half, i, clock_period_)) + clock_period_ * static_cast<double>(cycles);
+  }
+  return end;
+}
+
+sc_core::sc_time SubdivisionPool::unshared_lane_end(const LaneJob& job, int lane) const {
+  const BisectionSchedule& rows = *job.schedule;
+  const std::size_t half = static_cast<std::size_t>(lane / 2);
+  const sc_core::sc_time boxed = boxed_by(shared_box_units[0], (*job.quad)[static_cast<std::size_t>(lane)], rows,
+                                          half, rows.row_ready(half, 0, clock_period_));
+  return boxed + clock_period_ * static_cast<double>(shared_ray_box_units[0].cycles());
+}
+
+void SubdivisionPool::test_quad_shared(int pe, const Quad& quad, const RayBoxTester& tester,
+                                       RayBoxHit (&hits)[4]) {
+  LaneJob& job = *lane_jobs_[static_cast<std::size_t>(pe)];
+  const sc_core::sc_time called = sc_core::sc_time_stamp();
+  job.quad = &quad;
+  job.tester = &tester;
+  job.pending = 4;
+  for (sc_core::sc_event& e : job.start) e.notify();
+  sc_core::wait(job.done);
+  sc_core::sc_time unshared = called;
+  for (int lane = 0; lane < 4; ++lane) unshared = std::max(unshared, unshared_lane_end(job, lane));
+  const sc_core::sc_time now = sc_core::sc_time_stamp();
+  if (now > unshared) job.unit_wait += now - unshared;
+  // The sort after the request's state and the sort state (the stages' test_quad), and
+  // after the last lane.
+  SortRequest sort;
+  for (std::size_t i = 0; i < 4; ++i) assign_hit(sort.hits[i], job.hits[i]);
+  SubdivisionRequest r;
+  r.kind = SubdivisionRequest::Kind::sort;
+  r.sort = &sort;
+  const sc_core::sc_time sort_at = called + 2.0 * state_time_;
+  pe_units_[static_cast<std::size_t>(pe)]->send(r, sort_at > now ? sort_at - now : sc_core::SC_ZERO_TIME);
+  for (std::size_t i = 0; i < 4; ++i) hits[i] = sort.hits[i];
+}
+
 void SubdivisionPool::pe_process(int pe) {
   PeUnits& units_of_pe = *pe_units_[static_cast<std::size_t>(pe)];
   PeStats& st = *pe_stats_[static_cast<std::size_t>(pe)];
@@ -243,9 +374,16 @@ void SubdivisionPool::pe_process(int pe) {
       ++st.taken;
       const sc_core::sc_time work_start = sc_core::sc_time_stamp();
       RayBoxHit hits[4];
+      sc_core::sc_time unit_wait;
+      if (shared_units_) lane_jobs_[static_cast<std::size_t>(pe)]->unit_wait = sc_core::SC_ZERO_TIME;
       subdivide_node(units_of_pe, search, n, quad, divided, hits);
+      if (shared_units_) unit_wait = lane_jobs_[static_cast<std::size_t>(pe)]->unit_wait;
       const sc_core::sc_time work = sc_core::sc_time_stamp() - work_start;
-      st.busy += static_cast<std::int64_t>(work / clock_period_ + 0.5);
+      // Busy, less its wait for shared units (the rest of the traversal is no work or bus).
+      const std::int64_t work_cycles = static_cast<std::int64_t>(work / clock_period_ + 0.5);
+      const std::int64_t wait_cycles = static_cast<std::int64_t>(unit_wait / clock_period_ + 0.5);
+      st.busy += work_cycles - wait_cycles;
+      st.unit_wait += wait_cycles;
       busy_now += work;
       // Only the quadrants the ray entered are queued (§6: unhit subpatches cost nothing).
       for (int digit = 0; digit < 4; ++digit) {

@@ -19,6 +19,14 @@
 // Time: each PE is a process waiting its requests' delays (LT and AT alike), so both modes
 // count the same cycles; the Controller waits for the pool's end of each root patch.
 //
+// arch.subdivision.unit_sharing shared: the PEs have no box or ray-box units of their own;
+// the pool's box_units N and ray_box_units M serve every PE's four quadrant lanes through
+// two round-robin arbiters (unit_arbiter.h). A lane asks for a box unit when its
+// quadrant's first row leaves its v unit, streams the rows through the granted unit as
+// they come (the stages' row timing), releases it and asks for a ray-box unit; the sort
+// follows the last lane. A PE whose lanes end later than with a unit free for each
+// counts the difference as idle_unit_cycles. per_pe (the default) is the pool above.
+//
 // arch.subdivision.structure tree (the paper's §3 recursive alternative, in hardware): the
 // same PEs, queue and golden decisions, arranged as tree_levels L levels. Level l has 4^l
 // PEs, the four under one parent node being one subdivision unit's slices (its bisecting,
@@ -45,8 +53,13 @@
 #include "golden/pool_search.h"
 #include "sim/stats.h"
 #include "tlm/subdivision/subdivision_unit.h"
+#include "tlm/subdivision/unit_arbiter.h"
 
 namespace rbsim::tlm {
+
+// The SubdivisionUnit of one PE: a pool sharing its box and ray-box units gives its PEs
+// one lane each (used only by PE 0's root box test, which runs while the pool is idle).
+SubdivisionUnitParams pe_unit_params(const SubdivisionUnitParams& p);
 
 class SubdivisionPool : public sc_core::sc_module {
  public:
@@ -58,10 +71,15 @@ class SubdivisionPool : public sc_core::sc_module {
 
   // PEs 1..P-1 (PE 0 is the unit's own); tree: its subdivision units 1.. (level by level)
   sc_core::sc_vector<SubdivisionUnit> units;
+  // unit_sharing shared: the pool's box and ray-box units (none under per_pe).
+  sc_core::sc_vector<BoxUnit> shared_box_units;
+  sc_core::sc_vector<RayBoxUnit> shared_ray_box_units;
 
 
  private:
   sc_core::sc_vector<sim::UnitSocket<SubdivisionPool>> sockets_;  // to PEs 1..P-1
+  sc_core::sc_vector<sim::UnitSocket<SubdivisionPool>> to_shared_box_;
+  sc_core::sc_vector<sim::UnitSocket<SubdivisionPool>> to_shared_ray_box_;
 
  public:
 
@@ -98,7 +116,8 @@ class SubdivisionPool : public sc_core::sc_module {
     sim::stats::Scalar no_work{group, "idle_no_work_cycles", "cycle",
                                "idle during a traversal: the queue was empty"};
     sim::stats::Scalar unit_wait{group, "idle_unit_cycles", "cycle",
-                                 "waiting for a unit (0: each PE has its own units)"};
+                                 "waiting for shared box/ray-box units: its quadrant tests' "
+                                 "end past a free unit each's (0 under unit_sharing per_pe)"};
     sim::stats::Scalar bus_wait{group, "idle_bus_cycles", "cycle",
                                 "waiting for the off-chip bus (queue spills and fills)"};
     sim::stats::Scalar taken{group, "subpatches", "count", "subpatches taken from the queue"};
@@ -134,6 +153,27 @@ class SubdivisionPool : public sc_core::sc_module {
     sc_core::sc_time work;
   };
 
+  // unit_sharing shared: one PE's quadrant tests on the shared units (its four lanes).
+  struct LaneJob {
+    const Quad* quad = nullptr;
+    const RayBoxTester* tester = nullptr;
+    const BisectionSchedule* schedule = nullptr;  // the PE's last subdivide's rows
+    RayBoxHit hits[4];
+    int pending = 0;
+    sc_core::sc_event start[4];
+    sc_core::sc_event done;
+    sc_core::sc_time unit_wait;  // this node's, for the PE's busy/idle split
+  };
+  void lane_process(int pe, int lane);
+  // The four lanes of PE `pe` on `quad`, then its sort (after `sort_state` from the call,
+  // as the stages' test_quad); the hits by digit.
+  void test_quad_shared(int pe, const Quad& quad, const RayBoxTester& tester, RayBoxHit (&hits)[4]);
+  // When `box`, starting at `start`, has boxed `patch`, a quadrant of u half `half`.
+  sc_core::sc_time boxed_by(const BoxUnit& box, const RationalPatch& patch, const BisectionSchedule& rows,
+                            std::size_t half, sc_core::sc_time start) const;
+  // When `lane`'s ray-box test would end with every unit free at its request.
+  sc_core::sc_time unshared_lane_end(const LaneJob& job, int lane) const;
+
   void pe_process(int pe);
   void group_process(int unit);
   // One node on `units_of_pe`: its stage division if due, its quadrants, their tests.
@@ -160,6 +200,9 @@ class SubdivisionPool : public sc_core::sc_module {
   std::vector<std::unique_ptr<PeUnits>> pe_units_;
   std::vector<std::unique_ptr<PeStats>> pe_stats_;
   std::vector<sc_core::sc_time> busy_in_traversal_;
+  bool shared_units_ = false;
+  std::vector<std::unique_ptr<LaneJob>> lane_jobs_;
+  std::unique_ptr<UnitArbiter> box_arbiter_, ray_box_arbiter_;
   // tree
   int tree_levels_ = 0;  // 0: the pool
   std::vector<std::unique_ptr<LevelStats>> level_stats_;

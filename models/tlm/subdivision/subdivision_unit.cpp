@@ -194,10 +194,10 @@ std::int64_t SubdivisionUnit::schedule_job(const sc_core::sc_time& now) {
       const std::size_t is = static_cast<std::size_t>(i);
       v = busy(v_unit, std::max(u_row_end_[h][is], v),
                share(job_.v_cycles[h], i + 1, rows) - share(job_.v_cycles[h], i, rows));
-      v_row_end_[is] = v;
+      bisection_.v_row_end[h][is] = v;
       events += job_.restore ? (i + 1 == rows ? 1 : 0) : 2;
     }
-    if (job_.restore) {
+    if (job_.restore || lanes_elsewhere_) {  // no lanes here: the job ends with its rows
       end = std::max(end, v);
       continue;
     }
@@ -210,7 +210,7 @@ std::int64_t SubdivisionUnit::schedule_job(const sc_core::sc_time& now) {
       for (int i = 0; i < rows; ++i) {
         std::int64_t cycles = box.row_cycles(job_.row_points[q], i == 0, job_.divides[q]);
         if (i + 1 == rows) cycles += box.compare_cycles();
-        b = busy(box, std::max(v_row_end_[static_cast<std::size_t>(i)], b), cycles);
+        b = busy(box, std::max(bisection_.v_row_end[h][static_cast<std::size_t>(i)], b), cycles);
       }
       box_free[n] = b;
       ray_box_free[m] = busy(ray_box_units[m], std::max(b, ray_box_free[m]), ray_box_units[m].cycles());
@@ -233,7 +233,11 @@ void SubdivisionUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc
   SubdivisionRequest& r = sim::request_of<SubdivisionRequest>(trans);
   // test_quad's lanes take no time here (AT: the pipeline times them); it waits for its
   // sort itself.
-  if (mode_ == TimingMode::at && r.kind != SubdivisionRequest::Kind::test_quad) {
+  // A sort after lanes elsewhere is timed as in LT in either mode (its caller waits the
+  // whole delay once), so a pool's PEs take the same steps in LT and AT.
+  const bool caller_waits = r.kind == SubdivisionRequest::Kind::test_quad ||
+                            (r.kind == SubdivisionRequest::Kind::sort && lanes_elsewhere_);
+  if (mode_ == TimingMode::at && !caller_waits) {
     // AT: the request arrives at the caller's time; the unit's time passes here.
     sc_core::wait(delay);
     delay = sc_core::SC_ZERO_TIME;
@@ -261,8 +265,9 @@ void SubdivisionUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc
 // AT: the lanes of the last subdivide must be done first (the caller has waited its own
 // time already).
 void SubdivisionUnit::sort(SortRequest& s, sc_core::sc_time& delay) {
-  if (mode_ == TimingMode::lt) {
-    // LT: the lanes end at job_end_ (the schedule of the last subdivide).
+  if (mode_ == TimingMode::lt || lanes_elsewhere_) {
+    // LT: the lanes end at job_end_ (the schedule of the last subdivide). Lanes elsewhere
+    // (either mode): the caller has waited for them; its delay is its own.
     const sc_core::sc_time now = sc_core::sc_time_stamp();
     if (job_end_ > now + delay) delay = job_end_ - now;
     const sc_core::sc_time start = delay;
@@ -341,9 +346,16 @@ void SubdivisionUnit::subdivide(SubdivisionRequest& r, sc_core::sc_time& delay) 
     job_.row_points[i] = q[i].count_v;
     job_.divides[i] = box_units[0].divides(q[i]);  // the same rule in every box unit
   }
-  if (mode_ == TimingMode::lt) {
+  lanes_elsewhere_ = r.lanes_elsewhere;
+  if (mode_ == TimingMode::lt || lanes_elsewhere_) {
+    // LT from the caller's local time; AT with the lanes elsewhere from now (the rows'
+    // times are the schedule's in either mode: the pool's lanes wait for them).
     const sc_core::sc_time origin = sc_core::sc_time_stamp() + start;
+    if (mode_ == TimingMode::at) ++jobs_;
     job_end_ = origin + clock_period_ * static_cast<double>(schedule_job(origin));
+    bisection_.origin = origin;
+    bisection_.rows = job_.rows;
+    r.schedule = &bisection_;
     return;
   }
   ++jobs_;
@@ -358,6 +370,7 @@ void SubdivisionUnit::subdivide(SubdivisionRequest& r, sc_core::sc_time& delay) 
 
 // subpatch_of: the u half of the digit, then its v half, on the v unit of that u half.
 void SubdivisionUnit::restore(SubdivisionRequest& r, sc_core::sc_time& delay) {
+  lanes_elsewhere_ = false;
   const bool u_high = (r.digit & 2) != 0;
   const bool v_high = (r.digit & 1) != 0;
   RationalPatch& half = u_high ? high_u_ : low_u_;

@@ -31,6 +31,19 @@
 
 namespace rbsim::tlm {
 
+// subdivide with lanes_elsewhere (a pool sharing its box and ray-box units): when each row
+// of each u half left its v unit, in cycles from `origin` (the quadrants' rows are ready
+// for the box units then).
+struct BisectionSchedule {
+  static constexpr std::size_t kRows = 64;  // at most kMaxKnots rows per half
+  sc_core::sc_time origin;
+  std::array<int, 2> rows{};  // rows of each u half (quadrants 2h, 2h + 1 have half h's)
+  std::array<std::array<std::int64_t, kRows>, 2> v_row_end{};
+  sc_core::sc_time row_ready(std::size_t half, int row, sc_core::sc_time clock_period) const {
+    return origin + clock_period * static_cast<double>(v_row_end[half][static_cast<std::size_t>(row)]);
+  }
+};
+
 struct SubdivisionRequest {
   // divide: FactorRemedy::stage_division's R / f of `patch` into `out` on bisect_u.
   // test_quad: the four box/ray-box lanes of the last subdivide in parallel, then (after
@@ -49,6 +62,11 @@ struct SubdivisionRequest {
   const Quad* lanes = nullptr;           // test_quad: the quadrants to test
   KernelPath path;                       // subdivide, restore (out): the input's kernel path
   sc_core::sc_time sort_state;           // test_quad: between the last lane and the sort
+  // subdivide: the pool's shared units test the quadrants (arch.subdivision.unit_sharing
+  // shared), so only the bisections are scheduled, and `schedule` (out) tells when their
+  // rows are ready; the following sort waits for nothing but its caller.
+  bool lanes_elsewhere = false;
+  const BisectionSchedule* schedule = nullptr;
 };
 
 class SubdivisionUnit : public sc_core::sc_module, public sim::DirectTarget {
@@ -135,7 +153,8 @@ class SubdivisionUnit : public sc_core::sc_module, public sim::DirectTarget {
   bool event_free_ = true;
   sc_core::sc_time job_end_;  // LT, event-free AT: when the last subdivide's lanes are done
   std::array<std::array<std::int64_t, 64>, 2> u_row_end_{};  // schedule_job's scratch
-  std::array<std::int64_t, 64> v_row_end_{};
+  BisectionSchedule bisection_;  // the last subdivide's rows (v_row_end: schedule_job's)
+  bool lanes_elsewhere_ = false;  // the last subdivide's
   sc_core::sc_fifo<int> u_start_;
   sc_core::sc_vector<sc_core::sc_fifo<int>> to_v_;       // row indices per u half
   sc_core::sc_vector<sc_core::sc_fifo<int>> to_box_rows_;  // row indices per quadrant
