@@ -125,10 +125,54 @@ Price sram_price(const SramFit& s, double bits, double width, int ports = 1) {
                         s.leakage_uw_per_bit * b + s.leakage_uw_per_width_bit * w};
 }
 
+// arch.subdivision.unit_sharing shared (issue 22): what sharing N units among R = 4P
+// quadrant lanes adds per unit kind, in the cell table's terms (docs/area_energy.md
+// "Shared box and ray-box units"). Each unit reads its operands from one of R lanes and
+// each lane its result from one of N units: an R:1 (N:1) multiplexer per bit, R - 1 (N - 1)
+// 2:1 muxes, each priced as one level of Aladdin's barrel SHIFTER (the house's 2:1 mux,
+// see `operators`). The round-robin arbiter: a request flop per lane, a grant-owner
+// register of ceil(log2 R) bits per unit and a pointer of ceil(log2 P) bits (REG), and one
+// BIT gate per (lane, unit) pair for the priority logic.
+struct SharingPrice {
+  Price box, ray_box;
+  double point_pj = 0, test_pj = 0;  // per box point, per ray-box test: the mux levels passed
+  std::string box_what, ray_box_what;
+};
+SharingPrice sharing_price(const ArchParams& arch, const TechCorner& c, int ref, int sb) {
+  const int pes = arch.subdivision.pes, lanes = 4 * pes;
+  const double r = ref;
+  const Price mux_bit = cell(c, &Primitives::shifter, 1 / (r * std::log2(r)));  // one 2:1 mux
+  const auto levels = [](int inputs) { return inputs > 1 ? std::ceil(std::log2(inputs)) : 0.0; };
+  const auto arbiter = [&](int units) {
+    const double bits = lanes + units * levels(lanes) + levels(pes);
+    return cell(c, &Primitives::register_bit, bits) + cell(c, &Primitives::logic, lanes * units / r);
+  };
+  const auto crossbar = [&](int units, double in_bits, double out_bits) {
+    return (units * (lanes - 1) * in_bits + lanes * (units - 1) * out_bits) * mux_bit;
+  };
+  // Box units: a point in (x, y, z, w), the box out (6 numbers); ray-box units: the box in,
+  // t_near, t_far and the hit flag out.
+  const int nb = arch.subdivision.box_units, nr = arch.subdivision.ray_box_units;
+  SharingPrice s;
+  s.box = crossbar(nb, 4.0 * sb, 6.0 * sb) + arbiter(nb);
+  s.ray_box = crossbar(nr, 6.0 * sb, 2.0 * sb + 1) + arbiter(nr);
+  s.point_pj = 4.0 * sb * levels(lanes) * mux_bit.pj;
+  s.test_pj = (6.0 * sb * (levels(nb) + levels(lanes)) + (2.0 * sb + 1) * levels(nr)) * mux_bit.pj;
+  const auto what = [&](int units) {
+    return ", shared by " + std::to_string(lanes) + " quadrant lanes (round-robin arbiter, " +
+           std::to_string(units) + " x " + std::to_string(lanes) + " crossbar)";
+  };
+  s.box_what = what(nb);
+  s.ray_box_what = what(nr);
+  return s;
+}
+
 }  // namespace
 
 
-int box_units_per_subdivision(const ArchParams& arch) { return arch.subdivision.box_units; }
+int box_units_per_subdivision(const ArchParams& arch) {
+  return shares_box_units(arch) ? 0 : arch.subdivision.box_units;
+}
 int subdivision_units_per_intersection_unit(const ArchParams& arch) {
   switch (arch.subdivision.structure) {
     case SubdivisionStructure::pool:
@@ -141,7 +185,19 @@ int subdivision_units_per_intersection_unit(const ArchParams& arch) {
   return 1;
 }
 int ray_box_units_per_subdivision(const ArchParams& arch) {
-  return arch.subdivision.ray_box_units;
+  return shares_box_units(arch) ? 0 : arch.subdivision.ray_box_units;
+}
+bool shares_box_units(const ArchParams& arch) {
+  return arch.subdivision.structure == SubdivisionStructure::pool &&
+         arch.subdivision.unit_sharing == UnitSharing::shared;
+}
+int box_units_per_intersection_unit(const ArchParams& arch) {
+  return shares_box_units(arch) ? arch.subdivision.box_units
+                                : subdivision_units_per_intersection_unit(arch) * box_units_per_subdivision(arch);
+}
+int ray_box_units_per_intersection_unit(const ArchParams& arch) {
+  return shares_box_units(arch) ? arch.subdivision.ray_box_units
+                                : subdivision_units_per_intersection_unit(arch) * ray_box_units_per_subdivision(arch);
 }
 int patch_cache_entries(const ArchParams& arch) {
   return arch.host_interface.patch_cache_entries;
@@ -269,11 +325,15 @@ CostModel cost_model(const ArchParams& arch, const TechParams& tech, const RunSh
   const int pes = subdivision_units_per_intersection_unit(arch);
   const int queue_entries =
       arch.subdivision.structure == SubdivisionStructure::stages ? 0 : arch.subdivision.pool_queue_entries;
-  const double per_sub_box = box_units_per_subdivision(arch);
-  const double per_sub_ray_box = ray_box_units_per_subdivision(arch);
+  const int box_count = box_units_per_intersection_unit(arch);
+  const int ray_box_count = ray_box_units_per_intersection_unit(arch);
   const Price bisect_p = (pes * kBisectingUnits) * units_price(bisect, op, corner, sb);
-  const Price box_p = (pes * per_sub_box) * units_price(box, op, corner, sb);
-  const Price ray_box_p = (pes * per_sub_ray_box) * units_price(ray_box, op, corner, sb);
+  // A pool sharing its units: box_units / ray_box_units units and, per kind, the
+  // round-robin arbiter and the crossbar between the PEs' 4P quadrant lanes and the units.
+  const SharingPrice sharing = shares_box_units(arch) ? sharing_price(arch, corner, tech.reference_bits, sb)
+                                                      : SharingPrice{};
+  const Price box_p = box_count * units_price(box, op, corner, sb) + sharing.box;
+  const Price ray_box_p = ray_box_count * units_price(ray_box, op, corner, sb) + sharing.ray_box;
   const Price sorter_p = pes * units_price(sorter, op, corner, sb);
   const Price cp_p = sram_price(
       tech.sram, (arch.control_point_stack.onchip_entries + queue_entries) * cp_bits, cp_bits);
@@ -286,10 +346,10 @@ CostModel cost_model(const ArchParams& arch, const TechParams& tech, const RunSh
   area("bisecting_units", bisect_p,
        std::to_string(pes * kBisectingUnits) + " per intersection unit: " + describe(bisect, true));
   area("box_units", box_p,
-       std::to_string(static_cast<int>(pes * per_sub_box)) + " per intersection unit: " + describe(box, false));
+       std::to_string(box_count) + " per intersection unit: " + describe(box, false) + sharing.box_what);
   area("ray_box_units", ray_box_p,
-       std::to_string(static_cast<int>(pes * per_sub_ray_box)) + " per intersection unit: " +
-           describe(ray_box, false));
+       std::to_string(ray_box_count) + " per intersection unit: " + describe(ray_box, false) +
+           sharing.ray_box_what);
   area("sorters", sorter_p,
        std::to_string(pes) + " per intersection unit: " + std::to_string(static_cast<int>(sorter.comparators)) +
            " cmp, " + std::to_string(static_cast<int>(sorter.register_numbers)) + " keys");
@@ -326,6 +386,10 @@ CostModel cost_model(const ArchParams& arch, const TechParams& tech, const RunSh
           ray_box.adders * op.add.pj + ray_box.multipliers * op.mul.pj + ray_box.comparators * op.cmp.pj +
               6 * reg_number.pj,
           true);
+  if (shares_box_units(arch)) {  // the operands through the crossbar (its mux levels)
+    dynamic("box_units", "box_points", sharing.point_pj, true);
+    dynamic("ray_box_units", "ray_box_tests", sharing.test_pj, true);
+  }
   dynamic("sorters", "sorts", sorter.comparators * op.cmp.pj, true);
   dynamic("cp_stack", "cp_accesses", cp_p.pj, false);
   dynamic("path_stack", "path_accesses", path_p.pj, false);

@@ -36,6 +36,12 @@ int box_units_per_subdivision(const ArchParams& arch);
 // tree_subdivision_units(tree_levels) (tree).
 int subdivision_units_per_intersection_unit(const ArchParams& arch);
 int ray_box_units_per_subdivision(const ArchParams& arch);
+// Box and ray-box units per intersection unit: per subdivision unit x subdivision units,
+// or a pool sharing its units (arch.subdivision.unit_sharing shared) box_units /
+// ray_box_units themselves.
+int box_units_per_intersection_unit(const ArchParams& arch);
+int ray_box_units_per_intersection_unit(const ArchParams& arch);
+bool shares_box_units(const ArchParams& arch);
 int patch_cache_entries(const ArchParams& arch);
 
 // Operand and storage width of a number format: the significand for floating point (fp64
