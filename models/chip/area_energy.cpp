@@ -381,15 +381,15 @@ CostModel cost_model(const ArchParams& arch, const TechParams& tech, const RunSh
   dynamic("box_units", "box_divisions", op.div.pj, true);
   // Per point: the min/max comparators and the point read (4 numbers).
   dynamic("box_units", "box_points", box.comparators * op.cmp.pj + 4 * reg_number.pj, true);
+  // Shared units: the operands through the crossbar's mux levels (a component's terms stay
+  // together: evaluate sums runs of one component).
+  if (shares_box_units(arch)) dynamic("box_units", "box_points", sharing.point_pj, true);
   // Per test: every operator once and the box read (6 numbers).
   dynamic("ray_box_units", "ray_box_tests",
           ray_box.adders * op.add.pj + ray_box.multipliers * op.mul.pj + ray_box.comparators * op.cmp.pj +
               6 * reg_number.pj,
           true);
-  if (shares_box_units(arch)) {  // the operands through the crossbar (its mux levels)
-    dynamic("box_units", "box_points", sharing.point_pj, true);
-    dynamic("ray_box_units", "ray_box_tests", sharing.test_pj, true);
-  }
+  if (shares_box_units(arch)) dynamic("ray_box_units", "ray_box_tests", sharing.test_pj, true);
   dynamic("sorters", "sorts", sorter.comparators * op.cmp.pj, true);
   dynamic("cp_stack", "cp_accesses", cp_p.pj, false);
   dynamic("path_stack", "path_accesses", path_p.pj, false);

@@ -184,6 +184,44 @@ TEST(AreaEnergy, BoxUnitAreaIsItsDeclaredUnitsByHand) {
               box_units_per_subdivision(arch) * one_box / 1e6, 1e-12);
 }
 
+// A pool sharing its units (unit_sharing shared): N box and M ray-box units, not P x 4, plus
+// each kind's crossbar (2:1 muxes at SHIFTER / (32 log2 32) = 0.0625 um^2 here) and
+// round-robin arbiter (REG 2 um^2 per bit, BIT 1/32 per lane-unit pair). P = 2: 8 lanes.
+TEST(AreaEnergy, SharedUnitsArePricedByTheirCountWithCrossbarAndArbiter) {
+  const TechParams tech = unit_tech();
+  const RunShape fp32 = shape_of(NumberFormat::fp32);
+  ArchParams per_pe;
+  per_pe.subdivision.structure = SubdivisionStructure::pool;
+  per_pe.subdivision.pes = 2;
+  ArchParams shared = per_pe;
+  shared.subdivision.unit_sharing = UnitSharing::shared;
+  shared.subdivision.box_units = 1;
+  shared.subdivision.ray_box_units = 2;
+  EXPECT_EQ(box_units_per_intersection_unit(per_pe), 8);
+  EXPECT_EQ(box_units_per_intersection_unit(shared), 1);
+  EXPECT_EQ(ray_box_units_per_intersection_unit(shared), 2);
+  const AreaEnergy own = area_energy(per_pe, tech, fp32, {});
+  const AreaEnergy pooled = area_energy(shared, tech, fp32, {});
+  const double one_box = component(own.area_mm2, "box_units") / 8, one_ray_box = component(own.area_mm2, "ray_box_units") / 8;
+  // Box: 1 x 7 x (4 x 32) point-in mux bits; REG 8 requests + 1 x 3 owner + 1 pointer bits.
+  EXPECT_NEAR(component(pooled.area_mm2, "box_units"), one_box + (896 * 0.0625 + 12 * 2 + 8.0 / 32) / 1e6, 1e-12);
+  // Ray-box: 2 x 7 x 192 in + 8 x 1 x 65 out mux bits; REG 8 + 2 x 3 + 1; BIT 16 / 32.
+  EXPECT_NEAR(component(pooled.area_mm2, "ray_box_units"),
+              2 * one_ray_box + (3208 * 0.0625 + 15 * 2 + 16.0 / 32) / 1e6, 1e-12);
+  for (const char* c : {"bisecting_units", "sorters", "cp_stack"})
+    EXPECT_DOUBLE_EQ(component(pooled.area_mm2, c), component(own.area_mm2, c)) << c;
+  // Energy: the same counted boxes and tests cost the same plus the mux levels passed.
+  OpCounts counts;
+  counts.box_points = 1000;
+  counts.ray_box_tests = 100;
+  const double own_box = component(area_energy(per_pe, tech, fp32, counts).energy_uj, "box_units") -
+                         component(own.energy_uj, "box_units");
+  const double pooled_box = component(area_energy(shared, tech, fp32, counts).energy_uj, "box_units") -
+                            component(pooled.energy_uj, "box_units");
+  // Per point 4 x 32 bits through ceil(log2 8) = 3 levels at 0.1 / 160 pJ per mux bit.
+  EXPECT_NEAR(pooled_box - own_box, 1000 * 128 * 3 * (0.1 / 160) / 1e6, 1e-12);
+}
+
 TEST(AreaEnergy, TheCornerFollowsTheClock) {
   const TechParams t = load_tech("cmos40");
   EXPECT_EQ(corner_for(t, 20).period_ns, 10);     // 50 ns: the slowest corner, 10 ns
