@@ -12,9 +12,12 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <glm/geometric.hpp>
 
@@ -144,6 +147,75 @@ int sort_hits(const RayBoxHit (&hits)[4], std::array<Child, 4>& out) {
 }
 
 // State shared by both algorithms for one ray and one root patch.
+// `nearest` in a traversal that orders the pending subpatches itself (PoolSearch): the golden
+// traversal's answer, whatever the order. Golden visits the nodes depth first (DfsKey order)
+// and drops a pending node whose box entry t_near is at or beyond the best hit so far; a
+// leaf's Newton t can lie a few ulps before its boxes' entries, so the best a node meets
+// depends on which leaves came before it, and another order would answer another leaf
+// (issue 22: 1-2 of 80 tea-set rays with shared units). So the pool drops a node only where
+// golden drops it too (it meets a leaf L before it in golden's order with t_near >= t'_L,
+// t'_L = max(L's t, the t_near of every box on L's path): golden's best there is at most
+// t'_L, whether golden reached L or dropped one of L's ancestors), so it decides a superset
+// of golden's nodes; the answer replays golden's traversal over them in DfsKey order.
+struct PoolNearest {
+  struct Node {
+    DfsKey key;
+    int depth = 0;
+    double t_near = 0.0;
+    bool has_hit = false;
+    PatchHit hit;
+  };
+  using Place = std::pair<DfsKey, int>;  // golden's order: key, then an ancestor first
+  std::vector<Node> nodes;               // in the order decided
+  std::map<Place, double> path_t;        // max t_near along each decided node's path
+  std::map<Place, double> leaf_bound;    // t'_L of each leaf hit
+
+  static DfsKey prefix(const DfsKey& k, int depth) {  // the key of k's ancestor at depth
+    DfsKey p;
+    for (int bit = 0; bit < 2 * depth && bit < 128; bit += 2)
+      p.word[bit / 64] |= k.word[bit / 64] & (std::uint64_t{3} << (62 - bit % 64));
+    return p;
+  }
+  void decide(const DfsKey& key, int depth, double t_near) {
+    double t = t_near;
+    if (depth > 0) {
+      const auto parent = path_t.find({prefix(key, depth - 1), depth - 1});
+      if (parent != path_t.end()) t = std::max(t, parent->second);
+    }
+    path_t[{key, depth}] = t;
+    nodes.push_back(Node{key, depth, t_near, false, PatchHit{}});
+  }
+  void hit(const PatchHit& h) {
+    Node& n = nodes.back();
+    n.has_hit = true;
+    n.hit = h;
+    leaf_bound[{n.key, n.depth}] = std::max(h.t, path_t[{n.key, n.depth}]);
+  }
+  bool pruned(const DfsKey& key, int depth, double t_near) const {
+    const auto end = leaf_bound.lower_bound({key, depth});
+    for (auto it = leaf_bound.begin(); it != end; ++it)
+      if (t_near >= it->second) return true;
+    return false;
+  }
+  PatchHit replay() {
+    std::sort(nodes.begin(), nodes.end(), [](const Node& a, const Node& b) {
+      return Place{a.key, a.depth} < Place{b.key, b.depth};
+    });
+    PatchHit best;
+    int skipping = -1;  // the depth of a node golden dropped: its subtree follows it
+    for (const Node& n : nodes) {
+      if (skipping >= 0 && n.depth > skipping) continue;
+      skipping = -1;
+      if (best.hit && n.t_near >= best.t) {
+        skipping = n.depth;
+      } else if (n.has_hit && (!best.hit || n.hit.t < best.t)) {
+        best = n.hit;
+      }
+    }
+    return best;
+  }
+};
+
 struct Search {
   const RationalPatch& root;
   const Ray& ray;
@@ -160,17 +232,14 @@ struct Search {
   bool cone = false;
   double direction_length = 0.0;
 
-  // A PoolSearch's order (pool_search.h): the node being decided's golden place and the
-  // best hit's; `keyed` false in the golden traversals, which visit in that order.
-  bool keyed = false;
-  DfsKey key{}, best_key{};
+  // A PoolSearch (pool_search.h) under `nearest`: the nodes it decided, whose golden
+  // traversal the answer is (replayed at the end); none in the golden traversals.
+  PoolNearest* pool_nearest = nullptr;
 
   // `nearest`: a pending subpatch whose box starts at or beyond the best hit cannot hold a
-  // nearer one (its surface lies inside its box); keyed, one at the best t may still hold
-  // a leaf of that t that the golden order reaches first.
+  // nearer one (its surface lies inside its box).
   bool pruned(double t_near) const {
-    return params.hit == HitPolicy::nearest && best.hit && t_near >= best.t &&
-           !(keyed && t_near == best.t && key <= best_key);
+    return params.hit == HitPolicy::nearest && best.hit && t_near >= best.t;
   }
 
   // The leaf estimate of `patch` (box entry t_near at `depth`); true when it stands: the
@@ -195,14 +264,7 @@ struct Search {
     h.leaf_box = box;
   }
 
-  void accept(const PatchHit& h) {
-    ++counters.leaves;
-    if (!best.hit || h.t < best.t || (keyed && h.t == best.t && key < best_key)) {
-      best = h;
-      best_key = key;
-    }
-    if (params.hit != HitPolicy::nearest) done = true;
-  }
+  void accept(const PatchHit& h);
 
   // box_of(patch) bit for bit; skip.polynomial spares the divisions of weight-1 patches
   // here as in the box unit (box_divides).
@@ -476,9 +538,20 @@ void run_staged(Search& s, double root_t_near) {
 
 }  // namespace
 
+void Search::accept(const PatchHit& h) {
+  ++counters.leaves;
+  if (pool_nearest != nullptr) {
+    pool_nearest->hit(h);  // the answer is the replay's
+    return;
+  }
+  if (!best.hit || h.t < best.t) best = h;
+  if (params.hit != HitPolicy::nearest) done = true;
+}
+
 // PoolSearch: the golden Search's decisions, node by node (pool_search.h).
 struct PoolSearch::Impl {
   Search& s;
+  PoolNearest nearest;
 };
 
 namespace {
@@ -493,9 +566,11 @@ PatchHit search_patch(const RationalPatch& patch, const Ray& ray, const Intersec
   const RayBoxHit root = dp.box_test(patch, s.tester, counters);
   if (!root.hit) return PatchHit{};
   if (pool != nullptr) {
-    PoolSearch::Impl impl{s};
+    PoolSearch::Impl impl{s, PoolNearest{}};
+    if (params.hit == HitPolicy::nearest) s.pool_nearest = &impl.nearest;
     PoolSearch search(impl);
     (*pool)(search, patch, root.t_near);
+    if (s.pool_nearest != nullptr) s.best = impl.nearest.replay();
   } else if (params.algorithm == Traversal::recursive) {
     run_recursive(s, root.t_near);
   } else {
@@ -770,8 +845,7 @@ PatchHit intersect_patch_pool(const RationalPatch& patch, const Ray& ray,
 bool PoolSearch::decided(const RationalPatch& patch, int depth, double t_near, bool& declined,
                          const DfsKey& key) {
   Search& s = impl_.s;
-  s.keyed = true;
-  s.key = key;
+  if (s.pool_nearest != nullptr) s.pool_nearest->decide(key, depth, t_near);
   if (depth == s.params.max_depth) {
     s.leaf(patch, t_near);
     return true;
@@ -781,10 +855,9 @@ bool PoolSearch::decided(const RationalPatch& patch, int depth, double t_near, b
 bool PoolSearch::divides_at(const RationalPatch& patch, int depth) const {
   return impl_.s.divides_at(patch, depth);
 }
-bool PoolSearch::pruned(double t_near, const DfsKey& key) const {
-  Search& s = impl_.s;
-  s.keyed = true;
-  s.key = key;
+bool PoolSearch::pruned(double t_near, const DfsKey& key, int depth) const {
+  const Search& s = impl_.s;
+  if (s.pool_nearest != nullptr) return s.pool_nearest->pruned(key, depth, t_near);
   return s.pruned(t_near);
 }
 bool PoolSearch::done() const { return impl_.s.done; }

@@ -2,9 +2,9 @@
 // itself: issue 22's pool of subdivision PEs (tlm/subdivision/subdivision_pool.h), the
 // paper's §6 "structure that pays attention to the fact that usually not all subpatches are
 // hit". The leaf decisions, the nearest-hit bound and the kernels are the golden ones; only
-// the order in which the hit subpatches are subdivided is the caller's, so `nearest` finds
-// the same t and, where two leaves reach the same t, the golden one by their DfsKeys, while
-// `first`/`any` answer whichever leaf comes first.
+// the order in which the hit subpatches are subdivided is the caller's, so `nearest`
+// answers the golden traversal's hit bit for bit (its decisions replayed in DfsKey order),
+// while `first`/`any` answer whichever leaf comes first.
 #pragma once
 
 #include <cstdint>
@@ -40,14 +40,14 @@ class PoolSearch {
   // The node at `depth` whose box the ray enters at `t_near`: true when it is decided here
   // (a full-depth leaf or an adaptive-depth stop, its hit accepted), false when it is to be
   // subdivided. `declined` as in the golden traversal (an ancestor refused a stop). `key`:
-  // under `nearest` a hit at the best t replaces the best when its key is less, so of the
-  // leaves reaching the least t the golden traversal's first answers (u, v), as there.
+  // the node's place in golden's order, which `nearest` replays.
   bool decided(const RationalPatch& patch, int depth, double t_near, bool& declined, const DfsKey& key);
   // FactorRemedy::stage_division divides `patch` before subdividing it at this depth.
   bool divides_at(const RationalPatch& patch, int depth) const;
-  // `nearest`: a pending subpatch beyond the best hit holds no nearer one, nor one at the
-  // best hit's t that comes before it in the golden order (key after the best's).
-  bool pruned(double t_near, const DfsKey& key) const;
+  // `nearest`: the pending subpatch at `depth` is dropped where the golden traversal drops
+  // it too, whatever the order so far (a leaf before it in golden's order bounds it; the
+  // answer is golden's traversal replayed over the decided nodes: intersect.cpp PoolNearest).
+  bool pruned(double t_near, const DfsKey& key, int depth) const;
   // `first`/`any` accepted a leaf, or the rejection limit was reached: stop.
   bool done() const;
   const RayBoxTester& tester() const;

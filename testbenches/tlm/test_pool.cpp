@@ -163,17 +163,13 @@ std::int64_t stat(const nlohmann::json& group, const std::string& name) {
   return group.at(name).at("value").get<std::int64_t>();
 }
 
-// The chip's hits against the golden scene query's; `exact`: t, u, v and the normal too.
+// The chip's hits against the golden scene query's; `exact`: t, u, v and the normal too
+// (every structure, unit sharing and format under `nearest`: golden/pool_search.h).
 // Returns the number of hits.
-// `ulp_rays` (unit_sharing shared): that many rays may answer another leaf at nearly the
-// same point (t within 1e-12 relative, (u, v) within 1e-6), the order dependence that
-// golden/pool_search.h leaves under `nearest` when a leaf's Newton t lies below its box's
-// t_near (docs/tlm.md "Subdivision pool"); every other ray bit for bit.
 int expect_golden_hits(const Scene& scene, const std::vector<Ray>& rays,
-                       const IntersectParams& params, const PoolRun& run, bool exact, int ulp_rays = 0,
-                       double tolerance = 1e-12) {
+                       const IntersectParams& params, const PoolRun& run, bool exact) {
   EXPECT_EQ(run.hits.size(), rays.size());
-  int hits = 0, near_only = 0;
+  int hits = 0;
   for (std::size_t i = 0; i < rays.size() && i < run.hits.size(); ++i) {
     SCOPED_TRACE("ray " + std::to_string(i));
     RayCounters counters;
@@ -181,14 +177,7 @@ int expect_golden_hits(const Scene& scene, const std::vector<Ray>& rays,
     const TraceResult& c = run.hits[i];
     EXPECT_EQ(c.hit, g.hit);
     EXPECT_EQ(c.patch, g.patch);
-    const bool same_leaf = same_bits(c.t, g.t) && same_bits(c.u, g.u) && same_bits(c.v, g.v);
-    if (exact && ulp_rays > 0 && !same_leaf) {
-      ++near_only;
-      std::cout << "ray " << i << " answers t " << c.t << " (golden " << g.t << ")\n";
-      EXPECT_NEAR(c.t, g.t, tolerance * std::abs(g.t));
-      EXPECT_NEAR(c.u, g.u, 1e6 * tolerance);
-      EXPECT_NEAR(c.v, g.v, 1e6 * tolerance);
-    } else if (exact) {
+    if (exact) {
       EXPECT_TRUE(same_bits(c.t, g.t)) << c.t << " vs " << g.t;
       EXPECT_TRUE(same_bits(c.u, g.u));
       EXPECT_TRUE(same_bits(c.v, g.v));
@@ -196,7 +185,6 @@ int expect_golden_hits(const Scene& scene, const std::vector<Ray>& rays,
     }
     hits += g.hit ? 1 : 0;
   }
-  EXPECT_LE(near_only, ulp_rays) << "more rays off the golden bits than the known order dependence";
   return hits;
 }
 
@@ -220,7 +208,7 @@ Scene nist_scene() {
 void check_structure(const std::string& name, const Scene& scene, const std::vector<Ray>& rays,
                      const std::vector<ArchParams>& designs = {pool(2), pool(4),
                                                                pool(3, PoolOrder::depth_first)},
-                     bool same_cycles = false, int ulp_rays = 0) {
+                     bool same_cycles = false) {
   for (const HitPolicy hit : {HitPolicy::nearest, HitPolicy::any}) {
     IntersectParams params;
     params.max_depth = 8;
@@ -229,8 +217,8 @@ void check_structure(const std::string& name, const Scene& scene, const std::vec
       SCOPED_TRACE(name + (hit == HitPolicy::nearest ? " nearest" : " any") + design_name(a));
       const PoolRun lt = run_in_child(scene, rays, params, a, TimingMode::lt);
       const PoolRun at = run_in_child(scene, rays, params, a, TimingMode::at);
-      const int hits = expect_golden_hits(scene, rays, params, lt, hit == HitPolicy::nearest, ulp_rays);
-      expect_golden_hits(scene, rays, params, at, hit == HitPolicy::nearest, ulp_rays);
+      const int hits = expect_golden_hits(scene, rays, params, lt, hit == HitPolicy::nearest);
+      expect_golden_hits(scene, rays, params, at, hit == HitPolicy::nearest);
       EXPECT_GT(hits, 0) << "the rays hit nothing: the check is empty";
       std::cout << name << design_name(a) << ": elapsed LT " << lt.elapsed << " AT "
                 << at.elapsed << "\n";
@@ -260,8 +248,7 @@ TEST(Pool, NistPartIsGoldenAndLtAgreesWithAt) {
 
 // The number formats: the pool runs inside the golden format wrappers (unit domain,
 // fixed-point pre-scaling), so fp32 and fixed point are golden too under `nearest`.
-// `ulp_rays` as expect_golden_hits' (t within 1e-6 relative in these formats).
-void check_formats(const ArchParams& design, int ulp_rays = 0) {
+void check_formats(const ArchParams& design) {
   const Scene scene = teapot_scene();
   const std::vector<Ray> rays = grid_rays(scene.patches, 8, 6);
   for (const NumberFormat format : {NumberFormat::fp32, NumberFormat::fixed}) {
@@ -271,7 +258,7 @@ void check_formats(const ArchParams& design, int ulp_rays = 0) {
     params.subdivision.arith.format = format;
     params.subdivision.arith.remedy = FactorRemedy::unit_knots;
     const PoolRun run = run_in_child(scene, rays, params, design, TimingMode::lt);
-    EXPECT_GT(expect_golden_hits(scene, rays, params, run, true, ulp_rays, 1e-6), 0);
+    EXPECT_GT(expect_golden_hits(scene, rays, params, run, true), 0);
   }
 }
 
@@ -345,7 +332,7 @@ const std::vector<ArchParams> kSharedDesigns = {shared(2, 1, 1), shared(4, 2, 4,
 
 TEST(SharedUnits, TeaSetIsGoldenAndLtEqualsAt) {
   const Scene scene = teapot_scene();
-  check_structure("teapot", scene, grid_rays(scene.patches, 10, 8), kSharedDesigns, true, 2);
+  check_structure("teapot", scene, grid_rays(scene.patches, 10, 8), kSharedDesigns, true);
 }
 
 TEST(SharedUnits, NistPartIsGoldenAndLtEqualsAt) {
@@ -353,10 +340,10 @@ TEST(SharedUnits, NistPartIsGoldenAndLtEqualsAt) {
   GTEST_SKIP() << "built without OpenCASCADE: no STEP reader";
 #endif
   const Scene scene = nist_scene();
-  check_structure("nist_ftc_06", scene, grid_rays(scene.patches, 8, 6), kSharedDesigns, true, 1);
+  check_structure("nist_ftc_06", scene, grid_rays(scene.patches, 8, 6), kSharedDesigns, true);
 }
 
-TEST(SharedUnits, NumberFormatsAreGolden) { check_formats(shared(4, 2, 1), 2); }
+TEST(SharedUnits, NumberFormatsAreGolden) { check_formats(shared(4, 2, 1)); }
 
 // per_pe (the default) is the pool as main built it: these elapsed cycles were measured on
 // main before the sharing existed (Pool.TeaSetIsGoldenAndLtAgreesWithAt's printout, 10 x 8
@@ -406,7 +393,7 @@ TEST(SharedUnits, FewerUnitsAreNeverFaster) {
   for (const int n : {16, 8, 4, 2, 1}) {
     SCOPED_TRACE("units " + std::to_string(n));
     const PoolRun run = run_in_child(scene, rays, params, shared(4, n, n), TimingMode::lt);
-    EXPECT_GT(expect_golden_hits(scene, rays, params, run, true, 2), 0);
+    EXPECT_GT(expect_golden_hits(scene, rays, params, run, true), 0);
     std::cout << "P=4 shared " << n << "/" << n << ": " << run.elapsed << " cycles\n";
     if (more > 0) {
       EXPECT_GE(run.elapsed, more) << "fewer units were faster";
@@ -446,7 +433,7 @@ TEST(SharedUnits, OneUnitEightPesFullQueueEnds) {
   for (const TimingMode mode : {TimingMode::lt, TimingMode::at}) {
     SCOPED_TRACE(mode == TimingMode::lt ? "lt" : "at");
     const PoolRun small = run_in_child(scene, rays, params, shared(8, 1, 1, 1, 4, PoolOrder::depth_first), mode);
-    EXPECT_GT(expect_golden_hits(scene, rays, params, small, true, 2), 0);
+    EXPECT_GT(expect_golden_hits(scene, rays, params, small, true), 0);
     ASSERT_TRUE(small.pool.is_object());
     EXPECT_GT(stat(small.pool, "spills"), 0) << "the queue never filled: the test tests nothing";
     EXPECT_GT(stat(small.arbiters.at("box_arbiter"), "contended_grants"), 0) << "the unit was never contended";

@@ -368,7 +368,7 @@ void SubdivisionPool::pe_process(int pe) {
       ++fills_;
       count_bus(bus_transfer());
     }
-    if (search.pruned(n.t_near, n.key)) {
+    if (search.pruned(n.t_near, n.key, n.depth)) {
       ++dropped_;
     } else if (!search.decided(n.patch, n.depth, n.t_near, n.declined, n.key)) {
       ++st.taken;
@@ -450,7 +450,7 @@ void SubdivisionPool::traverse_tree(PoolSearch& search) {
       ++fills_;
       bus += bus_transfer();
     }
-    if (search.pruned(n.t_near, n.key)) {
+    if (search.pruned(n.t_near, n.key, n.depth)) {
       ++dropped_;
       continue;
     }
@@ -483,7 +483,7 @@ void SubdivisionPool::traverse_tree(PoolSearch& search) {
         Node child = child_of(parent, job.quad, job.hits, ch.digit);
         if (level == tree_levels_) {  // below the last level: back to the queue
           push(std::move(child), bus);
-        } else if (search.pruned(child.t_near, child.key)) {
+        } else if (search.pruned(child.t_near, child.key, child.depth)) {
           ++dropped_;
         } else if (!search.decided(child.patch, child.depth, child.t_near, child.declined, child.key)) {
           next.emplace_back(4 * slot + ch.digit, std::move(child));
