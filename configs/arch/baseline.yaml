@@ -52,6 +52,7 @@ control_point_stack:
   low_watermark: 0
   offchip_base: 0
   empty_pop: fill
+  spill: store
 path_stack:
   onchip_entries: 64
   block_entries: 16

@@ -275,8 +275,18 @@ CostModel cost_model(const ArchParams& arch, const TechParams& tech, const RunSh
   const Price box_p = (pes * per_sub_box) * units_price(box, op, corner, sb);
   const Price ray_box_p = (pes * per_sub_ray_box) * units_price(ray_box, op, corner, sb);
   const Price sorter_p = pes * units_price(sorter, op, corner, sb);
-  const Price cp_p = sram_price(
-      tech.sram, (arch.control_point_stack.onchip_entries + queue_entries) * cp_bits, cp_bits);
+  // arch.control_point_stack.spill recompute / preorder: a dropped entry is rebuilt from the
+  // root patch along its path, so each control-point level (depths 0, path_length, ...)
+  // keeps its path_length digits, its 8-bit depth and a stage-division flag in registers;
+  // preorder holds no entry at all (its SRAM is 0). Neither needs an off-chip cp region.
+  const CpSpill cp_spill = arch.control_point_stack.spill;
+  const int cp_entries = cp_spill == CpSpill::preorder ? 0 : arch.control_point_stack.onchip_entries;
+  const int cp_levels = std::max(1, (shape.max_depth + shape.path_length - 1) / shape.path_length);
+  const double cp_path_bits =
+      cp_spill == CpSpill::store ? 0.0 : cp_levels * (2.0 * shape.path_length + 8 + 1);
+  const Price cp_p =
+      sram_price(tech.sram, (cp_entries + queue_entries) * cp_bits, cp_bits) +
+      cell(corner, &Primitives::register_bit, cp_path_bits);
   const Price path_p = sram_price(tech.sram, arch.path_stack.onchip_entries * path_bits, path_bits);
   const Price host_p = cell(corner, &Primitives::register_bit, host_bits);
   const Price cache_p = sram_price(tech.sram, cache_entries * patch_bits, patch_bits);
@@ -294,9 +304,13 @@ CostModel cost_model(const ArchParams& arch, const TechParams& tech, const RunSh
        std::to_string(pes) + " per intersection unit: " + std::to_string(static_cast<int>(sorter.comparators)) +
            " cmp, " + std::to_string(static_cast<int>(sorter.register_numbers)) + " keys");
   area("cp_stack", cp_p,
-       std::to_string(arch.control_point_stack.onchip_entries) + " on-chip entries" +
+       std::to_string(cp_entries) + " on-chip entries" +
            (queue_entries > 0 ? " + " + std::to_string(queue_entries) + " queue entries" : std::string()) +
-           " of " + std::to_string(static_cast<long>(cp_bits)) + " bits (SRAM)");
+           " of " + std::to_string(static_cast<long>(cp_bits)) + " bits (SRAM)" +
+           (cp_path_bits > 0 ? " + " + std::to_string(static_cast<long>(cp_path_bits)) +
+                                   " path-record register bits (spill " +
+                                   (cp_spill == CpSpill::preorder ? "preorder" : "recompute") + ")"
+                             : std::string()));
   area("path_stack", path_p,
        std::to_string(arch.path_stack.onchip_entries) + " on-chip entries of " +
            std::to_string(static_cast<long>(path_bits)) + " bits (SRAM)");

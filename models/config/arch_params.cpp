@@ -338,6 +338,12 @@ std::vector<KeyDecl> make_table() {
                               [](ArchParams& p) -> int& { return p.subdivision.sorter.cycles_per_compare; }));
   add_stack_keys(t, "control_point_stack", "control-point entries held on chip",
                  [](ArchParams& p) -> StackParams& { return p.control_point_stack; });
+  t.push_back(choice_key<CpSpill>(
+      "control_point_stack.spill",
+      {{"store", CpSpill::store}, {"recompute", CpSpill::recompute}, {"preorder", CpSpill::preorder}},
+      "entries a full chip pushes out: store (off chip), recompute (from the root along their "
+      "path), preorder (no entries held: every one recomputed)",
+      [](ArchParams& p) -> CpSpill& { return p.control_point_stack.spill; }));
   add_stack_keys(t, "path_stack", "path entries held on chip",
                  [](ArchParams& p) -> StackParams& { return p.path_stack; });
   t.push_back(number_key<I64>("offchip_memory.size_bytes", 1, I64{1} << 40, "byte",
@@ -411,6 +417,12 @@ void validate_stack(const StackParams& s, const std::string& name, const ArchPar
          std::to_string(s.high_watermark));
   if (s.offchip_base >= p.offchip_memory.size_bytes)
     fail("offchip_base lies outside offchip_memory.size_bytes");
+  // A recomputed entry is rebuilt when it is needed: there is no burst to start early.
+  if (s.spill != CpSpill::store && s.low_watermark > 0)
+    fail("low_watermark " + std::to_string(s.low_watermark) +
+         " needs spill store (recompute and preorder rebuild an entry only when it is read)");
+  if (s.spill != CpSpill::store && p.subdivision.structure != SubdivisionStructure::stages)
+    fail("spill recompute and preorder need subdivision.structure stages (Fig. 4's stacks)");
 }
 
 // The JSON tree of dotted keys: "a.b.c" -> {"a": {"b": {"c": v}}}.

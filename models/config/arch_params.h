@@ -88,6 +88,14 @@ struct OffchipMemoryParams {
 // off-chip pointer, since a pop reads nothing (issue 22 item 4: the Controller pops control
 // points it does not read, so with blocks of one each such fill is wasted).
 enum class EmptyPop { fill, drop };
+// arch.control_point_stack.spill (issue 22 item 4): what becomes of the entries a full
+// chip pushes out. store: written off chip and read back (today's chip). recompute
+// (path-only spill, the AT&T preorder idea): nothing leaves the chip; the entry's path
+// digits are kept and, when it is needed again, its control points are recomputed from
+// the root patch by replaying the path's subdivisions on the bisecting units. preorder:
+// recompute with no control-point storage at all (every entry is dropped as it is pushed;
+// onchip_entries and the watermarks then size nothing).
+enum class CpSpill { store, recompute, preorder };
 
 struct StackParams {
   int onchip_entries = 16;
@@ -96,6 +104,7 @@ struct StackParams {
   int low_watermark = 0;    // a pop leaving fewer entries on chip fills one block (0 = on demand)
   std::int64_t offchip_base = 0;  // byte address of the stack's region in off-chip memory
   EmptyPop empty_pop = EmptyPop::fill;
+  CpSpill spill = CpSpill::store;  // the control-point stack's only (the path stack stores)
 };
 
 // arch.subdivision.structure (issue 22, the paper's §6 question): `stages` is Fig. 4's

@@ -42,7 +42,9 @@ class Controller::TimedUnits : public Units {
       cp_read_pending_ = false;
       sc_core::sc_time d = c_.qk_.get_local_time();
       // Read in place, before advance() can let another process run.
-      const std::uint8_t* entry = c_.cp_stack->top_entry(d);
+      // A dropped top (spill recompute, preorder) is rebuilt from the root patch first.
+      const std::uint8_t* entry =
+          c_.cp_stack->top_dropped() ? rebuild_cp_top(d) : c_.cp_stack->top_entry(d);
       const bool with_factors = c_.cp_stack->with_factors();
       // The entry holds the format's values: the golden patch rounded into the format
       // (the identity for kernel outputs; the root patch pushed at depth 0 is rounded).
@@ -67,6 +69,7 @@ class Controller::TimedUnits : public Units {
   void do_divide(const RationalPatch& patch, RationalPatch& out) override {
     SubdivisionRequest r = divide_request(patch, out);
     send(r);
+    divided_ = true;  // the next control-point entry is this division's output
   }
 
   // The root patch's box test (the host's pair starts with it), on lane 0.
@@ -102,12 +105,16 @@ class Controller::TimedUnits : public Units {
     const bool with_factors = c_.cp_stack->with_factors();
     const std::size_t bytes = c_.cp_stack->entry_bytes();
     check_cp_entry(patch, depth, with_factors, options.arith, bytes);
+    note_cp_path(patch, depth);
     // Encoded straight into the new top entry (no copy of ~700 bytes per push).
     stack_op([&](sc_core::sc_time& d) {
       encode_cp_entry(patch, depth, with_factors, options.arith, bytes, c_.cp_stack->push_slot(d));
     });
   }
-  void on_cp_pop() override { stack_op([&](sc_core::sc_time& d) { c_.cp_stack->pop(d); }); }
+  void on_cp_pop() override {
+    if (rebuilds_) cp_paths_.pop_back();
+    stack_op([&](sc_core::sc_time& d) { c_.cp_stack->pop(d); });
+  }
   void on_path_push_entry(const PathEntry& entry) override {
     if (pending_pushes_ > 0) {
       const int expected = sort_.order[static_cast<std::size_t>(--pending_pushes_)];
@@ -123,6 +130,7 @@ class Controller::TimedUnits : public Units {
   }
   void on_path_pop_entry(const PathEntry& golden) override {
     cp_read_pending_ = true;
+    last_popped_ = golden;  // the node a following control-point push holds
     PathEntry back;
     stack_op([&](sc_core::sc_time& d) {
       back = decode_path_entry(c_.path_stack->top_entry(d), c_.path_stack->path_length(),
@@ -156,6 +164,95 @@ class Controller::TimedUnits : public Units {
     c_.cp_stack->configure(root, !root.factors.empty() || postpone, options.arith);
     c_.path_stack->reset();
     cp_read_pending_ = false;
+    rebuilds_ = c_.cp_stack->spill() != CpSpill::store;
+    cp_paths_.clear();
+    divided_ = false;
+  }
+
+  // spill recompute / preorder: what rebuilds a control-point entry, its path from the
+  // entry below it (Fig. 4: the path_length digits of the node pushed at the stage
+  // boundary, the path entry popped last) and whether push_cp divided it. Level 0 is the
+  // root patch the host interface holds (as the golden algorithm pushed it).
+  struct CpPath {
+    std::uint64_t digits = 0;
+    int ndigits = 0;
+    int depth = 0;
+    bool divided = false;
+  };
+
+  void note_cp_path(const RationalPatch& patch, int depth) {
+    const bool divided = divided_;
+    divided_ = false;
+    if (!rebuilds_) return;
+    CpPath& p = cp_paths_.emplace_back();
+    p.depth = depth;
+    p.divided = divided;
+    if (cp_paths_.size() == 1) {
+      root_entry_ = patch;
+      return;
+    }
+    // The node pushed at a stage boundary is the path entry popped last, relative to the
+    // entry below (its digits are the path stack's: nothing else is kept of it).
+    if (last_popped_.depth != depth || depth - last_popped_.ndigits != cp_paths_[cp_paths_.size() - 2].depth)
+      throw std::logic_error("controller: a control-point push without its path");
+    p.digits = last_popped_.digits;
+    p.ndigits = last_popped_.ndigits;
+  }
+
+  // The dropped top entry rebuilt (the chip holds none of the stack's entries then): from
+  // the root patch, each level's path replayed as restores (two bisections each) on the
+  // bisecting units, with its stage division, the AT&T preorder idea. The top-most
+  // rebuild_room() levels go back on chip as a fill's block would; returns the top's bytes.
+  // The caller waits for the replay: its cycles are the stack's stall cycles.
+  const std::uint8_t* rebuild_cp_top(sc_core::sc_time& d) {
+    const sc_core::sc_time start = c_.qk_.get_current_time();
+    const std::size_t levels = c_.cp_stack->depth();
+    const std::size_t kept = c_.cp_stack->rebuild_room();
+    if (levels != cp_paths_.size())
+      throw std::logic_error("controller: control-point paths and stack differ");
+    const bool with_factors = c_.cp_stack->with_factors();
+    const std::size_t bytes = c_.cp_stack->entry_bytes();
+    const RationalPatch* source = &root_entry_;
+    int next = 0;  // ping-pong: the output buffer of the next operation
+    std::int64_t restores = 0, divisions = 0;
+    std::uint8_t* top = nullptr;
+    for (std::size_t level = 0; level < levels; ++level) {
+      const CpPath& p = cp_paths_[level];
+      if (level > 0) {
+        for (int k = p.ndigits - 1; k >= 0; --k) {
+          SubdivisionRequest r;
+          r.kind = SubdivisionRequest::Kind::restore;
+          r.patch = source;
+          r.digit = static_cast<int>((p.digits >> (2 * k)) & 3u);
+          r.out = &rebuilt_[next];
+          send(r);
+          source = &rebuilt_[next];
+          next ^= 1;
+          ++restores;
+        }
+        if (p.divided) {
+          SubdivisionRequest r = divide_request(*source, rebuilt_[next]);
+          send(r);
+          source = &rebuilt_[next];
+          next ^= 1;
+          ++divisions;
+        }
+      }
+      if (level + kept >= levels) {
+        top = c_.cp_stack->rebuilt_slot();
+        encode_cp_entry(*source, p.depth, with_factors, options.arith, bytes, top);
+      }
+    }
+    if (top == nullptr) {  // preorder: the top lives in the unit's registers only
+      rebuilt_entry_.resize(bytes);
+      top = rebuilt_entry_.data();
+      encode_cp_entry(*source, cp_paths_.back().depth, with_factors, options.arith, bytes, top);
+    }
+    c_.cp_stack->count_rebuild(
+        restores, divisions,
+        static_cast<std::int64_t>((c_.qk_.get_current_time() - start) / c_.clock_period_ + 0.5));
+    d = c_.qk_.get_local_time();
+    return top;
   }
 
   static bool same(const void* a, const void* b, std::size_t n) {
@@ -222,6 +319,14 @@ class Controller::TimedUnits : public Units {
   SortRequest sort_;
   bool cp_read_pending_ = false;
   int pending_pushes_ = 0;  // hits of the last sort not yet pushed
+  // spill recompute / preorder (rebuild_cp_top).
+  bool rebuilds_ = false;
+  bool divided_ = false;  // the last operation was a stage division
+  PathEntry last_popped_;
+  std::vector<CpPath> cp_paths_;  // one per control-point entry, bottom first
+  RationalPatch root_entry_;
+  RationalPatch rebuilt_[2];
+  std::vector<std::uint8_t> rebuilt_entry_;
 };
 
 Controller::Controller(sc_core::sc_module_name name, const ControllerParams& params,

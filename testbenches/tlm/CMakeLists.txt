@@ -11,6 +11,8 @@ rbsim_add_gtest(test_area_energy SYSTEMC SOURCES test_area_energy.cpp
 rbsim_add_gtest(test_tlm_host SYSTEMC SOURCES test_host.cpp LIBS rbsim::chip)
 rbsim_add_gtest(test_tlm_chip SYSTEMC SOURCES test_chip.cpp LIBS rbsim::chip nlohmann_json::nlohmann_json)
 rbsim_add_gtest(test_tlm_at SYSTEMC SOURCES test_at.cpp LIBS rbsim::chip nlohmann_json::nlohmann_json)
+rbsim_add_gtest(test_tlm_cp_rebuild SYSTEMC SOURCES test_cp_rebuild.cpp
+                LIBS rbsim::chip nlohmann_json::nlohmann_json)
 # Shared box / ray-box units and the patch cache against the golden model.
 rbsim_add_gtest(test_tlm_sharing SYSTEMC SOURCES test_sharing.cpp
   LIBS rbsim::chip nlohmann_json::nlohmann_json)

@@ -216,4 +216,29 @@ void ControlPointStack::configure(const RationalPatch& root, bool with_factors,
   set_entry_bytes(cp_entry_bytes(root, with_factors, format));
 }
 
+ControlPointStack::ControlPointStack(sc_core::sc_module_name name, const StackParams& params,
+                                     sc_core::sc_time clock_period)
+    : SwapStack(name, params, clock_period, kRole), target("target") {
+  target.bind(*this);
+  if (params.spill == CpSpill::store) return;
+  rebuilds_.emplace(stats_, "rebuilds", "count",
+                    "dropped top entries rebuilt from the root patch (misses)");
+  recomputed_subdivisions_.emplace(stats_, "recomputed_subdivisions", "count",
+                                   "quadrant restores (two bisections each) of the rebuilds");
+  recomputed_divisions_.emplace(stats_, "recomputed_divisions", "count",
+                                "stage divisions of the rebuilds");
+  recompute_cycles_.emplace(stats_, "recompute_cycles", "cycle",
+                            "cycles the caller waited for rebuilds (in stall_cycles)");
+}
+
+void ControlPointStack::count_rebuild(std::int64_t subdivisions, std::int64_t divisions,
+                                      std::int64_t cycles) {
+  ++misses_;
+  ++*rebuilds_;
+  *recomputed_subdivisions_ += subdivisions;
+  *recomputed_divisions_ += divisions;
+  *recompute_cycles_ += cycles;
+  stall_cycles_ += cycles;
+}
+
 }  // namespace rbsim::tlm

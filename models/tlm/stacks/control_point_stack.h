@@ -16,6 +16,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "golden/number.h"
@@ -61,24 +62,43 @@ class ControlPointStackIf : public virtual StackIf {
   virtual void configure(const RationalPatch& root, bool with_factors,
                          const ArithFormat& format) = 0;
   virtual bool with_factors() const = 0;
+  // arch.control_point_stack.spill recompute / preorder (the path-only spill): whether the
+  // top entry was dropped; the caller then rebuilds it, and the dropped entries below it,
+  // from the root patch along their paths (Controller::TimedUnits::rebuild_cp_top).
+  virtual bool top_dropped() const = 0;
+  virtual CpSpill spill() const = 0;
+  // How many of the rebuilt entries (the top-most) the chip takes back (preorder none).
+  virtual std::size_t rebuild_room() const = 0;
+  // Takes back the next rebuilt entry, the lowest first: its slot, which the caller writes.
+  virtual std::uint8_t* rebuilt_slot() = 0;
+  // One rebuild of the top entry: a miss; its restores (two bisections each), stage
+  // divisions and cycles, which the caller waited (stall cycles).
+  virtual void count_rebuild(std::int64_t subdivisions, std::int64_t divisions,
+                             std::int64_t cycles) = 0;
 };
 
 class ControlPointStack : public SwapStack, public ControlPointStackIf {
  public:
   static constexpr const char* kRole = "control_point_stack";
   ControlPointStack(sc_core::sc_module_name name, const StackParams& params,
-                    sc_core::sc_time clock_period)
-      : SwapStack(name, params, clock_period, kRole), target("target") {
-    target.bind(*this);
-  }
+                    sc_core::sc_time clock_period);
   sc_core::sc_export<ControlPointStackIf> target;  // from the Controller
   void configure(const RationalPatch& root, bool with_factors, const ArithFormat& format) override;
   bool with_factors() const override { return with_factors_; }
   const ArithFormat& format() const { return format_; }
+  bool top_dropped() const override { return SwapStack::top_dropped(); }
+  CpSpill spill() const override { return params().spill; }
+  std::size_t rebuild_room() const override { return SwapStack::rebuild_room(); }
+  std::uint8_t* rebuilt_slot() override { return SwapStack::rebuilt_slot(); }
+  void count_rebuild(std::int64_t subdivisions, std::int64_t divisions,
+                     std::int64_t cycles) override;
 
  private:
   bool with_factors_ = false;
   ArithFormat format_;
+  // Only with spill recompute or preorder (the default's statistics stay as they were).
+  std::optional<sim::stats::Scalar> rebuilds_, recomputed_subdivisions_,
+      recomputed_divisions_, recompute_cycles_;
 };
 
 }  // namespace rbsim::tlm

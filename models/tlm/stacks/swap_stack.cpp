@@ -100,7 +100,11 @@ SwapStack::SwapStack(sc_core::sc_module_name name, const StackParams& params,
       memory("memory"),
       params_(params),
       clock_period_(clock_period),
-      stats_(this->name(), role) {}
+      stats_(this->name(), role) {
+  if (params_.spill != CpSpill::store)
+    dropped_entries_.emplace(stats_, "dropped_entries", "entry",
+                             "entries pushed out without a burst (rebuilt when read)");
+}
 
 StackTraffic SwapStack::traffic() const {
   return {spills_.value(), fills_.value(), offchip_bytes_read_.value(),
@@ -125,14 +129,28 @@ void SwapStack::push(const std::uint8_t* entry, sc_core::sc_time& delay) {
 
 std::uint8_t* SwapStack::push_slot(sc_core::sc_time& delay) {
   if (entry_bytes_ == 0) throw std::logic_error(std::string(name()) + ": entry size not set");
+  if (params_.spill == CpSpill::preorder) {
+    // No storage: the entry is dropped as it is pushed (its bytes go nowhere).
+    if (dropped_slot_.size() < entry_bytes_) dropped_slot_.resize(entry_bytes_);
+    ++offchip_count_;
+    ++pushes_;
+    ++*dropped_entries_;
+    max_depth_.sample_max(static_cast<std::int64_t>(depth()));
+    return dropped_slot_.data();
+  }
   if (onchip_count_ >= static_cast<std::size_t>(params_.high_watermark)) spill(delay);
+  std::uint8_t* slot = push_onchip();
+  ++pushes_;
+  max_depth_.sample_max(static_cast<std::int64_t>(depth()));
+  return slot;
+}
+
+std::uint8_t* SwapStack::push_onchip() {
   const std::size_t at = onchip_count_ * entry_bytes_;
   if (onchip_.size() < at + entry_bytes_) onchip_.resize(at + entry_bytes_);
   if (ready_.size() <= onchip_count_) ready_.resize(onchip_count_ + 1);
   ready_[onchip_count_] = sc_core::SC_ZERO_TIME;
   ++onchip_count_;
-  ++pushes_;
-  max_depth_.sample_max(static_cast<std::int64_t>(depth()));
   max_onchip_depth_.sample_max(static_cast<std::int64_t>(onchip_count_));
   return onchip_.data() + at;
 }
@@ -140,6 +158,9 @@ std::uint8_t* SwapStack::push_slot(sc_core::sc_time& delay) {
 void SwapStack::access_top(const char* what, sc_core::sc_time& delay) {
   if (depth() == 0)
     throw std::logic_error(std::string(name()) + ": " + what + " of an empty stack");
+  if (top_dropped())
+    throw std::logic_error(std::string(name()) + ": " + what +
+                           " of a dropped entry (the caller rebuilds it first)");
   if (onchip_count_ == 0) {
     ++misses_;
     fill(std::min<std::size_t>(static_cast<std::size_t>(params_.block_entries), offchip_count_),
@@ -164,8 +185,10 @@ const std::uint8_t* SwapStack::top_entry(sc_core::sc_time& delay) {
 }
 
 void SwapStack::pop(sc_core::sc_time& delay) {
-  if (onchip_count_ == 0 && offchip_count_ > 0 && params_.empty_pop == EmptyPop::drop) {
-    --offchip_count_;  // the entry is not read: no burst (arch empty_pop: drop)
+  if (onchip_count_ == 0 && offchip_count_ > 0 &&
+      (params_.empty_pop == EmptyPop::drop || params_.spill != CpSpill::store)) {
+    // The entry is not read: no burst (arch empty_pop: drop; a dropped entry has none).
+    --offchip_count_;
     ++pops_;
     return;
   }
@@ -188,24 +211,43 @@ void SwapStack::pop(sc_core::sc_time& delay) {
   }
 }
 
+std::size_t SwapStack::rebuild_room() const {
+  if (params_.spill == CpSpill::preorder) return 0;
+  return std::min({static_cast<std::size_t>(params_.block_entries), offchip_count_,
+                   static_cast<std::size_t>(params_.onchip_entries) - onchip_count_});
+}
+
+std::uint8_t* SwapStack::rebuilt_slot() {
+  if (params_.spill == CpSpill::store || offchip_count_ == 0 ||
+      onchip_count_ >= static_cast<std::size_t>(params_.onchip_entries))
+    throw std::logic_error(std::string(name()) + ": no dropped entry to take back");
+  --offchip_count_;
+  return push_onchip();
+}
+
 void SwapStack::spill(sc_core::sc_time& delay) {
   const std::size_t n =
       std::min(static_cast<std::size_t>(params_.block_entries), onchip_count_);
-  burst_.assign(onchip_.begin(), onchip_.begin() + static_cast<std::ptrdiff_t>(n * entry_bytes_));
-  const sc_core::sc_time done = transfer(::tlm::TLM_WRITE_COMMAND, offchip_count_ * entry_bytes_,
-                                         burst_.data(), burst_.size(), delay);
-  // Background: the caller waits only when the push needs a slot the block frees (no room
-  // between the high watermark and the capacity).
-  if (params_.high_watermark >= params_.onchip_entries) stall_until(done, delay);
+  if (params_.spill == CpSpill::store) {
+    burst_.assign(onchip_.begin(), onchip_.begin() + static_cast<std::ptrdiff_t>(n * entry_bytes_));
+    const sc_core::sc_time done = transfer(::tlm::TLM_WRITE_COMMAND, offchip_count_ * entry_bytes_,
+                                           burst_.data(), burst_.size(), delay);
+    // Background: the caller waits only when the push needs a slot the block frees (no room
+    // between the high watermark and the capacity).
+    if (params_.high_watermark >= params_.onchip_entries) stall_until(done, delay);
+    ++spills_;
+    spilled_entries_ += static_cast<std::int64_t>(n);
+    offchip_bytes_written_ += static_cast<std::int64_t>(burst_.size());
+  } else {
+    // Path-only spill: the block leaves the chip as nothing (its paths are the caller's).
+    *dropped_entries_ += static_cast<std::int64_t>(n);
+  }
   std::memmove(onchip_.data(), onchip_.data() + n * entry_bytes_,
                (onchip_count_ - n) * entry_bytes_);
   std::copy(ready_.begin() + static_cast<std::ptrdiff_t>(n),
             ready_.begin() + static_cast<std::ptrdiff_t>(onchip_count_), ready_.begin());
   onchip_count_ -= n;
   offchip_count_ += n;
-  ++spills_;
-  spilled_entries_ += static_cast<std::int64_t>(n);
-  offchip_bytes_written_ += static_cast<std::int64_t>(burst_.size());
 }
 
 void SwapStack::fill(std::size_t n, sc_core::sc_time& delay, bool prefetch) {

@@ -13,6 +13,9 @@
 //         low_watermark 1 fills when the pop empties the chip, so the next top or pop (the
 //         Controller reads the control-point top right after its pops) waits for the whole
 //         block as for a demand fill: a prefetch hides latency only from low_watermark 2 on.
+//   spill recompute / preorder (the control-point stack's arch key): a spill drops its
+//         block, no burst (preorder drops every push); the caller rebuilds a dropped top
+//         before reading it (top_dropped, rebuilt_slot), and a pop of one reads nothing.
 // Spilled and filled bytes really travel through the TLM socket, so the off-chip image is
 // what a pop returns. Watermark-triggered bursts run in the background on the memory port,
 // in LT as in AT (both time them from the caller's local time, sc_time_stamp() + delay, and
@@ -25,6 +28,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <systemc>
@@ -108,13 +112,28 @@ class SwapStack : public sc_core::sc_module, public virtual StackIf {
   std::size_t entry_bytes() const override { return entry_bytes_; }
 
   std::size_t onchip_depth() const { return onchip_count_; }
+  // Entries below the on-chip ones: off chip (spill store), or dropped (recompute and
+  // preorder: nothing is kept of them here; their caller rebuilds them).
   std::size_t offchip_depth() const { return offchip_count_; }
   const StackParams& params() const { return params_; }
   const sim::stats::Group& stats() const { return stats_; }
 
+  // spill recompute / preorder: the top entry was dropped (its caller rebuilds it first).
+  bool top_dropped() const {
+    return params_.spill != CpSpill::store && onchip_count_ == 0 && offchip_count_ > 0;
+  }
+  // How many of the rebuilt entries below the on-chip ones the chip takes back (a block,
+  // as a fill brings; preorder none).
+  std::size_t rebuild_room() const;
+  // Takes back the next rebuilt dropped entry (the lowest first) on top of the on-chip
+  // ones: the returned entry_bytes() bytes, which the caller writes, as push_slot's.
+  std::uint8_t* rebuilt_slot();
+
  private:
   // Makes the top entry on-chip: a hit, or a miss served by a demand fill.
   void access_top(const char* what, sc_core::sc_time& delay);
+  // A new top entry on chip (its slot); counts nothing but the on-chip depth.
+  std::uint8_t* push_onchip();
   void spill(sc_core::sc_time& delay);
   void fill(std::size_t entries, sc_core::sc_time& delay, bool prefetch);
   // One burst issued at `delay`; returns its completion, relative to now.
@@ -137,6 +156,7 @@ class SwapStack : public sc_core::sc_module, public virtual StackIf {
   // When each on-chip entry is on chip (absolute; parallel to onchip_): a prefetched block's
   // arrival, zero for pushed entries and for demand-filled ones (the caller waited for them).
   std::vector<sc_core::sc_time> ready_;
+  std::vector<std::uint8_t> dropped_slot_;  // preorder: a pushed entry's bytes, never read
 
  protected:
   sim::stats::Group stats_;
@@ -156,6 +176,8 @@ class SwapStack : public sc_core::sc_module, public virtual StackIf {
                               "cycles the caller waited for spill and fill bursts"};
   sim::stats::Formula hit_rate_{stats_, "hit_rate", "ratio", "on-chip hits / (hits + misses)",
                                 sim::stats::hit_rate_rule()};
+  // Only with spill recompute or preorder (the default's statistics stay as they were).
+  std::optional<sim::stats::Scalar> dropped_entries_;
 };
 
 }  // namespace rbsim::tlm
