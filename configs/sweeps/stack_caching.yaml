@@ -13,8 +13,13 @@
 # block it spills), watermark prefetch of 1 or 2 entries (block_entries), both together,
 # and the double-buffered swap (halves of H entries: blocks of H, a free slot above the
 # high watermark, the bottom half refilled when a pop leaves fewer than H on chip), and on
-# demand with empty_pop drop (a pop on an empty chip moves the pointer and reads nothing).
-#   rbsim sweep configs/sweeps/stack_caching.yaml   (24 designs x 8 workloads; out/sweeps/stack_caching/)
+# demand with empty_pop drop (a pop on an empty chip moves the pointer and reads nothing),
+# and the two schemes that store no control points off chip: the path-only spill
+# (control_point_stack.spill recompute: a spilled entry is dropped and rebuilt from the
+# root patch along its path on the bisecting units, the AT&T preorder idea) and the
+# preorder traversal without a control-point stack (spill preorder: every entry rebuilt;
+# its onchip_entries then size nothing, only the path stack's do).
+#   rbsim sweep configs/sweeps/stack_caching.yaml   (32 designs x 8 workloads; out/sweeps/stack_caching/)
 run: ../run/quick.yaml
 set: {camera.width: 48, camera.height: 36, skip.adaptive_depth: false}
 workloads:
@@ -59,3 +64,13 @@ points:
   - {arch.offchip_memory.latency_cycles: 80, arch.control_point_stack.onchip_entries: 2, arch.control_point_stack.high_watermark: 2, arch.control_point_stack.block_entries: 1, arch.control_point_stack.empty_pop: drop, arch.path_stack.onchip_entries: 8, arch.path_stack.high_watermark: 8, arch.path_stack.block_entries: 2}
   - {arch.offchip_memory.latency_cycles: 80, arch.control_point_stack.onchip_entries: 3, arch.control_point_stack.high_watermark: 3, arch.control_point_stack.block_entries: 1, arch.control_point_stack.empty_pop: drop, arch.path_stack.onchip_entries: 12, arch.path_stack.high_watermark: 12, arch.path_stack.block_entries: 3}
   - {arch.offchip_memory.latency_cycles: 80, arch.control_point_stack.onchip_entries: 4, arch.control_point_stack.high_watermark: 4, arch.control_point_stack.block_entries: 1, arch.control_point_stack.empty_pop: drop, arch.path_stack.onchip_entries: 16, arch.path_stack.high_watermark: 16, arch.path_stack.block_entries: 4}
+  # Path-only spill (recompute) and preorder (no control-point stack) where the 2- and
+  # 3-entry stacks spill, at both latencies (the path stack still swaps off chip).
+  - {arch.offchip_memory.latency_cycles: 20, arch.control_point_stack.onchip_entries: 2, arch.control_point_stack.high_watermark: 2, arch.control_point_stack.block_entries: 1, arch.control_point_stack.spill: recompute, arch.path_stack.onchip_entries: 8, arch.path_stack.high_watermark: 8, arch.path_stack.block_entries: 2}
+  - {arch.offchip_memory.latency_cycles: 20, arch.control_point_stack.onchip_entries: 3, arch.control_point_stack.high_watermark: 3, arch.control_point_stack.block_entries: 1, arch.control_point_stack.spill: recompute, arch.path_stack.onchip_entries: 12, arch.path_stack.high_watermark: 12, arch.path_stack.block_entries: 3}
+  - {arch.offchip_memory.latency_cycles: 80, arch.control_point_stack.onchip_entries: 2, arch.control_point_stack.high_watermark: 2, arch.control_point_stack.block_entries: 1, arch.control_point_stack.spill: recompute, arch.path_stack.onchip_entries: 8, arch.path_stack.high_watermark: 8, arch.path_stack.block_entries: 2}
+  - {arch.offchip_memory.latency_cycles: 80, arch.control_point_stack.onchip_entries: 3, arch.control_point_stack.high_watermark: 3, arch.control_point_stack.block_entries: 1, arch.control_point_stack.spill: recompute, arch.path_stack.onchip_entries: 12, arch.path_stack.high_watermark: 12, arch.path_stack.block_entries: 3}
+  - {arch.offchip_memory.latency_cycles: 20, arch.control_point_stack.onchip_entries: 2, arch.control_point_stack.high_watermark: 2, arch.control_point_stack.block_entries: 1, arch.control_point_stack.spill: preorder, arch.path_stack.onchip_entries: 8, arch.path_stack.high_watermark: 8, arch.path_stack.block_entries: 2}
+  - {arch.offchip_memory.latency_cycles: 20, arch.control_point_stack.onchip_entries: 3, arch.control_point_stack.high_watermark: 3, arch.control_point_stack.block_entries: 1, arch.control_point_stack.spill: preorder, arch.path_stack.onchip_entries: 12, arch.path_stack.high_watermark: 12, arch.path_stack.block_entries: 3}
+  - {arch.offchip_memory.latency_cycles: 80, arch.control_point_stack.onchip_entries: 2, arch.control_point_stack.high_watermark: 2, arch.control_point_stack.block_entries: 1, arch.control_point_stack.spill: preorder, arch.path_stack.onchip_entries: 8, arch.path_stack.high_watermark: 8, arch.path_stack.block_entries: 2}
+  - {arch.offchip_memory.latency_cycles: 80, arch.control_point_stack.onchip_entries: 3, arch.control_point_stack.high_watermark: 3, arch.control_point_stack.block_entries: 1, arch.control_point_stack.spill: preorder, arch.path_stack.onchip_entries: 12, arch.path_stack.high_watermark: 12, arch.path_stack.block_entries: 3}
