@@ -11,7 +11,7 @@
 # meaningful only with several units). Elapsed cycles, per-PE, per-unit and per-level
 # utilization, idle causes, area and energy (docs/dse.md's PE-structure section, made by
 # tools/dse-studies from this sweep).
-#   rbsim sweep configs/sweeps/pe_structures.yaml   (19 designs x 3 = 57 points x 3 workloads; out/sweeps/pe_structures/)
+#   rbsim sweep configs/sweeps/pe_structures.yaml   (59 designs x 3 workloads; out/sweeps/pe_structures/)
 # At 48x36, render.max_depth 1, on 2 cores: a few minutes (points of 0.02-2.2 s wall each,
 # the slowest P = 16 at two units on the ship hull; measured on 15 of its points).
 run: ../run/quick.yaml
@@ -42,6 +42,10 @@ points:
   - {arch.subdivision.structure: pool, arch.subdivision.pes: 2, arch.subdivision.unit_sharing: shared, arch.subdivision.box_units: 2, arch.subdivision.ray_box_units: 2}  # 2 of each shared
   - {arch.subdivision.structure: pool, arch.subdivision.pes: 2, arch.subdivision.unit_sharing: shared, arch.subdivision.box_units: 2, arch.subdivision.ray_box_units: 2, arch.intersection_units: 2, arch.dispatch: static}
   - {arch.subdivision.structure: pool, arch.subdivision.pes: 2, arch.subdivision.unit_sharing: shared, arch.subdivision.box_units: 2, arch.subdivision.ray_box_units: 2, arch.intersection_units: 2, arch.dispatch: dynamic}
+  # The queue sized to the deepest it gets (16 entries on the tea set at P = 2..8, against the
+  # default 64): the pool nearer the stages' area.
+  - {arch.subdivision.structure: pool, arch.subdivision.pes: 2, arch.subdivision.pool_queue_entries: 16}
+  - {arch.subdivision.structure: pool, arch.subdivision.pes: 4, arch.subdivision.pool_queue_entries: 16, arch.subdivision.unit_sharing: shared, arch.subdivision.box_units: 2, arch.subdivision.ray_box_units: 2}
   - {arch.subdivision.structure: pool, arch.subdivision.pes: 4}  # 16 box, 16 ray-box units, 4 per PE
   - {arch.subdivision.structure: pool, arch.subdivision.pes: 4, arch.intersection_units: 2, arch.dispatch: static}
   - {arch.subdivision.structure: pool, arch.subdivision.pes: 4, arch.intersection_units: 2, arch.dispatch: dynamic}
