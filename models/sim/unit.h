@@ -41,6 +41,8 @@ class Unit : public sc_core::sc_module {
   void set_timing(TimingMode mode) { mode_ = mode; }
   // Busy intervals go to `trace` while *gate (the owning Controller's "ray is traced").
   void attach_trace(BusyTrace* trace, int pid, const bool* gate);
+  // Whether trace_busy records anything now (callers skip computing its times otherwise).
+  bool tracing() const { return trace_ && *gate_; }
   // [start, end) absolute, when tracing is on for the current ray.
   void trace_busy(const sc_core::sc_time& start, const sc_core::sc_time& end) {
     if (trace_ && *gate_) trace_->busy(track_, start, end);

@@ -169,8 +169,9 @@ std::int64_t SubdivisionUnit::schedule_job(const sc_core::sc_time& now) {
   auto busy = [&](sim::Unit& unit, std::int64_t from, std::int64_t cycles) {
     if (cycles > 0) {
       ++events;
-      unit.trace_busy(now + clock_period_ * static_cast<double>(from),
-                      now + clock_period_ * static_cast<double>(from + cycles));
+      if (unit.tracing())  // the times only for a trace (perf: a visible share of lt)
+        unit.trace_busy(now + clock_period_ * static_cast<double>(from),
+                        now + clock_period_ * static_cast<double>(from + cycles));
     }
     return from + cycles;
   };
