@@ -176,11 +176,11 @@ std::int64_t SubdivisionUnit::schedule_job(const sc_core::sc_time& now) {
     return from + cycles;
   };
   const int total = job_.rows[0] + job_.rows[1];
-  int done = 0;
+  EvenSplit u_rows(job_.u_cycles, total);
   std::int64_t t = 0;
   for (std::size_t h = 0; h < 2; ++h)
-    for (int i = 0; i < job_.rows[h]; ++i, ++done) {
-      t = busy(bisect_u, t, share(job_.u_cycles, done + 1, total) - share(job_.u_cycles, done, total));
+    for (int i = 0; i < job_.rows[h]; ++i) {
+      t = busy(bisect_u, t, u_rows.next());
       u_row_end_[h][static_cast<std::size_t>(i)] = t;
       ++events;  // the row's FIFO write to its v unit
     }
@@ -191,10 +191,10 @@ std::int64_t SubdivisionUnit::schedule_job(const sc_core::sc_time& now) {
     if (rows == 0) continue;
     BisectingUnit& v_unit = h == 0 ? bisect_v0 : bisect_v1;
     std::int64_t v = 0;
+    EvenSplit v_rows(job_.v_cycles[h], rows);
     for (int i = 0; i < rows; ++i) {
       const std::size_t is = static_cast<std::size_t>(i);
-      v = busy(v_unit, std::max(u_row_end_[h][is], v),
-               share(job_.v_cycles[h], i + 1, rows) - share(job_.v_cycles[h], i, rows));
+      v = busy(v_unit, std::max(u_row_end_[h][is], v), v_rows.next());
       bisection_.v_row_end[h][is] = v;
       events += job_.restore ? (i + 1 == rows ? 1 : 0) : 2;
     }

@@ -146,6 +146,20 @@ class SubdivisionUnit : public sc_core::sc_module, public sim::DirectTarget {
   static std::int64_t share(std::int64_t total, int row, int rows) {
     return rows > 0 ? total * row / rows : 0;
   }
+  // share(total, i + 1, rows) - share(total, i, rows) for i = 0, 1, ... in turn, without two
+  // divisions per row (perf: schedule_job's idivs): total = q rows + r, and row i takes q,
+  // plus one where the running remainder r·i mod rows wraps.
+  struct EvenSplit {
+    std::int64_t q, r, rows, acc = 0;
+    EvenSplit(std::int64_t total, int n)
+        : q(n > 0 ? total / n : 0), r(n > 0 ? total % n : 0), rows(n) {}
+    std::int64_t next() {
+      acc += r;
+      if (acc < rows) return q;
+      acc -= rows;
+      return q + 1;
+    }
+  };
 
   TimingMode mode_ = TimingMode::lt;
   sc_core::sc_time clock_period_;
