@@ -10,6 +10,7 @@
 // arbiters): golden in the same cases, LT = AT exactly, per_pe the pool as it was, a
 // single shared box unit under 8 PEs and a full queue ends, fewer units never faster.
 // Each configuration runs in a forked child (SystemC elaborates once per process).
+#include <array>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -302,19 +303,34 @@ TEST(Pool, OnePeAgainstTheStages) {
   EXPECT_LT(four.elapsed, one.elapsed) << "four PEs share the work of a ray";
 }
 
-// Deadlock: a 4-entry queue (the least) with 4 PEs is full from the first subdivisions on,
-// every PE waiting for the bus to spill; the frame ends, golden, in LT and AT alike.
-TEST(Pool, FullQueueWithAllPesWaitingEnds) {
+// The deadlock tests' frame (teapot, 8 x 6 rays, depth 10) on a design whose queue fills at
+// once, in LT and in AT ([0], [1]): each run golden, and its queue spilled (else the test
+// tests nothing).
+std::array<PoolRun, 2> full_queue_runs(const ArchParams& design) {
   const Scene scene = teapot_scene();
   const std::vector<Ray> rays = grid_rays(scene.patches, 8, 6);
   IntersectParams params;
   params.max_depth = 10;
+  std::array<PoolRun, 2> runs;
   for (const TimingMode mode : {TimingMode::lt, TimingMode::at}) {
     SCOPED_TRACE(mode == TimingMode::lt ? "lt" : "at");
-    const PoolRun small = run_in_child(scene, rays, params, pool(4, PoolOrder::depth_first, 4), mode);
-    EXPECT_GT(expect_golden_hits(scene, rays, params, small, true), 0);
-    ASSERT_TRUE(small.pool.is_object());
-    EXPECT_GT(stat(small.pool, "spills"), 0) << "the queue never filled: the test tests nothing";
+    PoolRun& run = runs[mode == TimingMode::lt ? 0 : 1];
+    run = run_in_child(scene, rays, params, design, mode);
+    EXPECT_GT(expect_golden_hits(scene, rays, params, run, true), 0);
+    if (!run.pool.is_object()) {
+      ADD_FAILURE() << "no pool statistics";
+      continue;
+    }
+    EXPECT_GT(stat(run.pool, "spills"), 0) << "the queue never filled: the test tests nothing";
+  }
+  return runs;
+}
+
+// Deadlock: a 4-entry queue (the least) with 4 PEs is full from the first subdivisions on,
+// every PE waiting for the bus to spill; the frame ends, golden, in LT and AT alike.
+TEST(Pool, FullQueueWithAllPesWaitingEnds) {
+  for (const PoolRun& small : full_queue_runs(pool(4, PoolOrder::depth_first, 4))) {
+    if (!small.pool.is_object()) continue;
     EXPECT_GT(stat(small.pool, "fills"), 0);
     ASSERT_EQ(small.pes.size(), 4u);
     for (const nlohmann::json& pe : small.pes) {
@@ -425,26 +441,14 @@ TEST(SharedUnits, FewerUnitsAreNeverFaster) {
 // Deadlock: one shared box unit, 8 PEs and a 4-entry queue (full at once: every PE waits
 // for the bus or the unit); the frame ends, golden, in LT and AT alike.
 TEST(SharedUnits, OneUnitEightPesFullQueueEnds) {
-  const Scene scene = teapot_scene();
-  const std::vector<Ray> rays = grid_rays(scene.patches, 8, 6);
-  IntersectParams params;
-  params.max_depth = 10;
-  std::uint64_t lt_elapsed = 0;
-  for (const TimingMode mode : {TimingMode::lt, TimingMode::at}) {
-    SCOPED_TRACE(mode == TimingMode::lt ? "lt" : "at");
-    const PoolRun small = run_in_child(scene, rays, params, shared(8, 1, 1, 1, 4, PoolOrder::depth_first), mode);
-    EXPECT_GT(expect_golden_hits(scene, rays, params, small, true), 0);
-    ASSERT_TRUE(small.pool.is_object());
-    EXPECT_GT(stat(small.pool, "spills"), 0) << "the queue never filled: the test tests nothing";
+  const std::array<PoolRun, 2> runs = full_queue_runs(shared(8, 1, 1, 1, 4, PoolOrder::depth_first));
+  for (const PoolRun& small : runs) {
+    if (!small.pool.is_object()) continue;
     EXPECT_GT(stat(small.arbiters.at("box_arbiter"), "contended_grants"), 0) << "the unit was never contended";
     ASSERT_EQ(small.pes.size(), 8u);
     for (const nlohmann::json& pe : small.pes) EXPECT_GT(stat(pe, "busy_cycles"), 0) << "a PE never worked";
-    if (mode == TimingMode::lt) {
-      lt_elapsed = small.elapsed;
-    } else {
-      EXPECT_EQ(small.elapsed, lt_elapsed);
-    }
   }
+  EXPECT_EQ(runs[0].elapsed, runs[1].elapsed);
 }
 
 // ---- arch.subdivision.structure tree (the paper's §3 recursive alternative): L = 1..3.
@@ -503,19 +507,11 @@ TEST(Tree, LevelsAddUpAndDeeperLevelsIdle) {
 
 // A 4-entry re-feed queue: every feed of 3 levels spills; the frame ends, golden, LT = AT.
 TEST(Tree, FullQueueEnds) {
-  const Scene scene = teapot_scene();
-  const std::vector<Ray> rays = grid_rays(scene.patches, 8, 6);
-  IntersectParams params;
-  params.max_depth = 10;
-  const PoolRun lt = run_in_child(scene, rays, params, tree(3, 4), TimingMode::lt);
-  const PoolRun at = run_in_child(scene, rays, params, tree(3, 4), TimingMode::at);
-  EXPECT_GT(expect_golden_hits(scene, rays, params, lt, true), 0);
-  expect_golden_hits(scene, rays, params, at, true);
-  ASSERT_TRUE(lt.pool.is_object());
-  EXPECT_GT(stat(lt.pool, "spills"), 0) << "the queue never filled: the test tests nothing";
-  EXPECT_GT(stat(lt.levels.at(0), "idle_bus_cycles"), 0);
-  EXPECT_NEAR(static_cast<double>(lt.elapsed), static_cast<double>(at.elapsed),
-              0.01 * static_cast<double>(at.elapsed));
+  const std::array<PoolRun, 2> runs = full_queue_runs(tree(3, 4));
+  ASSERT_FALSE(runs[0].levels.empty());
+  EXPECT_GT(stat(runs[0].levels.at(0), "idle_bus_cycles"), 0);
+  EXPECT_NEAR(static_cast<double>(runs[0].elapsed), static_cast<double>(runs[1].elapsed),
+              0.01 * static_cast<double>(runs[1].elapsed));
 }
 
 }  // namespace
