@@ -186,6 +186,8 @@ Table results_table(const Layout& layout, const SweepPlan& plan, Summary* summar
       counts.extra_missing.push_back("reference " + ref.id);
     }
   }
+  std::map<std::string, const PlannedPoint*> planned_by_id;
+  for (const PlannedPoint& p : plan.points) planned_by_id.emplace(p.id, &p);
   // lt points that an at rerun checks: id -> at point id.
   std::map<std::string, std::string> checked_by;
   for (const PlannedPoint& p : plan.points) {
@@ -367,11 +369,14 @@ Table results_table(const Layout& layout, const SweepPlan& plan, Summary* summar
       const RecordedProvenance recorded = recorded_provenance(r);
       const auto ref = reference_fresh.find(p.workload);
       bool all_fresh = is_fresh(recorded, p) && (ref == reference_fresh.end() || ref->second);
-      for (const PlannedPoint& other : plan.points) {
-        if (at != checked_by.end() && other.id == at->second && reports.count(other.id) > 0)
-          all_fresh = all_fresh && fresh(other, {});
-        if (!p.picture.empty() && other.id == p.picture && reports.count(other.id) > 0)
-          all_fresh = all_fresh && fresh(other, {});
+      // The at rerun and the picture its numbers use, looked up by id (a scan of every
+      // point per row was quadratic in the sweep's size).
+      const std::string* at_id = at != checked_by.end() ? &at->second : nullptr;
+      const std::string* picture_id = p.picture.empty() ? nullptr : &p.picture;
+      for (const std::string* id : {at_id, picture_id}) {
+        if (id == nullptr || reports.count(*id) == 0) continue;
+        const auto other = planned_by_id.find(*id);
+        if (other != planned_by_id.end()) all_fresh = all_fresh && fresh(*other->second, {});
       }
       row[static_cast<std::size_t>(t.column("sim_build"))] = recorded.sim_build;
       row[static_cast<std::size_t>(t.column("inputs_hash"))] = recorded.inputs_hash;
