@@ -503,12 +503,10 @@ const BisectionTiming& BisectionTimer::timing(long new_points, long copied_point
 }
 
 BisectionTimer& shared_timer(const DatapathParams& p, int order) {
-  // Every field of the parameters (the schedule depends on all of them) and the order.
-  const auto key = std::make_tuple(p.algorithm, p.unit, p.cus, p.mul_latency, p.add_latency,
-                                   p.div_latency, p.cmp_latency, p.pipelined, p.clock_mhz, p.lanes,
-                                   p.coords, p.postponed_division, p.precomputed_knots, p.load_path,
-                                   p.move_cycles, p.register_fields, order);
-  static_assert(sizeof(DatapathParams) == 64, "a new DatapathParams field belongs in the key");
+  // Every field of the parameters (the schedule depends on all of them) and the order. The
+  // size check catches most new fields that fields() misses (not one in a padding hole).
+  const auto key = std::make_tuple(fields(p), order);
+  static_assert(sizeof(DatapathParams) == 64, "a new DatapathParams field belongs in fields()");
   thread_local std::map<decltype(key), BisectionTimer> timers;
   auto it = timers.find(key);
   if (it == timers.end()) it = timers.emplace(key, BisectionTimer(p, order)).first;

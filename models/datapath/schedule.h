@@ -14,6 +14,7 @@
 
 #include <map>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -69,6 +70,15 @@ struct DatapathParams {
   // different fields, so a point need not wait for its predecessor to free the slots.
   int register_fields = 1;
 };
+
+// Every field of DatapathParams, for keys and comparisons (shared_timer): a new field goes
+// here too, or units that differ in it would share one schedule.
+inline auto fields(const DatapathParams& p) {
+  return std::make_tuple(p.algorithm, p.unit, p.cus, p.mul_latency, p.add_latency, p.div_latency,
+                         p.cmp_latency, p.pipelined, p.clock_mhz, p.lanes, p.coords,
+                         p.postponed_division, p.precomputed_knots, p.load_path, p.move_cycles,
+                         p.register_fields);
+}
 
 // Throws std::invalid_argument naming the bad field. order is the B-spline order k.
 void validate(const DatapathParams& p, int order);

@@ -154,6 +154,7 @@ class SubdivisionUnit : public sc_core::sc_module, public sim::DirectTarget {
     EvenSplit(std::int64_t total, int n)
         : q(n > 0 ? total / n : 0), r(n > 0 ? total % n : 0), rows(n) {}
     std::int64_t next() {
+      if (rows <= 0) return 0;  // as share(): no rows, no cycles
       acc += r;
       if (acc < rows) return q;
       acc -= rows;
