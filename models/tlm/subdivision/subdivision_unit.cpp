@@ -165,6 +165,17 @@ std::int64_t SubdivisionUnit::schedule_job(const sc_core::sc_time& now) {
   // pipeline idle (the Controller waits for the previous job's end).
   // `events` counts what the processes would have cost (their waits and FIFO writes, as
   // pipeline_events counts them), for the skip savings (AT only).
+  const bool memo = !any_unit_tracing();
+  if (memo) {
+    for (const ScheduleMemo& m : schedule_memo_) {
+      if (!m.valid || m.lanes_elsewhere != lanes_elsewhere_ || !(m.job == job_)) continue;
+      for (std::size_t h = 0; h < 2; ++h)
+        for (std::size_t i = 0; i < static_cast<std::size_t>(job_.rows[h]); ++i)
+          bisection_.v_row_end[h][i] = m.v_row_end[h][i];
+      if (mode_ == TimingMode::at) process_events_ += m.events;
+      return m.end;
+    }
+  }
   std::int64_t events = 1;  // the u_start write
   auto busy = [&](sim::Unit& unit, std::int64_t from, std::int64_t cycles) {
     if (cycles > 0) {
@@ -220,7 +231,28 @@ std::int64_t SubdivisionUnit::schedule_job(const sc_core::sc_time& now) {
     }
   }
   if (mode_ == TimingMode::at) process_events_ += events;
+  if (memo) {
+    ScheduleMemo& m = schedule_memo_[schedule_memo_next_];
+    schedule_memo_next_ = (schedule_memo_next_ + 1) % schedule_memo_.size();
+    m.valid = true;
+    m.job = job_;
+    m.lanes_elsewhere = lanes_elsewhere_;
+    m.end = end;
+    m.events = events;
+    for (std::size_t h = 0; h < 2; ++h)
+      for (std::size_t i = 0; i < static_cast<std::size_t>(job_.rows[h]); ++i)
+        m.v_row_end[h][i] = bisection_.v_row_end[h][i];
+  }
   return end;
+}
+
+bool SubdivisionUnit::any_unit_tracing() const {
+  if (bisect_u.tracing() || bisect_v0.tracing() || bisect_v1.tracing()) return true;
+  for (const BoxUnit& u : box_units)
+    if (u.tracing()) return true;
+  for (const RayBoxUnit& u : ray_box_units)
+    if (u.tracing()) return true;
+  return false;
 }
 
 void SubdivisionUnit::configure(const SubdivisionOptions& options) {
@@ -228,6 +260,7 @@ void SubdivisionUnit::configure(const SubdivisionOptions& options) {
   bisect_v0.configure(options);
   bisect_v1.configure(options);
   for (BoxUnit& u : box_units) u.configure(options.arith, options.skip_polynomial);
+  for (ScheduleMemo& m : schedule_memo_) m.valid = false;  // the units' cycles may change
 }
 
 void SubdivisionUnit::b_transport(::tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {

@@ -130,6 +130,10 @@ class SubdivisionUnit : public sc_core::sc_module, public sim::DirectTarget {
     std::array<std::int64_t, 2> v_cycles{};   // bisect_v0 / bisect_v1 over their rows
     std::array<int, 4> row_points{};          // control points per row of each quadrant
     std::array<bool, 4> divides{};            // each quadrant's box passes the divider
+    bool operator==(const Job& o) const {
+      return restore == o.restore && rows == o.rows && u_cycles == o.u_cycles &&
+             v_cycles == o.v_cycles && row_points == o.row_points && divides == o.divides;
+    }
   };
   // LT, and AT with skip.idle_units: the processes' schedule for job_ starting at `now`
   // (LT: the caller's local time), in cycles from then; traces every unit's busy intervals
@@ -169,6 +173,21 @@ class SubdivisionUnit : public sc_core::sc_module, public sim::DirectTarget {
   sc_core::sc_time job_end_;  // LT, event-free AT: when the last subdivide's lanes are done
   std::array<std::array<std::int64_t, 64>, 2> u_row_end_{};  // schedule_job's scratch
   BisectionSchedule bisection_;  // the last subdivide's rows (v_row_end: schedule_job's)
+  // schedule_job's results by job (perf: the schedule was ~6 % of an lt frame, and a
+  // traversal repeats a few job shapes: a Bézier node's subdivide, its restores). A job's
+  // schedule depends on the job, lanes_elsewhere_ and the units' parameters only (configure
+  // clears the memo), so a hit gives the same end, event count and v rows' ends; it is
+  // taken only when no unit traces (a trace needs every row's times).
+  struct ScheduleMemo {
+    bool valid = false;
+    Job job;
+    bool lanes_elsewhere = false;
+    std::int64_t end = 0, events = 0;
+    std::array<std::array<std::int64_t, BisectionSchedule::kRows>, 2> v_row_end{};
+  };
+  std::array<ScheduleMemo, 4> schedule_memo_{};
+  std::size_t schedule_memo_next_ = 0;  // the entry replaced next (round robin)
+  bool any_unit_tracing() const;
   bool lanes_elsewhere_ = false;  // the last subdivide's
   sc_core::sc_fifo<int> u_start_;
   sc_core::sc_vector<sc_core::sc_fifo<int>> to_v_;       // row indices per u half
