@@ -38,6 +38,9 @@
 #include <IGESData_IGESEntity.hxx>
 #include <IGESData_IGESModel.hxx>
 #include <Interface_Check.hxx>
+#include <Interface_EntityIterator.hxx>
+#include <Interface_GeneralLib.hxx>
+#include <Interface_GeneralModule.hxx>
 #include <Interface_CheckIterator.hxx>
 #include <Interface_InterfaceModel.hxx>
 #include <Interface_Static.hxx>
@@ -49,6 +52,8 @@
 #include <StepBasic_Product.hxx>
 #include <StepData_StepModel.hxx>
 #include <StepGeom_GeometricRepresentationItem.hxx>
+#include <StepRepr_Representation.hxx>
+#include <StepRepr_RepresentationItem.hxx>
 #include <StepShape_Edge.hxx>
 #include <StepShape_OrientedEdge.hxx>
 #include <StepShape_TopologicalRepresentationItem.hxx>
@@ -366,6 +371,107 @@ void check_step_oriented_edges(const Handle(Interface_InterfaceModel)& model, co
   }
 }
 
+// The entity type of STEP instance #LABEL as the file spells it (`#12 = LINE(...)`: "LINE"),
+// "a complex instance" for `#12 = ( ... )`, "an instance" where the text has no such line.
+std::string step_instance_type(const std::string& text, int line) {
+  if (line <= 0) return "an instance";
+  std::size_t at = 0;
+  for (int l = 1; l < line && at != std::string::npos; ++l) {
+    at = text.find('\n', at);
+    if (at != std::string::npos) ++at;
+  }
+  if (at == std::string::npos) return "an instance";
+  const std::size_t eq = text.find('=', at);
+  if (eq == std::string::npos) return "an instance";
+  std::size_t b = eq + 1;
+  while (b < text.size() && (text[b] == ' ' || text[b] == '\t' || text[b] == '\r' || text[b] == '\n')) ++b;
+  if (b < text.size() && text[b] == '(') return "a complex instance";
+  std::size_t e = b;
+  while (e < text.size() && (std::isalnum(static_cast<unsigned char>(text[e])) || text[e] == '_')) ++e;
+  return e > b ? text.substr(b, e - b) : std::string("an instance");
+}
+
+// Geometry and topology are defined constructively (ISO 10303-42): no curve, surface, edge
+// or representation is defined through itself. A hostile file can make one so (a
+// SURFACE_CURVE whose 3-D curve is itself: fuzz/step/corpus/crash-occt-curve-cycle*.stp);
+// OCCT's transfer follows the definition without end (StepToGeom::MakeCurve calls itself)
+// and the stack overflows, which no signal handler survives. So, after OCCT's parse and
+// before its transfer, the references among representation items and representations
+// (OCCT's own list of each entity's references, the protocol's FillShared) are searched for
+// a cycle, depth first without recursion; the first one found is refused at its line.
+void check_step_cycles(const Handle(Interface_InterfaceModel)& model,
+                       const Handle(Interface_Protocol)& protocol, const std::string& text,
+                       const std::string& path) {
+  if (model.IsNull() || protocol.IsNull()) return;
+  const Handle(StepData_StepModel) step = Handle(StepData_StepModel)::DownCast(model);
+  const int n = model->NbEntities();
+  const auto followed = [](const Handle(Standard_Transient)& e) {
+    return !e.IsNull() && (e->IsKind(STANDARD_TYPE(StepRepr_RepresentationItem)) ||
+                           e->IsKind(STANDARD_TYPE(StepRepr_Representation)));
+  };
+  Interface_GeneralLib lib(protocol);
+  // The followed entities that `entity` refers to, by number in the model.
+  const auto references = [&](int entity, std::vector<int>& out) {
+    out.clear();
+    const Handle(Standard_Transient) e = model->Value(entity);
+    Handle(Interface_GeneralModule) module;
+    Standard_Integer cn = 0;
+    if (!lib.Select(e, module, cn) || module.IsNull()) return;
+    Interface_EntityIterator it;
+    module->FillShared(model, cn, e, it);
+    for (it.Start(); it.More(); it.Next()) {
+      if (!followed(it.Value())) continue;
+      const int k = model->Number(it.Value());
+      if (k > 0) out.push_back(k);
+    }
+  };
+  enum : unsigned char { kNew, kOnPath, kDone };
+  std::vector<unsigned char> state(static_cast<std::size_t>(n) + 1, kNew);
+  struct Frame {
+    int entity;
+    std::vector<int> next;
+    std::size_t at = 0;
+  };
+  std::vector<Frame> path_stack;
+  for (int root = 1; root <= n; ++root) {
+    if (state[static_cast<std::size_t>(root)] != kNew || !followed(model->Value(root))) continue;
+    path_stack.push_back(Frame{root, {}, 0});
+    references(root, path_stack.back().next);
+    state[static_cast<std::size_t>(root)] = kOnPath;
+    while (!path_stack.empty()) {
+      Frame& f = path_stack.back();
+      if (f.at == f.next.size()) {
+        state[static_cast<std::size_t>(f.entity)] = kDone;
+        path_stack.pop_back();
+        continue;
+      }
+      const int k = f.next[f.at++];
+      const unsigned char st = state[static_cast<std::size_t>(k)];
+      if (st == kDone) continue;
+      if (st == kOnPath) {  // a cycle: k ... f.entity -> k
+        const auto label = [&](int e) { return step.IsNull() ? e : step->IdentLabel(model->Value(e)); };
+        std::string cycle;
+        bool in = false;
+        for (const Frame& g : path_stack) {
+          in = in || g.entity == k;
+          if (in) cycle += fmt::format("#{} -> ", label(g.entity));
+        }
+        cycle += fmt::format("#{}", label(k));
+        const int line = step_instance_line(text, label(k));
+        throw InputError::at(
+            path, line,
+            fmt::format("{} #{} is defined through itself ({}): geometry and topology cannot refer "
+                        "to themselves (ISO 10303-42)",
+                        step_instance_type(text, line), label(k), cycle));
+      }
+      state[static_cast<std::size_t>(k)] = kOnPath;
+      Frame g{k, {}, 0};
+      references(k, g.next);
+      path_stack.push_back(std::move(g));  // f is not used past here (the vector may move)
+    }
+  }
+}
+
 // Entities OpenCASCADE read with a fail or made no shape of: roots whose transfer gave no
 // face (STEP) or no shape (IGES, whose roots include curves and annotations), and geometric
 // or topological entities with a fail in the read or transfer checks (a face whose surface
@@ -451,6 +557,7 @@ TopoDS_Shape read_brep_shape(const std::string& path, std::string& name, int& un
         throw InputError(path, "not a readable STEP file (OpenCASCADE could not parse it)");
       }
       check_step_oriented_edges(model, text, path);
+      check_step_cycles(model, ws->Protocol(), text, path);
       ws->SetModel(model);
       ws->SetLoadedFile(path.c_str());
       ws->InitTransferReader(4);

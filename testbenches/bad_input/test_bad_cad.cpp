@@ -230,6 +230,47 @@ TEST_F(StepDamage, AnOrientedEdgeWithoutItsEdgeIsRefusedAtItsLine) {
   }
 }
 
+// OCCT's transfer recurses without end on a curve defined through itself (StepToGeom::MakeCurve
+// on a SURFACE_CURVE whose 3-D curve is itself: the fuzz target's crash, SIGSEGV in rbsim
+// run too). A reference cycle among representation items is refused at the line of the
+// entity where it closes, before OCCT transfers anything; longer cycles too.
+TEST_F(StepDamage, ACurveDefinedThroughItselfIsRefusedAtItsLine) {
+  const auto line_of = [](const std::string& text, const std::string& tag) {
+    const std::size_t at = text.find(tag);
+    return static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n')) + 1;
+  };
+  std::string self = text_;
+  const std::string curve = "#23 = SURFACE_CURVE('',#24,";
+  ASSERT_NE(self.find(curve), std::string::npos);
+  self.replace(self.find(curve), curve.size(), "#23 = SURFACE_CURVE('',#23,");
+  const std::string path = write("self.step", self);
+  EXPECT_EQ(problem_of([&] { rbsim::load_brep(path); }),
+            path + ":" + std::to_string(line_of(self, "#23 = SURFACE_CURVE")) +
+                ": SURFACE_CURVE #23 is defined through itself (#23 -> #23): geometry and topology "
+                "cannot refer to themselves (ISO 10303-42)");
+  // Two curves, each the other's 3-D curve: the cycle is named through both.
+  std::string two = text_;
+  const std::string second = "#81 = SURFACE_CURVE('',#82,";
+  ASSERT_NE(two.find(second), std::string::npos);
+  two.replace(two.find(curve), curve.size(), "#23 = SURFACE_CURVE('',#81,");
+  two.replace(two.find(second), second.size(), "#81 = SURFACE_CURVE('',#23,");
+  const std::string pair = write("pair.step", two);
+  EXPECT_EQ(problem_of([&] { rbsim::load_brep(pair); }),
+            pair + ":" + std::to_string(line_of(two, "#23 = SURFACE_CURVE")) +
+                ": SURFACE_CURVE #23 is defined through itself (#23 -> #81 -> #23): geometry and "
+                "topology cannot refer to themselves (ISO 10303-42)");
+  // The fuzz inputs (mutated boxes).
+  const fs::path corpus = kData.parent_path() / "fuzz/step/corpus";
+  const std::string crash = (corpus / "crash-occt-curve-cycle.stp").string();
+  EXPECT_EQ(problem_of([&] { rbsim::load_brep(crash); }),
+            crash + ":75: SURFACE_CURVE #59 is defined through itself (#59 -> #59): geometry and "
+                    "topology cannot refer to themselves (ISO 10303-42)");
+  const std::string crash2 = (corpus / "crash-occt-curve-cycle-2.stp").string();
+  EXPECT_EQ(problem_of([&] { rbsim::load_brep(crash2); }),
+            crash2 + ":122: SURFACE_CURVE #87 is defined through itself (#87 -> #87): geometry and "
+                     "topology cannot refer to themselves (ISO 10303-42)");
+}
+
 TEST_F(StepDamage, EntitiesThatFailAreCountedByType) {
   // Two faces whose surface is missing: the model loses them.
   std::string faces = text_;
