@@ -175,12 +175,14 @@ TEST_F(SweepCli, ARerunRunsNothingAndAChangedFileRunsOnlyTheNewPoints) {
 
 TEST_F(SweepCli, FailingPointsAreRecordedAndTheRestFinish) {
   // An invalid combination (each value valid alone) and a point that runs past the
-  // timeout (320x240 through at: many seconds; the others are 16x12 golden, milliseconds).
+  // timeout (1920x1440 through at: about a minute on a 2026 core, 30x the timeout; 320x240
+  // took under 2 s there once lt and at got faster; the others are 16x12 golden,
+  // milliseconds).
   write("s.yaml", "run: " + kQuick + "\nset: {intersect.max_depth: 6, render.model: golden}\n" +
                       "points:\n"
                       "  - {camera.width: 16, camera.height: 12}\n"
                       "  - {camera.width: 16, camera.height: 12, arith.format: fixed, arith.int_bits: 30, arith.frac_bits: 30}\n"
-                      "  - {camera.width: 320, camera.height: 240, render.model: at, intersect.max_depth: 12}\n"
+                      "  - {camera.width: 1920, camera.height: 1440, render.model: at, intersect.max_depth: 12}\n"
                       "  - {camera.width: 12, camera.height: 8}\n");
   // (A point's keys override set:, so the third point runs at.)
   const CommandResult r = sweep("s.yaml --out sw --jobs 2 --point-timeout 2 --no-html --no-progress");
