@@ -260,15 +260,19 @@ TEST_F(StepDamage, ACurveDefinedThroughItselfIsRefusedAtItsLine) {
                 ": SURFACE_CURVE #23 is defined through itself (#23 -> #81 -> #23): geometry and "
                 "topology cannot refer to themselves (ISO 10303-42)");
   // The fuzz inputs (mutated boxes).
-  const fs::path corpus = kData.parent_path() / "fuzz/step/corpus";
-  const std::string crash = (corpus / "crash-occt-curve-cycle.stp").string();
-  EXPECT_EQ(problem_of([&] { rbsim::load_brep(crash); }),
-            crash + ":75: SURFACE_CURVE #59 is defined through itself (#59 -> #59): geometry and "
-                    "topology cannot refer to themselves (ISO 10303-42)");
-  const std::string crash2 = (corpus / "crash-occt-curve-cycle-2.stp").string();
-  EXPECT_EQ(problem_of([&] { rbsim::load_brep(crash2); }),
-            crash2 + ":122: SURFACE_CURVE #87 is defined through itself (#87 -> #87): geometry and "
-                     "topology cannot refer to themselves (ISO 10303-42)");
+  struct Crash {
+    const char* name;
+    int line;
+    int label;
+  };
+  for (const Crash& c : {Crash{"crash-occt-curve-cycle.stp", 75, 59}, Crash{"crash-occt-curve-cycle-2.stp", 122, 87}}) {
+    const std::string crash = (kData.parent_path() / "fuzz/step/corpus" / c.name).string();
+    const std::string label = "#" + std::to_string(c.label);
+    EXPECT_EQ(problem_of([&] { rbsim::load_brep(crash); }),
+              crash + ":" + std::to_string(c.line) + ": SURFACE_CURVE " + label +
+                  " is defined through itself (" + label + " -> " + label +
+                  "): geometry and topology cannot refer to themselves (ISO 10303-42)");
+  }
 }
 
 TEST_F(StepDamage, EntitiesThatFailAreCountedByType) {
