@@ -17,6 +17,7 @@
 #include "scene/iges_reader.h"
 
 #ifdef RBSIM_WITH_OCCT
+#include <setjmp.h>
 #include <signal.h>
 
 #include "scene/cad_occt.h"
@@ -57,6 +58,7 @@
 #include <StepShape_Edge.hxx>
 #include <StepShape_OrientedEdge.hxx>
 #include <StepShape_TopologicalRepresentationItem.hxx>
+#include <Standard_ErrorHandler.hxx>
 #include <Standard_Failure.hxx>
 #include <TCollection_HAsciiString.hxx>
 #include <TopExp_Explorer.hxx>
@@ -391,6 +393,27 @@ std::string step_instance_type(const std::string& text, int line) {
   return e > b ? text.substr(b, e - b) : std::string("an instance");
 }
 
+// OCCT's list of the entities `e` refers to (its protocol's FillShared); false where making
+// it faulted (a hostile file's null field: a SURFACE_CURVE without its associated geometry).
+// OCCT's signal handler (OcctSignals) jumps to the nearest error handler, which this is:
+// OCC_CATCH_SIGNALS spelled out, as OCCT's own code is built with OCC_CONVERT_SIGNALS and
+// rbsim's is not (without a handler OCCT aborts the process).
+bool occt_references(const Interface_GeneralModule& module,
+                     const Handle(Interface_InterfaceModel)& model, Standard_Integer cn,
+                     const Handle(Standard_Transient)& e, Interface_EntityIterator& it) {
+  try {
+    Standard_ErrorHandler handler;
+    if (setjmp(handler.Label())) {
+      handler.Catches(STANDARD_TYPE(Standard_Failure));
+      handler.Error()->Reraise();
+    }
+    module.FillShared(model, cn, e, it);
+    return true;
+  } catch (const Standard_Failure&) {
+    return false;
+  }
+}
+
 // Geometry and topology are defined constructively (ISO 10303-42): no curve, surface, edge
 // or representation is defined through itself. A hostile file can make one so (a
 // SURFACE_CURVE whose 3-D curve is itself: fuzz/step/corpus/crash-occt-curve-cycle*.stp);
@@ -410,6 +433,8 @@ void check_step_cycles(const Handle(Interface_InterfaceModel)& model,
                            e->IsKind(STANDARD_TYPE(StepRepr_Representation)));
   };
   Interface_GeneralLib lib(protocol);
+  sigset_t mask;
+  pthread_sigmask(SIG_SETMASK, nullptr, &mask);
   // The followed entities that `entity` refers to, by number in the model.
   const auto references = [&](int entity, std::vector<int>& out) {
     out.clear();
@@ -418,7 +443,12 @@ void check_step_cycles(const Handle(Interface_InterfaceModel)& model,
     Standard_Integer cn = 0;
     if (!lib.Select(e, module, cn) || module.IsNull()) return;
     Interface_EntityIterator it;
-    module->FillShared(model, cn, e, it);
+    if (!occt_references(*module, model, cn, e, it)) {
+      // A field OCCT's own listing faults on: its transfer meets the same fault inside
+      // its handlers (a root not transferred); the check follows nothing from here.
+      pthread_sigmask(SIG_SETMASK, &mask, nullptr);  // the handler left the signal blocked
+      return;
+    }
     for (it.Start(); it.More(); it.Next()) {
       if (!followed(it.Value())) continue;
       const int k = model->Number(it.Value());

@@ -273,6 +273,14 @@ TEST_F(StepDamage, ACurveDefinedThroughItselfIsRefusedAtItsLine) {
                   " is defined through itself (" + label + " -> " + label +
                   "): geometry and topology cannot refer to themselves (ISO 10303-42)");
   }
+  // OCCT's own listing of a SURFACE_CURVE's references faults on one without its associated
+  // geometry (the check's first version aborted the process there): the check follows
+  // nothing from it, and the transfer loses the faces as before.
+  const std::string null_geometry =
+      (kData.parent_path() / "fuzz/step/corpus/crash-occt-null-associated-geometry.stp").string();
+  EXPECT_EQ(problem_of([&] { rbsim::load_brep(null_geometry); })
+                .rfind(null_geometry + ": the file holds no faces: 17 entities not transferred (", 0),
+            0u);
 }
 
 TEST_F(StepDamage, EntitiesThatFailAreCountedByType) {
