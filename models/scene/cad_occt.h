@@ -2,6 +2,8 @@
 // compare against OCCT's own classifier and ray intersector). Only with RBSIM_WITH_OCCT.
 #pragma once
 
+#include <signal.h>
+
 #include <optional>
 #include <string>
 
@@ -12,6 +14,26 @@
 #include "scene/trim.h"
 
 namespace rbsim {
+
+// OpenCASCADE's signal handlers for the scope of a read or conversion: a fault inside OCCT
+// (a hostile STEP file makes its transfer dereference a null point) becomes a
+// Standard_Failure, which OCCT's transfer counts as a root not transferred and rbsim turns
+// into a warning or an InputError, instead of killing rbsim. OSD::SetSignal replaces the
+// handlers of most signals; rbsim's own are put back at once for SIGINT, SIGTERM, SIGHUP and
+// SIGQUIT (an interrupt is not a fault of the file), and for every signal on leaving. OCCT
+// throws out of its handler, so the signal stays blocked (no sigreturn): the mask is put
+// back too, else the next fault would kill the process outright.
+class OcctSignals {
+ public:
+  OcctSignals();
+  ~OcctSignals();
+  OcctSignals(const OcctSignals&) = delete;
+  OcctSignals& operator=(const OcctSignals&) = delete;
+
+ private:
+  sigset_t mask_{};
+  struct sigaction saved_[NSIG] = {};
+};
 
 // The shape of a STEP or IGES file (TransferRoots + OneShape), OCCT's messages silenced.
 // `name`: the product or file name (empty when the file has none); `untransferred`: roots

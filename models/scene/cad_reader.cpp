@@ -115,32 +115,6 @@ void silence_occt() {
   (void)done;
 }
 
-// OpenCASCADE's signal handlers for the scope of a read or conversion: a fault inside OCCT
-// (a hostile STEP file makes its transfer dereference a null point: fuzz/step/open/) becomes
-// a Standard_Failure, which OCCT's transfer counts as a root not transferred and rbsim turns
-// into a warning or an InputError, instead of killing rbsim. OSD::SetSignal replaces the
-// handlers of most signals (SIGINT and SIGTERM too): rbsim's own are put back on leaving.
-// OCCT throws out of its handler, so the signal stays blocked (no sigreturn): the mask is
-// put back too, else the next fault would kill the process outright.
-class OcctSignals {
- public:
-  OcctSignals() {
-    pthread_sigmask(SIG_SETMASK, nullptr, &mask_);
-    for (int s = 1; s < NSIG; ++s) sigaction(s, nullptr, &saved_[s]);
-    OSD::SetSignal(Standard_False);  // false: floating-point exceptions stay off
-  }
-  ~OcctSignals() {
-    for (int s = 1; s < NSIG; ++s) sigaction(s, &saved_[s], nullptr);  // KILL, STOP: EINVAL
-    pthread_sigmask(SIG_SETMASK, &mask_, nullptr);
-  }
-  OcctSignals(const OcctSignals&) = delete;
-  OcctSignals& operator=(const OcctSignals&) = delete;
-
- private:
-  sigset_t mask_{};
-  struct sigaction saved_[NSIG] = {};
-};
-
 RationalPatch patch_of(const Geom_BSplineSurface& s) {
   const TColStd_Array1OfReal& ku = s.UKnotSequence();
   const TColStd_Array1OfReal& kv = s.VKnotSequence();
@@ -783,6 +757,22 @@ BrepModel load_brep(const std::string& path) {
                                          path, missing_curves));
   }
   return model;
+}
+
+// OcctSignals (cad_occt.h).
+OcctSignals::OcctSignals() {
+  pthread_sigmask(SIG_SETMASK, nullptr, &mask_);
+  for (int s = 1; s < NSIG; ++s) sigaction(s, nullptr, &saved_[s]);
+  OSD::SetSignal(Standard_False);  // false: floating-point exceptions stay off
+  // OCCT's handlers for the faults only: an interrupt or a termination request during a read
+  // is the user's (Ctrl-C, a sweep's point timeout), not a failure of the file (OCCT's
+  // handler made SIGINT an OSD_SIGINT: a file reported as bad, or an abort).
+  for (int s : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) sigaction(s, &saved_[s], nullptr);
+}
+
+OcctSignals::~OcctSignals() {
+  for (int s = 1; s < NSIG; ++s) sigaction(s, &saved_[s], nullptr);  // KILL, STOP: EINVAL
+  pthread_sigmask(SIG_SETMASK, &mask_, nullptr);
 }
 
 #endif

@@ -4,6 +4,8 @@
 // on a real model; malformed files.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -68,6 +70,37 @@ std::string write_step(const TopoDS_Shape& shape, const std::string& name) {
   writer.Transfer(shape, STEPControl_AsIs);
   EXPECT_EQ(writer.Write(path.string().c_str()), IFSelect_RetDone);
   return path.string();
+}
+
+void test_interrupt_handler(int) {}
+
+// A read's scope hands the fault signals to OCCT (a fault in a hostile file becomes a failed
+// root) but keeps rbsim's interrupt and termination handlers: Ctrl-C or a sweep's SIGTERM
+// during a long read stop rbsim, where OCCT's handler made them a failure of the file (or an
+// abort). Every handler is back on leaving.
+TEST(OcctSignals, FaultsGoToOcctInterruptsStayRbsims) {
+  const int kept[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT};
+  struct sigaction mine {};
+  mine.sa_handler = test_interrupt_handler;
+  sigemptyset(&mine.sa_mask);
+  struct sigaction before[NSIG] = {};
+  for (int s = 1; s < NSIG; ++s) sigaction(s, nullptr, &before[s]);
+  for (int s : kept) sigaction(s, &mine, nullptr);
+  const auto handler_of = [](int s) {
+    struct sigaction a {};
+    sigaction(s, nullptr, &a);
+    return (a.sa_flags & SA_SIGINFO) != 0 ? reinterpret_cast<void*>(a.sa_sigaction)
+                                          : reinterpret_cast<void*>(a.sa_handler);
+  };
+  const void* segv_before = handler_of(SIGSEGV);
+  {
+    const rbsim::OcctSignals scope;
+    for (int s : kept) EXPECT_EQ(handler_of(s), reinterpret_cast<void*>(test_interrupt_handler)) << s;
+    EXPECT_NE(handler_of(SIGSEGV), segv_before);  // OCCT's
+  }
+  for (int s : kept) EXPECT_EQ(handler_of(s), reinterpret_cast<void*>(test_interrupt_handler)) << s;
+  EXPECT_EQ(handler_of(SIGSEGV), segv_before);
+  for (int s = 1; s < NSIG; ++s) sigaction(s, &before[s], nullptr);
 }
 
 TEST(StepImport, SmallModelFacesBoundsAndSurfaceTypes) {
