@@ -309,18 +309,24 @@ void check_step_end(const std::string& text, const std::string& path) {
   throw InputError::at(path, line, "the file ends without END-ISO-10303-21;: cut short?");
 }
 
-// The line of STEP instance #LABEL (`#12 = ...`), 0 if the text has none.
-int step_instance_line(const std::string& text, int label) {
+// Where STEP instance #LABEL is defined (`#12 = ...`): the offset of its `#`, npos if the
+// text has no such definition.
+std::size_t step_instance_at(const std::string& text, int label) {
   const std::string tag = "#" + std::to_string(label);
   for (std::size_t at = text.find(tag); at != std::string::npos; at = text.find(tag, at + 1)) {
     std::size_t e = at + tag.size();
     if (e < text.size() && std::isdigit(static_cast<unsigned char>(text[e]))) continue;  // #120
     while (e < text.size() && (text[e] == ' ' || text[e] == '\t')) ++e;
-    if (e < text.size() && text[e] == '=') {
-      return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
-    }
+    if (e < text.size() && text[e] == '=') return at;
   }
-  return 0;
+  return std::string::npos;
+}
+
+// The line of STEP instance #LABEL, 0 if the text has none.
+int step_instance_line(const std::string& text, int label) {
+  const std::size_t at = step_instance_at(text, label);
+  if (at == std::string::npos) return 0;
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
 }
 
 // An ORIENTED_EDGE's start and end are its edge element's (ISO 10303-42): OCCT asks the
@@ -348,19 +354,12 @@ void check_step_oriented_edges(const Handle(Interface_InterfaceModel)& model, co
 }
 
 // The entity type of STEP instance #LABEL as the file spells it (`#12 = LINE(...)`: "LINE"),
-// "a complex instance" for `#12 = ( ... )`, "an instance" where the text has no such line.
-std::string step_instance_type(const std::string& text, int line) {
-  if (line <= 0) return "an instance";
-  std::size_t at = 0;
-  for (int l = 1; l < line && at != std::string::npos; ++l) {
-    at = text.find('\n', at);
-    if (at != std::string::npos) ++at;
-  }
+// "a complex instance" for `#12 = ( ... )`, "an instance" where the text has no definition.
+std::string step_instance_type(const std::string& text, int label) {
+  const std::size_t at = step_instance_at(text, label);
   if (at == std::string::npos) return "an instance";
-  const std::size_t eq = text.find('=', at);
-  if (eq == std::string::npos) return "an instance";
-  std::size_t b = eq + 1;
-  while (b < text.size() && (text[b] == ' ' || text[b] == '\t' || text[b] == '\r' || text[b] == '\n')) ++b;
+  std::size_t b = text.find('=', at) + 1;  // step_instance_at found it
+  while (b < text.size() && std::isspace(static_cast<unsigned char>(text[b]))) ++b;
   if (b < text.size() && text[b] == '(') return "a complex instance";
   std::size_t e = b;
   while (e < text.size() && (std::isalnum(static_cast<unsigned char>(text[e])) || text[e] == '_')) ++e;
@@ -461,12 +460,11 @@ void check_step_cycles(const Handle(Interface_InterfaceModel)& model,
           if (in) cycle += fmt::format("#{} -> ", label(g.entity));
         }
         cycle += fmt::format("#{}", label(k));
-        const int line = step_instance_line(text, label(k));
         throw InputError::at(
-            path, line,
+            path, step_instance_line(text, label(k)),
             fmt::format("{} #{} is defined through itself ({}): geometry and topology cannot refer "
                         "to themselves (ISO 10303-42)",
-                        step_instance_type(text, line), label(k), cycle));
+                        step_instance_type(text, label(k)), label(k), cycle));
       }
       state[static_cast<std::size_t>(k)] = kOnPath;
       Frame g{k, {}, 0};
